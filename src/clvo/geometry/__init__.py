@@ -1,0 +1,32 @@
+"""SE(3) geometry in torch: pose 6-vectors, 4x4 matrices, composition (paper Eq. 1 and 8).
+
+Every function is batched over any leading dimensions, differentiable, and works in float32 and
+float64. The torch modules are imported on first use so that ``clvo.geometry.np_se3`` (numpy only)
+can be used without importing torch.
+"""
+
+import importlib
+
+_EXPORTS = {
+    "skew": "so3",
+    "euler_to_matrix": "so3",
+    "matrix_to_euler": "so3",
+    "axis_angle_to_matrix": "so3",
+    "matrix_to_axis_angle": "so3",
+    "pose_to_matrix": "se3",
+    "matrix_to_pose": "se3",
+    "invert": "se3",
+    "relative_poses": "se3",
+    "compose_trajectory": "se3",
+    "windowed_composition": "se3",
+    "windowed_composite_poses": "se3",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        module = importlib.import_module(f"{__name__}.{_EXPORTS[name]}")
+        return getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
