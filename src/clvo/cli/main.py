@@ -1,0 +1,39 @@
+"""``clvo`` entry point. Sub-commands import what they need only when run, so ``clvo metrics``
+never imports torch and starts in well under a second."""
+
+import argparse
+import sys
+
+from . import metrics
+
+COMMANDS = {"metrics": metrics}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(prog="clvo", description="CL-VO: learned monocular visual odometry and its evaluation.")
+    parser.add_argument("--version", action="version", version=f"clvo {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name, module in COMMANDS.items():
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..io import FormatError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command].run(args) or 0
+    except FormatError as exc:
+        print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, FileExistsError) as exc:
+        print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

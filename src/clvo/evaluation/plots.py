@@ -1,0 +1,92 @@
+"""PNG plots of a metrics run: top views, errors against segment length (paper Fig. 6), ATE CDF."""
+
+from pathlib import Path
+
+import numpy as np
+
+from .absolute import cdf
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label: str = "estimate") -> Path:
+    """Bird's-eye view in the camera's x-z plane (KITTI: x right, z forward), equal axes."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k-", lw=1.5, label="ground truth")
+    ax.plot(est[:, 0, 3], est[:, 2, 3], "-", color="tab:red", lw=1.2, label=label)
+    ax.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6, label="start")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(f"Sequence {name}: top view")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_errors_vs_length(result: dict, path: Path) -> Path:
+    """Translation (%) and rotation (deg/100 m) errors per segment length, one line per sequence."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    series = [(n, s["by_length"]) for n, s in result["sequences"].items()]
+    series.append(("pooled", result["pooled"]["by_length"]))
+    for name, rows in series:
+        L = [r["length_m"] for r in rows if r["t_err_pct"] is not None]
+        if not L:
+            continue
+        style = dict(color="k", lw=2.2, marker="s") if name == "pooled" else dict(lw=1.2, marker="o", ms=4)
+        axes[0].plot(L, [r["t_err_pct"] for r in rows if r["t_err_pct"] is not None], label=name, **style)
+        axes[1].plot(L, [r["r_err_deg_per_100m"] for r in rows if r["r_err_deg_per_100m"] is not None], label=name, **style)
+    axes[0].set_ylabel("translation error (%)")
+    axes[1].set_ylabel("rotation error (deg / 100 m)")
+    for ax in axes:
+        ax.set_xlabel("path length (m)")
+        ax.set_xticks([100, 200, 300, 400, 500, 600, 700, 800])
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[1].legend(loc="best", fontsize=8)
+    fig.suptitle("KITTI segment errors against path length")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_ate_cdf(errors: dict[str, np.ndarray], path: Path) -> Path:
+    """Cumulative distribution of per-frame absolute position errors (paper Fig. 8c)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for name, e in errors.items():
+        x, y = cdf(e)
+        ax.plot(x, y * 100, label=name)
+    ax.set_xlabel("absolute position error (m)")
+    ax.set_ylabel("frames (%)")
+    ax.set_ylim(0, 100)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    ax.set_title("CDF of absolute trajectory error")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_plots(result: dict, arrays: dict, out_dir: str | Path) -> list[Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [plot_top_view(n, a["gt"], a["est"], out / f"trajectory_{n}.png") for n, a in arrays.items()]
+    paths.append(plot_errors_vs_length(result, out / "errors_vs_length.png"))
+    paths.append(plot_ate_cdf({n: a["ate_errors"] for n, a in arrays.items()}, out / "ate_cdf.png"))
+    return paths
