@@ -57,7 +57,9 @@ def rotation_error(E: np.ndarray, precision: str = "float32") -> np.ndarray:
     ft = _dtype(precision)
     a, b, c = (E[:, i, i].astype(ft) for i in range(3))
     d = (0.5 * (((a + b) + c).astype(np.float64) - 1.0)).astype(ft)
-    return np.arccos(np.clip(d, ft(-1.0), ft(1.0)))
+    # numpy's SIMD float32 arccos is off by an ulp for a third of inputs; the double acos rounded
+    # to float equals C's acosf, which the devkit calls.
+    return np.arccos(np.clip(d, ft(-1.0), ft(1.0)).astype(np.float64)).astype(ft)
 
 
 def translation_error(E: np.ndarray, precision: str = "float32") -> np.ndarray:
