@@ -183,8 +183,9 @@ def test_tum_bad_quaternion_and_stamps(tmp_path):
     with pytest.raises(FormatError, match="quaternion norm") as info:
         read_tum(write(tmp_path, "a.txt", ["# c", "1.0 0 0 0 0 0 0 1", "2.0 0 0 0 0 0 0.5 0.5"]))
     assert info.value.line == 3
-    with pytest.raises(FormatError, match="increase strictly"):
-        read_tum(write(tmp_path, "b.txt", ["1.0 0 0 0 0 0 0 1", "1.0 0 0 0 0 0 0 1"]))
+    with pytest.raises(FormatError, match="must not decrease") as info:
+        read_tum(write(tmp_path, "b.txt", ["1.0 0 0 0 0 0 0 1", "1.0 0 0 0 0 0 0 1", "0.9 0 0 0 0 0 0 1"]))
+    assert info.value.line == 3  # a repeated stamp (as in real EuRoC exports) is accepted
     with pytest.raises(FormatError, match="expected 8 numbers, found 7"):
         read_tum(write(tmp_path, "c.txt", ["1.0 0 0 0 0 0 1"]))
 

@@ -28,13 +28,13 @@ def write_tum(path, poses: np.ndarray, stamps: np.ndarray) -> Path:
 
 
 def _from_stamped_quats(path, stamps, t, q_xyzw, lines) -> Trajectory:
-    """Shared by TUM and EuRoC: checks unit quaternions and increasing stamps."""
+    """Shared by TUM and EuRoC: checks unit quaternions and non-decreasing stamps (real files repeat some)."""
     norm = np.linalg.norm(q_xyzw, axis=1)
     bad = np.flatnonzero(np.abs(norm - 1.0) > QUAT_NORM_TOL)
     if bad.size:
         raise FormatError(path, int(lines[bad[0]]), f"not a rotation: quaternion norm {norm[bad[0]]:.6g} is not 1")
-    back = np.flatnonzero(np.diff(stamps) <= 0)
+    back = np.flatnonzero(np.diff(stamps) < 0)
     if back.size:
-        raise FormatError(path, int(lines[back[0] + 1]), "time stamps must increase strictly")
+        raise FormatError(path, int(lines[back[0] + 1]), "time stamps must not decrease")
     poses = homogeneous(quat_xyzw_to_matrix(q_xyzw), t)
     return Trajectory(poses, stamps=stamps, path=str(path))
