@@ -4,9 +4,9 @@ never imports torch and starts in well under a second."""
 import argparse
 import sys
 
-from . import metrics
+from . import metrics, synth
 
-COMMANDS = {"metrics": metrics}
+COMMANDS = {"metrics": metrics, "synth": synth}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,80 @@
+"""``clvo synth``: render a synthetic KITTI-format data set with exact poses, depth and flow."""
+
+import argparse
+
+HELP = "render a synthetic data set in the KITTI odometry layout (exact poses, optional depth and flow)"
+
+
+def parse_sequences(values: list[str]) -> list[str]:
+    """``00-10`` or ``00 03 07`` -> two-digit names."""
+    out = []
+    for v in values:
+        for part in v.split(","):
+            if "-" in part:
+                a, b = part.split("-", 1)
+                out += [f"{i:02d}" for i in range(int(a), int(b) + 1)]
+            elif part:
+                out.append(f"{int(part):02d}")
+    return out
+
+
+def parse_size(text: str, round_size: bool) -> tuple[int, int]:
+    try:
+        h, w = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--size must be HEIGHTxWIDTH, e.g. 192x640, got {text!r}") from None
+    if round_size:
+        h, w = max(64, round(h / 64) * 64), max(64, round(w / 64) * 64)
+    return h, w
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("synth", help=HELP, description=HELP)
+    p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
+    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk"],
+                   help="demo: 6 x 250 frames at 128x384; kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz")
+    p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02")
+    p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
+    p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")
+    p.add_argument("--round-size", action="store_true", help="round --size to multiples of 64")
+    p.add_argument("--motion", help="car, walk or replay:PATH (a KITTI pose file to follow)")
+    p.add_argument("--stereo", action="store_true", help="also render the right camera (image_3), 0.54 m to the right")
+    p.add_argument("--depth", action="store_true", help="write depth/NNNNNN.png (uint16, millimetres)")
+    p.add_argument("--flow", action="store_true", help="write flow/NNNNNN.png: forward optical flow to the next frame")
+    p.add_argument("--flow-format", default="png", choices=["png", "npy"], help="KITTI flow PNG (default) or float32 .npy")
+    p.add_argument("--no-photometric", action="store_true", help="no exposure/gamma drift and no sensor noise")
+    p.add_argument("--vignetting", type=float, default=0.0, help="vignetting strength at the corners (0 = none)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=1, help="processes rendering in parallel")
+    p.add_argument("--overwrite", action="store_true", help="replace data already in --out")
+    return p
+
+
+def run(args) -> int:
+    import copy
+    import dataclasses
+
+    from ..data.synthetic.generate import PRESETS, generate_dataset
+
+    cfg = copy.deepcopy(PRESETS[args.preset])
+    changes = {}
+    if args.sequences:
+        changes["sequences"] = parse_sequences(args.sequences)
+        if isinstance(cfg.frames, list) and not args.frames:
+            lengths = dict(zip(PRESETS[args.preset].sequences, cfg.frames))
+            changes["frames"] = [lengths.get(s, cfg.frames[0]) for s in changes["sequences"]]
+    if args.frames:
+        changes["frames"] = args.frames
+    if args.size:
+        changes["height"], changes["width"] = parse_size(args.size, args.round_size)
+    if args.motion:
+        changes["motion"] = args.motion
+        if args.motion.startswith("replay:") and not args.frames:
+            changes["frames"] = 0
+    changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow, flow_format=args.flow_format,
+                   photometric=not args.no_photometric, vignetting=args.vignetting, seed=args.seed)
+    cfg = dataclasses.replace(cfg, **changes)
+    manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite)
+    total = sum(s["frames"] for s in manifest["sequences"].values())
+    print(f"wrote {len(manifest['sequences'])} sequences, {total} frames at {cfg.height}x{cfg.width} to {args.out}")
+    return 0

@@ -1,0 +1,1 @@
+"""Data: the synthetic KITTI-format world (``clvo.data.synthetic``) and, later, data set loaders."""

@@ -1,0 +1,233 @@
+"""Write synthetic sequences in the KITTI odometry layout, streaming one frame at a time.
+
+``<out>/sequences/NN/image_2/000000.png`` (and ``image_3`` for stereo), ``calib.txt`` (P0-P3),
+``times.txt``, optional ``depth/000000.png`` (uint16, millimetres, 0 = no value) and
+``flow/000000.png`` (forward flow to the next frame in KITTI's flow PNG encoding, or ``.npy``),
+``<out>/poses/NN.txt`` and ``<out>/manifest.json``. The same seed gives the same bytes.
+"""
+
+import json
+import shutil
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ... import __version__
+from ...io import read_kitti_poses, write_kitti_poses, write_kitti_times
+from .camera import Camera, kitti_camera
+from .motion import CameraPath, car_path, replay_path, walk_path
+from .photometric import Photometric, vignette
+from .render import NEAR, Renderer
+from .world import BLOB, build_world
+
+KITTI_LENGTHS = [4541, 1101, 4661, 801, 271, 2761, 1101, 1101, 4071, 1591, 1201]
+
+
+@dataclass
+class SynthConfig:
+    """What to render. ``frames`` is one count for every sequence or one per sequence."""
+
+    sequences: list[str] = field(default_factory=lambda: ["00", "01", "02", "03", "04", "05"])
+    frames: list[int] | int = 250
+    height: int = 128
+    width: int = 384
+    motion: str = "car"  # car | walk | replay:PATH
+    stereo: bool = False
+    depth: bool = False
+    flow: bool = False
+    flow_format: str = "png"  # png (KITTI flow encoding) | npy
+    photometric: bool = True
+    vignetting: float = 0.0
+    seed: int = 0
+
+    def frame_counts(self) -> list[int]:
+        if isinstance(self.frames, int):
+            return [self.frames] * len(self.sequences)
+        if len(self.frames) != len(self.sequences):
+            raise ValueError(f"{len(self.frames)} frame counts for {len(self.sequences)} sequences")
+        return list(self.frames)
+
+
+PRESETS = {
+    "demo": SynthConfig(),
+    "kitti-like": SynthConfig(sequences=[f"{i:02d}" for i in range(11)], frames=KITTI_LENGTHS, height=192, width=640),
+    "walk": SynthConfig(sequences=["00", "01", "02", "03"], frames=600, height=192, width=256, motion="walk"),
+}
+
+
+def sequence_seed(seed: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def make_path(config: SynthConfig, index: int, n_frames: int) -> CameraPath:
+    seed = sequence_seed(config.seed, index)
+    if config.motion == "car":
+        return car_path(n_frames, seed=seed)
+    if config.motion == "walk":
+        return walk_path(n_frames, seed=seed)
+    if config.motion.startswith("replay:"):
+        poses = read_kitti_poses(config.motion.split(":", 1)[1]).poses
+        return replay_path(poses[:n_frames] if n_frames else poses)
+    raise ValueError(f"motion must be car, walk or replay:PATH, got {config.motion!r}")
+
+
+def occluder_at(path: CameraPath, k: int):
+    """The hand: a sphere low and right in front of the camera while ``path.occluder[k]``."""
+    if path.occluder is None or not path.occluder[k]:
+        return None
+    wobble = 0.04 * np.sin(0.7 * k)
+    return (np.array([0.16 + wobble, 0.30, 0.55]), 0.13)
+
+
+def flow_to_next(camera: Camera, hits, T_next: np.ndarray, occluded: np.ndarray | None = None):
+    """Forward optical flow (H, W, 2) from this frame's hit points seen from the next pose, and
+    its validity (a static surface in front of the next camera)."""
+    R, o = T_next[:3, :3], T_next[:3, 3]
+    hit = np.isfinite(hits.depth).reshape(-1, 1)
+    pc = (np.where(hit, hits.points.reshape(-1, 3), o).astype(np.float64) - o) @ R
+    z = pc[:, 2]
+    K = camera.K
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u2 = K[0, 0] * pc[:, 0] / z + K[0, 2]
+        v2 = K[1, 1] * pc[:, 1] / z + K[1, 2]
+    v, u = np.mgrid[0 : camera.height, 0 : camera.width]
+    flow = np.stack([u2.reshape(u.shape) - u, v2.reshape(v.shape) - v], -1).astype(np.float32)
+    valid = np.isfinite(hits.depth) & (z.reshape(u.shape) > NEAR) & (hits.material != BLOB)
+    flow[~valid] = 0
+    return flow, valid
+
+
+def encode_kitti_flow(flow: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """KITTI flow PNG, as a BGR array for cv2: R = u*64 + 2^15, G = v*64 + 2^15, B = valid."""
+    enc = np.clip(flow * 64.0 + 2**15, 0, 2**16 - 1).astype(np.uint16)
+    return np.dstack([valid.astype(np.uint16), enc[..., 1], enc[..., 0]])
+
+
+def encode_depth_mm(depth: np.ndarray) -> np.ndarray:
+    mm = np.where(np.isfinite(depth), np.round(depth * 1000.0), 0)
+    return np.where(mm <= 65535, mm, 0).astype(np.uint16)
+
+
+class SequenceRenderer:
+    """Everything needed to render frames of one sequence, in any order and in any process."""
+
+    def __init__(self, config: SynthConfig, index: int, n_frames: int, root: Path):
+        self.config, self.root = config, root
+        self.name = config.sequences[index]
+        self.path = make_path(config, index, n_frames)
+        seed = sequence_seed(config.seed, index)
+        self.world = build_world(self.path, seed=seed + 1)
+        self.camera = kitti_camera(config.height, config.width)
+        self.renderer = Renderer(self.world, self.camera)
+        n = len(self.path)
+        self.photo = Photometric.drift(n, seed + 2, vignetting=config.vignetting) if config.photometric else Photometric.none(n)
+        self.vignette = vignette(config.height, config.width, config.vignetting) if config.vignetting > 0 else None
+        self.right = np.eye(4)
+        self.right[0, 3] = self.camera.baseline
+        self.dir = root / "sequences" / self.name
+
+    def render_frame(self, k: int) -> None:
+        import cv2
+
+        cfg, T = self.config, self.path.poses[k]
+        rgb, hits = self.renderer.render(T, occluder_at(self.path, k))
+        name = f"{k:06d}"
+        cv2.imwrite(str(self.dir / "image_2" / f"{name}.png"), self.photo.apply(rgb, k, self.vignette)[..., ::-1])
+        if cfg.stereo:
+            rgb_r, _ = self.renderer.render(T @ self.right)
+            cv2.imwrite(str(self.dir / "image_3" / f"{name}.png"), self.photo.apply(rgb_r, k, self.vignette)[..., ::-1])
+        if cfg.depth:
+            cv2.imwrite(str(self.dir / "depth" / f"{name}.png"), encode_depth_mm(hits.depth))
+        if cfg.flow and k + 1 < len(self.path):
+            flow, valid = flow_to_next(self.camera, hits, self.path.poses[k + 1])
+            if cfg.flow_format == "npy":
+                np.save(self.dir / "flow" / f"{name}.npy", np.where(valid[..., None], flow, np.nan).astype(np.float32))
+            else:
+                cv2.imwrite(str(self.dir / "flow" / f"{name}.png"), encode_kitti_flow(flow, valid))
+
+    def write_metadata(self) -> None:
+        for sub in ["image_2"] + (["image_3"] if self.config.stereo else []) + (["depth"] if self.config.depth else []) + (["flow"] if self.config.flow else []):
+            (self.dir / sub).mkdir(parents=True, exist_ok=True)
+        calib = self.camera.projection_matrices()
+        (self.dir / "calib.txt").write_text("".join(f"{k}: " + " ".join(f"{v:.12e}" for v in P.ravel()) + "\n" for k, P in calib.items()))
+        write_kitti_times(self.dir / "times.txt", self.path.stamps)
+        write_kitti_poses(self.root / "poses" / f"{self.name}.txt", self.path.poses)
+
+
+_CACHE: dict = {}
+
+
+def _render_chunk(task) -> int:
+    """Worker: render frames [start, stop) of a sequence (the world is built once per process)."""
+    config, index, n_frames, root, start, stop = task
+    key = (id(config), index)
+    if key not in _CACHE:
+        _CACHE.clear()
+        _CACHE[key] = SequenceRenderer(config, index, n_frames, Path(root))
+    seq = _CACHE[key]
+    for k in range(start, stop):
+        seq.render_frame(k)
+    return stop - start
+
+
+def prepare_output(out: Path, overwrite: bool) -> None:
+    """Refuse to write into a folder that holds anything, unless ``overwrite``."""
+    if out.exists() and any(out.iterdir()):
+        if not overwrite:
+            raise FileExistsError(f"{out} already holds data; pass --overwrite to replace it")
+        for sub in ("sequences", "poses"):
+            shutil.rmtree(out / sub, ignore_errors=True)
+        (out / "manifest.json").unlink(missing_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
+
+
+def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, overwrite: bool = False, progress: bool = True, chunk: int = 25) -> dict:
+    """Render every sequence of ``config`` into ``out``; returns the manifest."""
+    from tqdm import tqdm
+
+    out = Path(out)
+    check_size(config.height, config.width)
+    prepare_output(out, overwrite)
+    counts = config.frame_counts()
+    manifest = {"generator": "clvo synth", "version": __version__, "seed": config.seed, "config": asdict(config), "sequences": {}}
+    tasks = []
+    for i, (name, n) in enumerate(zip(config.sequences, counts)):
+        seq = SequenceRenderer(config, i, n, out)
+        seq.write_metadata()
+        n = len(seq.path)
+        steps = np.linalg.norm(np.diff(seq.path.poses[:, :3, 3], axis=0), axis=1)
+        manifest["sequences"][name] = {"frames": n, "motion": seq.path.kind, "path_length_m": round(float(steps.sum()), 3)}
+        tasks += [(config, i, n, str(out), s, min(s + chunk, n)) for s in range(0, n, chunk)]
+    total = sum(t[5] - t[4] for t in tasks)
+    bar = tqdm(total=total, unit="frame", desc="clvo synth", disable=not progress, mininterval=1.0)
+    if workers <= 1:
+        for t in tasks:
+            bar.update(_render_chunk(t))
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("fork").Pool(workers) as pool:
+            for done in pool.imap_unordered(_render_chunk, tasks):
+                bar.update(done)
+    bar.close()
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest
+
+
+def check_size(height: int, width: int) -> None:
+    bad = [f"{name} {v}" for name, v in (("height", height), ("width", width)) if v % 64]
+    if bad:
+        rounded = f"{max(64, round(height / 64) * 64)}x{max(64, round(width / 64) * 64)}"
+        raise ValueError(f"size {height}x{width}: {' and '.join(bad)} not a multiple of 64, which the flow networks need; use --size {rounded} (or --round-size)")
+
+
+def render_sequence(config: SynthConfig, index: int = 0, n_frames: int | None = None):
+    """In memory, for tests and notebooks: (path, renderer, [(rgb uint8, hits), ...])."""
+    n = n_frames or config.frame_counts()[index]
+    seq = SequenceRenderer(config, index, n, Path("."))
+    frames = []
+    for k in range(len(seq.path)):
+        rgb, hits = seq.renderer.render(seq.path.poses[k], occluder_at(seq.path, k))
+        frames.append((seq.photo.apply(rgb, k, seq.vignette), hits))
+    return seq, frames

@@ -1,0 +1,49 @@
+"""Camera effects per frame: exposure and gamma that drift, sensor noise, optional vignetting.
+
+The drifts are seeded per sequence and computed up front; the noise is seeded per frame, so a
+frame's bytes do not depend on which worker renders it.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+
+
+@dataclass
+class Photometric:
+    exposure: np.ndarray  # (N,) gain
+    gamma: np.ndarray  # (N,)
+    noise_std: float  # in 8-bit grey levels
+    vignetting: float  # 0 = none; intensity falls by this fraction at the image corners
+    seed: int
+
+    @staticmethod
+    def drift(n: int, seed: int, exposure_std: float = 0.08, gamma_std: float = 0.04, noise_std: float = 1.5, vignetting: float = 0.0) -> "Photometric":
+        rng = np.random.default_rng(seed)
+        def smooth(std):
+            x = gaussian_filter1d(rng.normal(size=n + 40), 12.0)[20 : 20 + n]
+            return x / (x.std() + 1e-12) * std if n > 1 else np.zeros(n)
+        return Photometric(1.0 + smooth(exposure_std), 1.0 + smooth(gamma_std), noise_std, vignetting, seed)
+
+    @staticmethod
+    def none(n: int) -> "Photometric":
+        return Photometric(np.ones(n), np.ones(n), 0.0, 0.0, 0)
+
+    def apply(self, linear_rgb: np.ndarray, frame: int, vignette: np.ndarray | None = None) -> np.ndarray:
+        """(H, W, 3) linear RGB in [0, 1] -> uint8 RGB of frame ``frame``."""
+        img = linear_rgb * np.float32(self.exposure[frame])
+        if vignette is not None and self.vignetting > 0:
+            img *= vignette[..., None]
+        np.clip(img, 0.0, 1.0, out=img)
+        img = img ** np.float32(1.0 / (2.2 * self.gamma[frame])) * np.float32(255.0)
+        if self.noise_std > 0:
+            rng = np.random.default_rng([self.seed, frame])
+            img += rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.noise_std)
+        return np.clip(img + 0.5, 0, 255).astype(np.uint8)
+
+
+def vignette(height: int, width: int, strength: float) -> np.ndarray:
+    v, u = np.mgrid[0:height, 0:width].astype(np.float32)
+    r2 = ((u - (width - 1) / 2) / (width / 2)) ** 2 + ((v - (height - 1) / 2) / (width / 2)) ** 2
+    return (1.0 - strength * r2 / r2.max()).astype(np.float32)

@@ -1,0 +1,241 @@
+"""Surface colours of ray hits: procedural materials, a sun, sky and haze.
+
+Texture contrast at scales finer than the pixel footprint is faded to the mean (a cheap stand-in
+for mip-mapping), so distant surfaces do not alias into flicker between frames.
+"""
+
+import numpy as np
+
+from . import textures as tx
+from .world import BLOB, CAR, CEILING, FACADE, FOLIAGE, GROUND, POLE, SKY, TRUNK, WALL
+
+SUN = np.array([-0.4, -0.8, 0.45]) / np.linalg.norm([-0.4, -0.8, 0.45])
+
+
+def _fade(footprint: np.ndarray, scale: float) -> np.ndarray:
+    """1 where a pattern of period ``scale`` m is resolved, 0 where it is below a pixel."""
+    return np.clip(1.5 - footprint * (1.0 / scale), 0.0, 1.0)
+
+
+def _fbm(tiles, u, v, fp, scales=(0.03, 0.2, 1.5), weights=(0.5, 0.35, 0.35)):
+    out = np.zeros_like(u)
+    for k, (s, w) in enumerate(zip(scales, weights)):
+        out += (w * _fade(fp, s)) * tx.sample(tiles[k % len(tiles)], u * (1 / s) + 37.0 * k, v * (1 / s) + 11.0 * k)
+    return out
+
+
+def _mix(a, b, t):
+    return a + (b - a) * t[..., None]
+
+
+def _blend(col, b, t):
+    """In place: col <- col + (b - col) t."""
+    col += (b - col) * t[:, None]
+    return col
+
+
+def _lambert(normal: np.ndarray) -> np.ndarray:
+    return (0.55 + 0.45 * np.clip(normal @ SUN.astype(np.float32), 0, None)).astype(np.float32)
+
+
+def _ground_street(world, X, fp):
+    _, s, d = world.path_coords(X[:, 0], X[:, 2])
+    s, d = s.astype(np.float32), d.astype(np.float32)
+    ad = np.abs(d)
+    hw, pv = world.half_width, world.pavement
+    n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
+    asphalt = 0.30 + 0.07 * n + 0.05 * _fade(fp, 0.02) * tx.sample(world.tiles[3], X[:, 0] * 60, X[:, 2] * 60)
+    col = np.repeat(asphalt[:, None], 3, 1)
+    lane = (np.abs(ad - hw / 2) < 0.07) & (tx.stripes(s, 9.0, 0.4) > 0)
+    edge = np.abs(ad - (hw - 0.35)) < 0.08
+    paint = (lane | edge).astype(np.float32) * _fade(fp, 0.3)
+    col = _mix(col, np.array([0.85, 0.85, 0.8], np.float32), paint)
+    kerb = (ad >= hw) & (ad < hw + 0.25)
+    pav = (ad >= hw + 0.25) & (ad < hw + pv)
+    grass = ad >= hw + pv
+    col[kerb] = (0.62 + 0.08 * n[kerb])[:, None]
+    if pav.any():
+        t = tx.tiles_pattern(s[pav], d[pav], 0.5, 0.02)
+        t = 1 - (1 - t) * _fade(fp[pav], 0.1)
+        col[pav] = ((0.50 + 0.07 * n[pav]) * (0.75 + 0.25 * t))[:, None] * np.array([1.0, 0.97, 0.93], np.float32)
+    if grass.any():
+        col[grass] = np.array([0.26, 0.34, 0.16], np.float32) * (0.8 + 0.35 * n[grass])[:, None]
+    return col
+
+
+def _ground_floor(world, X, fp):
+    n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
+    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.015)
+    t = 1 - (1 - t) * _fade(fp, 0.12)
+    return np.array([0.55, 0.5, 0.44], np.float32) * ((0.85 + 0.12 * n) * (0.7 + 0.3 * t))[:, None]
+
+
+def _ceiling(world, X, fp):
+    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.02)
+    t = 1 - (1 - t) * _fade(fp, 0.12)
+    panel = tx.tiles_pattern(X[:, 0] + 0.3, X[:, 2] + 0.3, 2.4, 1.8)
+    v = (0.72 + 0.05 * _fbm(world.tiles, X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
+    return np.repeat(v[:, None], 3, 1)
+
+
+def _box_local(world, box_R, obj, X):
+    """Hit points in their box's frame, face coordinates (u along the face, v height above the
+    box's bottom) and the world normal of the face hit. Boxes turn about the vertical only."""
+    b = world.f32()
+    c, s = b["cos"][obj], b["sin"][obj]
+    ctr = b["center"][obj]
+    rx, ry, rz = X[:, 0] - ctr[:, 0], X[:, 1] - ctr[:, 1], X[:, 2] - ctr[:, 2]
+    px = c * rx - s * rz
+    pz = s * rx + c * rz
+    py = ry
+    h = b["half"][obj]
+    ax, ay, az = np.abs(px) / h[:, 0], np.abs(py) / h[:, 1], np.abs(pz) / h[:, 2]
+    on_x = (ax >= ay) & (ax >= az)
+    on_y = ~on_x & (ay >= az)
+    on_z = ~on_x & ~on_y
+    axis = np.where(on_x, 0, np.where(on_y, 1, 2)).astype(np.int8)
+    sx, sz = np.sign(px), np.sign(pz)
+    normal = np.empty_like(X)
+    normal[:, 0] = np.where(on_x, c * sx, np.where(on_z, s * sz, 0))
+    normal[:, 2] = np.where(on_x, -s * sx, np.where(on_z, c * sz, 0))
+    normal[:, 1] = np.where(on_y, np.sign(py), 0)
+    u = np.where(on_x, pz + h[:, 2], px + h[:, 0])
+    v = h[:, 1] - py
+    return u, v, axis, normal
+
+
+def _facade(world, obj, u, v, axis, fp):
+    b = world.f32()
+    base = b["color"][obj]
+    par = b["param"][obj]
+    spacing, floor_h, kind, off = par[:, 0], par[:, 1], par[:, 2], par[:, 3]
+    uo = u + off
+    n = _fbm(world.tiles, uo, v, fp)
+    brick = tx.bricks(uo, v)
+    brick = 1 - (1 - brick) * _fade(fp, 0.07)
+    brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(uo * (1 / 0.24)) * 3.1, np.floor(v * (1 / 0.075)) * 1.7)
+    siding = 1 - 0.25 * tx.stripes(v, 0.18, 0.15) * _fade(fp, 0.12)
+    tone = np.where(kind == 0, brick * brick_tone * 0.9 + (1 - brick) * 1.15, np.where(kind == 1, 1.0, siding))
+    col = base * (tone * (0.88 + 0.14 * n))[:, None]
+    glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9)
+    slot = np.floor(u / spacing)
+    door_slot = ((slot.astype(np.int32) & 3) == 1) & (v < floor_h)
+    du = (u - slot * spacing) - 0.5 * spacing
+    door = door_slot & (np.abs(du) < 0.6) & (v < 2.3)
+    glass &= ~door_slot
+    frame &= ~door_slot
+    res = _fade(fp, 0.8)
+    _blend(col, np.array([0.86, 0.86, 0.84], np.float32), frame * res)
+    refl = 0.13 + 0.06 * n
+    _blend(col, np.stack([refl, refl * 1.1, refl * 1.3], 1), glass * res)
+    _blend(col, np.array([0.28, 0.17, 0.1], np.float32) * (0.85 + 0.15 * n)[:, None], door * res)
+    roof = axis == 1
+    col[roof] = (0.35 + 0.05 * n[roof])[:, None]
+    return col
+
+
+def _car(world, obj, u, v, fp):
+    """Body (param 0 = 0: wheels and sills below 0.35 m) or cabin (param 0 = 1: side windows)."""
+    base = world.f32()["color"][obj]
+    cabin = world.f32()["param"][obj, 0] > 0.5
+    n = _fbm(world.tiles, u, v, fp)
+    col = base * (0.9 + 0.08 * n)[:, None]
+    window = cabin & (v > 0.08) & (v < 0.55) & (tx._frac(u / 1.1) > 0.08)
+    wheel = ~cabin & (v < 0.35)
+    col = _mix(col, np.full(3, 0.1, np.float32), window.astype(np.float32) * 0.9)
+    col = _mix(col, np.full(3, 0.06, np.float32), wheel.astype(np.float32))
+    return col
+
+
+def _wall(world, obj, u, v, fp):
+    base = world.f32()["color"][obj]
+    par = world.f32()["param"][obj]
+    kind, off = par[:, 1], par[:, 2]
+    n = _fbm(world.tiles, u + off, v, fp)
+    col = base * (0.88 + 0.12 * n)[:, None]
+    skirt = v < 0.12
+    col[skirt] = (0.22 + 0.05 * n[skirt])[:, None]
+    door = (kind == 1) & (u > 0.3) & (u < 1.2) & (v < 2.1)
+    grain = 0.8 + 0.2 * tx.sample(world.tiles[2], u * 40, v * 2)
+    col = _mix(col, np.array([0.45, 0.3, 0.18], np.float32) * grain[:, None], door.astype(np.float32))
+    poster = (kind == 2) & (u > 0.4) & (u < 1.1) & (v > 1.2) & (v < 1.9)
+    pc = np.stack([0.5 + 0.4 * np.sin(off), 0.5 + 0.4 * np.sin(off * 1.7), 0.5 + 0.4 * np.sin(off * 2.3)], 1).astype(np.float32)
+    pcol = pc * (0.6 + 0.4 * tx.stripes(v * 3 + u, 0.25, 0.5))[:, None] * (0.9 + 0.2 * n)[:, None]
+    col = _mix(col, pcol, poster.astype(np.float32))
+    return col
+
+
+def shade(world, camera, box_R, hits, T_wc) -> np.ndarray:
+    H, W = hits.depth.shape
+    mat = hits.material.ravel()
+    depth = hits.depth.ravel()
+    X = hits.points.reshape(-1, 3)
+    d = hits.dirs.reshape(-1, 3)
+    dn = d * (1.0 / np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]))[:, None]
+    out = np.zeros((H * W, 3), np.float32)
+    f = float(camera.K[0, 0])
+    sky_top, sky_hor = world.sky_top.astype(np.float32), world.sky_horizon.astype(np.float32)
+
+    sel = np.flatnonzero(mat == SKY)
+    if len(sel):
+        e = np.clip(-dn[sel, 1] * 3.0, 0, 1)
+        out[sel] = _mix(np.broadcast_to(sky_hor, (len(sel), 3)), sky_top, e)
+
+    up = np.array([0.0, -1.0, 0.0], np.float32)
+    for m in (GROUND, CEILING):
+        sel = np.flatnonzero(mat == m)
+        if not len(sel):
+            continue
+        fp = depth[sel] / f / np.maximum(np.abs(dn[sel, 1]), 0.08)
+        if m == GROUND:
+            col = _ground_street(world, X[sel], fp) if world.style == "street" else _ground_floor(world, X[sel], fp)
+            out[sel] = col * _lambert(up[None])[0]
+        else:
+            out[sel] = _ceiling(world, X[sel], fp) * 0.9
+
+    sel = np.flatnonzero(hits.obj.ravel() >= 0)
+    n_box = len(world.box_yaw)
+    bsel = sel[hits.obj.ravel()[sel] < n_box]
+    if len(bsel):
+        obj = hits.obj.ravel()[bsel]
+        u, v, axis, normal = _box_local(world, box_R, obj, X[bsel])
+        db = dn[bsel]
+        cos = np.abs(normal[:, 0] * db[:, 0] + normal[:, 1] * db[:, 1] + normal[:, 2] * db[:, 2])
+        fp = depth[bsel] / f / np.maximum(cos, 0.08)
+        col = np.zeros((len(bsel), 3), np.float32)
+        m = mat[bsel]
+        for code, fn in ((FACADE, _facade), (CAR, None), (WALL, None)):
+            k = m == code
+            if not k.any():
+                continue
+            if code == FACADE:
+                col[k] = _facade(world, obj[k], u[k], v[k], axis[k], fp[k])
+            elif code == CAR:
+                col[k] = _car(world, obj[k], u[k], v[k], fp[k])
+            else:
+                col[k] = _wall(world, obj[k], u[k], v[k], fp[k])
+        k = (m == POLE) | (m == TRUNK)
+        if k.any():
+            n = _fbm(world.tiles, u[k] * 3, v[k], fp[k])
+            col[k] = world.f32()["color"][obj[k]] * (0.8 + 0.2 * n)[:, None]
+        out[bsel] = col * _lambert(normal)[:, None]
+
+    ssel = sel[hits.obj.ravel()[sel] >= n_box]
+    if len(ssel):
+        k = hits.obj.ravel()[ssel] - n_box
+        Xs = X[ssel]
+        fp = depth[ssel] / f
+        n = _fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], fp, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
+        normal = (Xs - world.sphere_center[k]) / world.sphere_radius[k][:, None]
+        col = world.sphere_color[k].astype(np.float32) * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None]
+        out[ssel] = col * _lambert(normal.astype(np.float32))[:, None]
+
+    sel = np.flatnonzero(mat == BLOB)
+    if len(sel):
+        vv, uu = np.divmod(sel, W)
+        n = _fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(sel), np.float32))
+        out[sel] = np.array([0.78, 0.58, 0.48], np.float32) * (0.85 + 0.12 * n)[:, None]
+
+    haze = np.where(np.isfinite(depth) & (mat != BLOB), 1.0 - np.exp(depth * np.float32(-1 / 400.0)), 0.0).astype(np.float32)
+    _blend(out, sky_hor, haze)
+    return out.reshape(H, W, 3)

@@ -1,0 +1,74 @@
+"""Procedural textures in metres of surface: multi-octave noise, bricks, windows, tiles, stripes.
+
+All functions take float32 arrays of surface coordinates and return float32 intensities or RGB;
+noise is read bilinearly from small periodic tiles, so every scale from centimetres to metres
+carries texture for optical flow.
+"""
+
+import numpy as np
+
+TILE = 256
+
+
+def make_tiles(rng: np.random.Generator, count: int = 4) -> np.ndarray:
+    """(count, TILE + 1, TILE + 1) periodic value-noise tiles, zero mean, unit std, lightly
+    smoothed; the last row and column repeat the first so that lookups need no wrap-around."""
+    from scipy.ndimage import gaussian_filter
+
+    t = rng.normal(size=(count, TILE, TILE)).astype(np.float32)
+    t = np.stack([gaussian_filter(x, 0.7, mode="wrap") for x in t])
+    t = (t - t.mean(axis=(1, 2), keepdims=True)) / t.std(axis=(1, 2), keepdims=True)
+    return np.pad(t, ((0, 0), (0, 1), (0, 1)), mode="wrap").astype(np.float32)
+
+
+def sample(tile: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of a periodic (padded) tile at texel coordinates (u, v)."""
+    x0, y0 = np.floor(u), np.floor(v)
+    fx, fy = u - x0, v - y0
+    n = TILE + 1
+    base = (y0.astype(np.int32) & (TILE - 1)) * n + (x0.astype(np.int32) & (TILE - 1))
+    flat = tile.reshape(-1)
+    a, b = flat[base], flat[base + 1]
+    c, d = flat[base + n], flat[base + n + 1]
+    ab = a + (b - a) * fx
+    return ab + ((c + (d - c) * fx) - ab) * fy
+
+
+def fbm(tiles: np.ndarray, u: np.ndarray, v: np.ndarray, scales=(0.03, 0.2, 1.5), weights=(0.5, 0.35, 0.35)) -> np.ndarray:
+    """Multi-octave noise: octave k has texels of ``scales[k]`` metres, each from its own tile."""
+    out = np.zeros_like(u)
+    for k, (s, w) in enumerate(zip(scales, weights)):
+        out += w * sample(tiles[k % len(tiles)], u * (1 / s) + 37.0 * k, v * (1 / s) + 11.0 * k)
+    return out
+
+
+def _frac(x: np.ndarray) -> np.ndarray:
+    return x - np.floor(x)
+
+
+def bricks(u: np.ndarray, v: np.ndarray, length: float = 0.24, height: float = 0.075, mortar: float = 0.012) -> np.ndarray:
+    """1 on brick, 0 on mortar, in running bond."""
+    row = np.floor(v / height)
+    uu = u / length + 0.5 * (row % 2)
+    in_u = _frac(uu) * length > mortar
+    in_v = _frac(v / height) * height > mortar
+    return (in_u & in_v).astype(np.float32)
+
+
+def window_grid(u: np.ndarray, v: np.ndarray, spacing: float, floor_height: float, width: float, height: float, sill: float):
+    """(glass mask, frame mask) of a facade with windows every ``spacing`` m and floors every
+    ``floor_height`` m, the ground floor included."""
+    fu = _frac(u / spacing) * spacing - 0.5 * (spacing - width)
+    fv = _frac(v / floor_height) * floor_height - sill
+    glass = (fu > 0) & (fu < width) & (fv > 0) & (fv < height)
+    frame = (fu > -0.08) & (fu < width + 0.08) & (fv > -0.1) & (fv < height + 0.08) & ~glass
+    return glass, frame
+
+
+def tiles_pattern(u: np.ndarray, v: np.ndarray, size: float, joint: float) -> np.ndarray:
+    """1 on a square tile, 0 in its joints."""
+    return ((_frac(u / size) * size > joint) & (_frac(v / size) * size > joint)).astype(np.float32)
+
+
+def stripes(x: np.ndarray, period: float, duty: float) -> np.ndarray:
+    return (_frac(x / period) < duty).astype(np.float32)
