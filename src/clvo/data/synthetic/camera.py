@@ -35,12 +35,15 @@ class Camera:
 
 
 def kitti_camera(height: int, width: int) -> Camera:
-    """KITTI's left colour camera scaled from 1241 x 376 to ``width`` x ``height`` pixels."""
-    sy, sx = height / KITTI_SIZE[0], width / KITTI_SIZE[1]
+    """KITTI's left colour camera scaled to ``width`` pixels across, square pixels kept.
+
+    Focal length and principal point scale by width / 1241; where the aspect ratio differs from
+    KITTI's, the field of view grows or shrinks vertically about the same optical centre.
+    Pixel centres sit at integer coordinates, so scaling is about the corner (-0.5, -0.5).
+    """
+    s = width / KITTI_SIZE[1]
     K = KITTI_K.copy()
-    K[0, 0] *= sx
-    K[1, 1] *= sy
-    # Pixel centres sit at integer coordinates: scale about the image corner (-0.5, -0.5).
-    K[0, 2] = (K[0, 2] + 0.5) * sx - 0.5
-    K[1, 2] = (K[1, 2] + 0.5) * sy - 0.5
+    K[0, 0] = K[1, 1] = KITTI_K[0, 0] * s
+    K[0, 2] = (KITTI_K[0, 2] + 0.5) * s - 0.5
+    K[1, 2] = (KITTI_K[1, 2] + 0.5) * s - 0.5 + (height - KITTI_SIZE[0] * s) / 2
     return Camera(height, width, K)

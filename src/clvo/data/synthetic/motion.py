@@ -35,9 +35,10 @@ def _rot_y(yaw: np.ndarray) -> np.ndarray:
 
 
 def _smooth_noise(rng, n: int, sigma_frames: float, std: float) -> np.ndarray:
-    x = gaussian_filter1d(rng.normal(size=n + 6 * int(sigma_frames + 1)), sigma_frames, mode="wrap")
-    x = x[: n]
-    return x / (x.std() + 1e-12) * std
+    """Gaussian-smoothed white noise with standard deviation ``std`` (in expectation)."""
+    pad = 4 * int(sigma_frames + 1)
+    x = gaussian_filter1d(rng.normal(size=n + 2 * pad), sigma_frames)[pad : pad + n]
+    return x * np.sqrt(2 * np.sqrt(np.pi) * sigma_frames) * std
 
 
 def _curvature_profile(rng, total_length: float, ds: float, turn_radius: tuple[float, float], straight: tuple[float, float], curve_amp: float):

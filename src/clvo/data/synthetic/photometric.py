@@ -21,10 +21,15 @@ class Photometric:
     @staticmethod
     def drift(n: int, seed: int, exposure_std: float = 0.08, gamma_std: float = 0.04, noise_std: float = 1.5, vignetting: float = 0.0) -> "Photometric":
         rng = np.random.default_rng(seed)
+        sigma = 12.0
+        unit = np.sqrt(2 * np.sqrt(np.pi) * sigma)  # 1 / std of white noise smoothed by a Gaussian of sigma
+
         def smooth(std):
-            x = gaussian_filter1d(rng.normal(size=n + 40), 12.0)[20 : 20 + n]
-            return x / (x.std() + 1e-12) * std if n > 1 else np.zeros(n)
-        return Photometric(1.0 + smooth(exposure_std), 1.0 + smooth(gamma_std), noise_std, vignetting, seed)
+            return gaussian_filter1d(rng.normal(size=n + 80), sigma)[40 : 40 + n] * unit * std
+
+        exposure = np.clip(1.0 + smooth(exposure_std), 0.6, 1.4)
+        gamma = np.clip(1.0 + smooth(gamma_std), 0.8, 1.2)
+        return Photometric(exposure, gamma, noise_std, vignetting, seed)
 
     @staticmethod
     def none(n: int) -> "Photometric":

@@ -46,16 +46,16 @@ def _ground_street(world, X, fp):
     n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
     asphalt = 0.30 + 0.07 * n + 0.05 * _fade(fp, 0.02) * tx.sample(world.tiles[3], X[:, 0] * 60, X[:, 2] * 60)
     col = np.repeat(asphalt[:, None], 3, 1)
-    lane = (np.abs(ad - hw / 2) < 0.07) & (tx.stripes(s, 9.0, 0.4) > 0)
-    edge = np.abs(ad - (hw - 0.35)) < 0.08
-    paint = (lane | edge).astype(np.float32) * _fade(fp, 0.3)
+    lane = tx.step(0.07 - np.abs(ad - hw / 2), fp) * tx.stripes(s, 9.0, 0.4, fp)
+    edge = tx.step(0.08 - np.abs(ad - (hw - 0.35)), fp)
+    paint = np.maximum(lane, edge) * _fade(fp, 0.3)
     col = _mix(col, np.array([0.85, 0.85, 0.8], np.float32), paint)
     kerb = (ad >= hw) & (ad < hw + 0.25)
     pav = (ad >= hw + 0.25) & (ad < hw + pv)
     grass = ad >= hw + pv
     col[kerb] = (0.62 + 0.08 * n[kerb])[:, None]
     if pav.any():
-        t = tx.tiles_pattern(s[pav], d[pav], 0.5, 0.02)
+        t = tx.tiles_pattern(s[pav], d[pav], 0.5, 0.02, fp[pav])
         t = 1 - (1 - t) * _fade(fp[pav], 0.1)
         col[pav] = ((0.50 + 0.07 * n[pav]) * (0.75 + 0.25 * t))[:, None] * np.array([1.0, 0.97, 0.93], np.float32)
     if grass.any():
@@ -65,15 +65,15 @@ def _ground_street(world, X, fp):
 
 def _ground_floor(world, X, fp):
     n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
-    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.015)
+    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.015, fp)
     t = 1 - (1 - t) * _fade(fp, 0.12)
     return np.array([0.55, 0.5, 0.44], np.float32) * ((0.85 + 0.12 * n) * (0.7 + 0.3 * t))[:, None]
 
 
 def _ceiling(world, X, fp):
-    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.02)
+    t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.02, fp)
     t = 1 - (1 - t) * _fade(fp, 0.12)
-    panel = tx.tiles_pattern(X[:, 0] + 0.3, X[:, 2] + 0.3, 2.4, 1.8)
+    panel = tx.tiles_pattern(X[:, 0] + 0.3, X[:, 2] + 0.3, 2.4, 1.8, fp)
     v = (0.72 + 0.05 * _fbm(world.tiles, X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
     return np.repeat(v[:, None], 3, 1)
 
@@ -111,19 +111,19 @@ def _facade(world, obj, u, v, axis, fp):
     spacing, floor_h, kind, off = par[:, 0], par[:, 1], par[:, 2], par[:, 3]
     uo = u + off
     n = _fbm(world.tiles, uo, v, fp)
-    brick = tx.bricks(uo, v)
+    brick = tx.bricks(uo, v, fp)
     brick = 1 - (1 - brick) * _fade(fp, 0.07)
     brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(uo * (1 / 0.24)) * 3.1, np.floor(v * (1 / 0.075)) * 1.7)
-    siding = 1 - 0.25 * tx.stripes(v, 0.18, 0.15) * _fade(fp, 0.12)
+    siding = 1 - 0.25 * tx.stripes(v, 0.18, 0.15, fp) * _fade(fp, 0.12)
     tone = np.where(kind == 0, brick * brick_tone * 0.9 + (1 - brick) * 1.15, np.where(kind == 1, 1.0, siding))
     col = base * (tone * (0.88 + 0.14 * n))[:, None]
-    glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9)
+    glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9, fp)
     slot = np.floor(u / spacing)
-    door_slot = ((slot.astype(np.int32) & 3) == 1) & (v < floor_h)
+    door_slot = (((slot.astype(np.int32) & 3) == 1) & (v < floor_h)).astype(np.float32)
     du = (u - slot * spacing) - 0.5 * spacing
-    door = door_slot & (np.abs(du) < 0.6) & (v < 2.3)
-    glass &= ~door_slot
-    frame &= ~door_slot
+    door = door_slot * tx.box_coverage(du, -0.6, 0.6, fp) * tx.step(2.3 - v, fp)
+    glass *= 1 - door_slot
+    frame *= 1 - door_slot
     res = _fade(fp, 0.8)
     _blend(col, np.array([0.86, 0.86, 0.84], np.float32), frame * res)
     refl = 0.13 + 0.06 * n
@@ -140,10 +140,10 @@ def _car(world, obj, u, v, fp):
     cabin = world.f32()["param"][obj, 0] > 0.5
     n = _fbm(world.tiles, u, v, fp)
     col = base * (0.9 + 0.08 * n)[:, None]
-    window = cabin & (v > 0.08) & (v < 0.55) & (tx._frac(u / 1.1) > 0.08)
-    wheel = ~cabin & (v < 0.35)
-    col = _mix(col, np.full(3, 0.1, np.float32), window.astype(np.float32) * 0.9)
-    col = _mix(col, np.full(3, 0.06, np.float32), wheel.astype(np.float32))
+    window = cabin * tx.box_coverage(v, 0.08, 0.55, fp) * tx.box_coverage(tx._frac(u / 1.1) * 1.1, 0.09, 1.1, fp)
+    wheel = ~cabin * tx.step(0.35 - v, fp)
+    col = _mix(col, np.full(3, 0.1, np.float32), window * 0.9)
+    col = _mix(col, np.full(3, 0.06, np.float32), wheel)
     return col
 
 
@@ -153,15 +153,15 @@ def _wall(world, obj, u, v, fp):
     kind, off = par[:, 1], par[:, 2]
     n = _fbm(world.tiles, u + off, v, fp)
     col = base * (0.88 + 0.12 * n)[:, None]
-    skirt = v < 0.12
-    col[skirt] = (0.22 + 0.05 * n[skirt])[:, None]
-    door = (kind == 1) & (u > 0.3) & (u < 1.2) & (v < 2.1)
+    skirt = tx.step(0.12 - v, fp)
+    _blend(col, (0.22 + 0.05 * n)[:, None], skirt)
+    door = (kind == 1) * tx.box_coverage(u, 0.3, 1.2, fp) * tx.step(2.1 - v, fp)
     grain = 0.8 + 0.2 * tx.sample(world.tiles[2], u * 40, v * 2)
-    col = _mix(col, np.array([0.45, 0.3, 0.18], np.float32) * grain[:, None], door.astype(np.float32))
-    poster = (kind == 2) & (u > 0.4) & (u < 1.1) & (v > 1.2) & (v < 1.9)
+    col = _mix(col, np.array([0.45, 0.3, 0.18], np.float32) * grain[:, None], door)
+    poster = (kind == 2) * tx.box_coverage(u, 0.4, 1.1, fp) * tx.box_coverage(v, 1.2, 1.9, fp)
     pc = np.stack([0.5 + 0.4 * np.sin(off), 0.5 + 0.4 * np.sin(off * 1.7), 0.5 + 0.4 * np.sin(off * 2.3)], 1).astype(np.float32)
-    pcol = pc * (0.6 + 0.4 * tx.stripes(v * 3 + u, 0.25, 0.5))[:, None] * (0.9 + 0.2 * n)[:, None]
-    col = _mix(col, pcol, poster.astype(np.float32))
+    pcol = pc * (0.6 + 0.4 * tx.stripes(v * 3 + u, 0.25, 0.5, fp * 3))[:, None] * (0.9 + 0.2 * n)[:, None]
+    col = _mix(col, pcol, poster)
     return col
 
 

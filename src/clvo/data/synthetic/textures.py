@@ -46,29 +46,40 @@ def _frac(x: np.ndarray) -> np.ndarray:
     return x - np.floor(x)
 
 
-def bricks(u: np.ndarray, v: np.ndarray, length: float = 0.24, height: float = 0.075, mortar: float = 0.012) -> np.ndarray:
-    """1 on brick, 0 on mortar, in running bond."""
+def step(x: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """Pixel coverage of the region x > 0 for a pixel ``fp`` metres wide: a filtered step, so
+    that pattern edges move smoothly between frames instead of jumping a pixel at a time."""
+    return np.clip(x / fp + 0.5, 0.0, 1.0)
+
+
+def box_coverage(x: np.ndarray, lo, hi, fp: np.ndarray) -> np.ndarray:
+    """Pixel coverage of lo < x < hi."""
+    return step(x - lo, fp) * step(hi - x, fp)
+
+
+def bricks(u: np.ndarray, v: np.ndarray, fp: np.ndarray, length: float = 0.24, height: float = 0.075, mortar: float = 0.012) -> np.ndarray:
+    """Brick coverage (1 on brick, 0 on mortar) in running bond."""
     row = np.floor(v / height)
-    uu = u / length + 0.5 * (row % 2)
-    in_u = _frac(uu) * length > mortar
-    in_v = _frac(v / height) * height > mortar
-    return (in_u & in_v).astype(np.float32)
+    x = _frac(u / length + 0.5 * (row % 2)) * length
+    y = _frac(v / height) * height
+    return box_coverage(x, mortar, length, fp) * box_coverage(y, mortar, height, fp)
 
 
-def window_grid(u: np.ndarray, v: np.ndarray, spacing: float, floor_height: float, width: float, height: float, sill: float):
-    """(glass mask, frame mask) of a facade with windows every ``spacing`` m and floors every
+def window_grid(u: np.ndarray, v: np.ndarray, spacing, floor_height, width: float, height: float, sill: float, fp: np.ndarray):
+    """(glass, frame) coverages of a facade with windows every ``spacing`` m and floors every
     ``floor_height`` m, the ground floor included."""
     fu = _frac(u / spacing) * spacing - 0.5 * (spacing - width)
     fv = _frac(v / floor_height) * floor_height - sill
-    glass = (fu > 0) & (fu < width) & (fv > 0) & (fv < height)
-    frame = (fu > -0.08) & (fu < width + 0.08) & (fv > -0.1) & (fv < height + 0.08) & ~glass
-    return glass, frame
+    glass = box_coverage(fu, 0, width, fp) * box_coverage(fv, 0, height, fp)
+    outer = box_coverage(fu, -0.08, width + 0.08, fp) * box_coverage(fv, -0.1, height + 0.08, fp)
+    return glass, outer - glass
 
 
-def tiles_pattern(u: np.ndarray, v: np.ndarray, size: float, joint: float) -> np.ndarray:
-    """1 on a square tile, 0 in its joints."""
-    return ((_frac(u / size) * size > joint) & (_frac(v / size) * size > joint)).astype(np.float32)
+def tiles_pattern(u: np.ndarray, v: np.ndarray, size: float, joint: float, fp: np.ndarray) -> np.ndarray:
+    """Tile coverage (0 in the joints) of a square grid."""
+    return box_coverage(_frac(u / size) * size, joint, size, fp) * box_coverage(_frac(v / size) * size, joint, size, fp)
 
 
-def stripes(x: np.ndarray, period: float, duty: float) -> np.ndarray:
-    return (_frac(x / period) < duty).astype(np.float32)
+def stripes(x: np.ndarray, period: float, duty: float, fp: np.ndarray) -> np.ndarray:
+    """Coverage of stripes [0, duty * period) repeating every ``period`` m."""
+    return box_coverage(_frac(x / period) * period, 0.0, duty * period, fp)

@@ -152,6 +152,9 @@ def _street(world: World, rng: np.random.Generator):
             if i >= len(world.s):
                 break
             width = rng.uniform(8, 24)
+            i = int(np.searchsorted(world.s, s + width / 2))
+            if i >= len(world.s):
+                break
             depth = rng.uniform(8, 16)
             height = rng.uniform(6, 22)
             setback = hw + pv + rng.choice([0.0, 0.0, rng.uniform(0.5, 6.0)])
@@ -214,6 +217,9 @@ def _corridor(world: World, rng: np.random.Generator):
                 if i >= len(world.s):
                     break
                 length = rng.uniform(1.5, 4.0)
+                i = int(np.searchsorted(world.s, s + length / 2))
+                if i >= len(world.s):
+                    break
                 wide = layer == 0 and rng.random() < 0.15  # an opening onto a room
                 setback = world.half_width + extra + (rng.uniform(2.5, 4.5) if wide else 0.0)
                 base = world.centre[i] + side * world.normal[i] * (setback + 0.15)

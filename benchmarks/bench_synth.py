@@ -1,0 +1,61 @@
+"""``clvo synth`` throughput: frames per second at 192x640 and at the demo size, 1 and 2 worker
+processes, PNG writing included; and peak memory against sequence length (it must stay flat).
+
+Run: .venv/bin/python benchmarks/bench_synth.py
+"""
+
+import dataclasses
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import print_table  # noqa: E402
+
+from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
+
+PEAK = """
+import json, resource, sys, tempfile
+from clvo.data.synthetic import SynthConfig, generate_dataset
+n = int(sys.argv[1])
+with tempfile.TemporaryDirectory() as d:
+    generate_dataset(d, SynthConfig(sequences=["00"], frames=n, height=192, width=640), progress=False)
+print(json.dumps(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
+"""
+
+
+def fps(config: SynthConfig, workers: int) -> float:
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        m = generate_dataset(d, config, workers=workers, progress=False)
+        dt = time.perf_counter() - t0
+    return sum(s["frames"] for s in m["sequences"].values()) / dt
+
+
+def main():
+    rows = []
+    base = SynthConfig(sequences=["00", "01"], frames=100)
+    for label, h, w in (("192x640 (paper input)", 192, 640), ("128x384 (demo)", 128, 384)):
+        cfg = dataclasses.replace(base, height=h, width=w)
+        one = fps(cfg, 1)
+        two = fps(cfg, 2)
+        rows.append([label, "1", f"{one:.1f}", f"{one:.1f}", "1.00"])
+        rows.append([label, "2", f"{two:.1f}", f"{two / 2:.1f}", f"{two / one:.2f}"])
+        if h == 192:
+            extra = dataclasses.replace(cfg, depth=True, flow=True, stereo=True)
+            e = fps(extra, 1)
+            rows.append([label + " + stereo, depth, flow", "1", f"{e:.1f}", f"{e:.1f}", f"{e / one:.2f}"])
+    print_table("clvo synth, 2 sequences x 100 frames, PNGs written (frames/s)", ["size", "workers", "frames/s", "per core", "x 1 worker"], rows)
+
+    mem = []
+    for n in (50, 400):
+        out = subprocess.run([sys.executable, "-c", PEAK, str(n)], capture_output=True, text=True, check=True).stdout
+        mem.append([str(n), f"{json.loads(out):.0f}"])
+    print_table("Peak resident memory of one process rendering one 192x640 sequence (MB)", ["frames", "peak MB"], mem)
+
+
+if __name__ == "__main__":
+    main()
