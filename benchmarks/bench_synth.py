@@ -35,6 +35,18 @@ def fps(config: SynthConfig, workers: int) -> float:
     return sum(s["frames"] for s in m["sequences"].values()) / dt
 
 
+def render_only_fps(h: int, w: int, n: int = 100) -> float:
+    """Rendering and photometric effects only: no PNG encoding, no file system."""
+    from clvo.data.synthetic.generate import SequenceRenderer, occluder_at
+
+    seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=n, height=h, width=w), 0, n, Path("unused"))
+    t0 = time.perf_counter()
+    for k in range(n):
+        rgb, _ = seq.renderer.render(seq.path.poses[k], occluder_at(seq.path, k))
+        seq.photo.apply(rgb, k)
+    return n / (time.perf_counter() - t0)
+
+
 def main():
     rows = []
     base = SynthConfig(sequences=["00", "01"], frames=100)
@@ -43,6 +55,8 @@ def main():
         one = fps(cfg, 1)
         two = fps(cfg, 2)
         rows.append([label, "1", f"{one:.1f}", f"{one:.1f}", "1.00"])
+        r = render_only_fps(h, w)
+        rows.append([label + ", render only (no PNG)", "1", f"{r:.1f}", f"{r:.1f}", f"{r / one:.2f}"])
         rows.append([label, "2", f"{two:.1f}", f"{two / 2:.1f}", f"{two / one:.2f}"])
         if h == 192:
             extra = dataclasses.replace(cfg, depth=True, flow=True, stereo=True)

@@ -155,17 +155,17 @@ class SequenceRenderer:
         write_kitti_poses(self.root / "poses" / f"{self.name}.txt", self.path.poses)
 
 
-_CACHE: dict = {}
+_SEQUENCES: dict = {}
 
 
 def _render_chunk(task) -> int:
-    """Worker: render frames [start, stop) of a sequence (the world is built once per process)."""
+    """Render frames [start, stop) of a sequence. Forked workers find the sequences the parent
+    built; any other process builds its own once."""
     config, index, n_frames, root, start, stop = task
-    key = (id(config), index)
-    if key not in _CACHE:
-        _CACHE.clear()
-        _CACHE[key] = SequenceRenderer(config, index, n_frames, Path(root))
-    seq = _CACHE[key]
+    key = (root, index)
+    if key not in _SEQUENCES:
+        _SEQUENCES[key] = SequenceRenderer(config, index, n_frames, Path(root))
+    seq = _SEQUENCES[key]
     for k in range(start, stop):
         seq.render_frame(k)
     return stop - start
@@ -192,9 +192,11 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
     counts = config.frame_counts()
     manifest = {"generator": "clvo synth", "version": __version__, "seed": config.seed, "config": asdict(config), "sequences": {}}
     tasks = []
+    _SEQUENCES.clear()
     for i, (name, n) in enumerate(zip(config.sequences, counts)):
         seq = SequenceRenderer(config, i, n, out)
         seq.write_metadata()
+        _SEQUENCES[(str(out), i)] = seq
         n = len(seq.path)
         steps = np.linalg.norm(np.diff(seq.path.poses[:, :3, 3], axis=0), axis=1)
         manifest["sequences"][name] = {"frames": n, "motion": seq.path.kind, "path_length_m": round(float(steps.sum()), 3)}
@@ -211,6 +213,7 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
             for done in pool.imap_unordered(_render_chunk, tasks):
                 bar.update(done)
     bar.close()
+    _SEQUENCES.clear()
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     return manifest
 

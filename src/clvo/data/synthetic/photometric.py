@@ -9,6 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
+LUT_SIZE = 4096
+NOISE_POOL = 1 << 21
+
 
 @dataclass
 class Photometric:
@@ -36,16 +39,30 @@ class Photometric:
         return Photometric(np.ones(n), np.ones(n), 0.0, 0.0, 0)
 
     def apply(self, linear_rgb: np.ndarray, frame: int, vignette: np.ndarray | None = None) -> np.ndarray:
-        """(H, W, 3) linear RGB in [0, 1] -> uint8 RGB of frame ``frame``."""
-        img = linear_rgb * np.float32(self.exposure[frame])
+        """(H, W, 3) linear RGB in [0, 1] -> uint8 RGB of frame ``frame``.
+
+        Exposure and gamma go through a 4096-entry table; the sensor noise is a window, at a
+        per-frame seeded offset, into a pool of Gaussian samples drawn once per sequence.
+        """
+        img = linear_rgb
         if vignette is not None and self.vignetting > 0:
-            img *= vignette[..., None]
-        np.clip(img, 0.0, 1.0, out=img)
-        img = img ** np.float32(1.0 / (2.2 * self.gamma[frame])) * np.float32(255.0)
+            img = img * vignette[..., None]
+        lin = np.linspace(0.0, 1.0, LUT_SIZE, dtype=np.float64)
+        lut = (np.clip(lin * self.exposure[frame], 0, 1) ** (1.0 / (2.2 * self.gamma[frame])) * 255.0 + 0.5).astype(np.float32)
+        idx = np.clip(img * np.float32(LUT_SIZE - 1) + np.float32(0.5), 0, LUT_SIZE - 1).astype(np.int16)
+        out = lut[idx]
         if self.noise_std > 0:
-            rng = np.random.default_rng([self.seed, frame])
-            img += rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.noise_std)
-        return np.clip(img + 0.5, 0, 255).astype(np.uint8)
+            pool = self._pool()
+            start = int(np.random.default_rng([self.seed, frame]).integers(0, len(pool) - out.size))
+            out += pool[start : start + out.size].reshape(out.shape)
+        return np.clip(out, 0, 255).astype(np.uint8)
+
+    def _pool(self) -> np.ndarray:
+        pool = getattr(self, "_noise_pool", None)
+        if pool is None:
+            pool = np.random.default_rng([self.seed, 2**31]).standard_normal(NOISE_POOL, dtype=np.float32) * np.float32(self.noise_std)
+            self._noise_pool = pool
+        return pool
 
 
 def vignette(height: int, width: int, strength: float) -> np.ndarray:

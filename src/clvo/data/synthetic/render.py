@@ -175,7 +175,7 @@ class Renderer:
 
     def shade(self, hits: Hits, T_wc: np.ndarray) -> np.ndarray:
         """(H, W, 3) linear RGB in [0, 1]."""
-        return shading.shade(self.world, self.camera, self.box_R, hits, T_wc)
+        return shading.shade(self.world, self.camera, hits, T_wc)
 
     def render(self, T_wc: np.ndarray, occluder=None) -> tuple[np.ndarray, Hits]:
         hits = self.cast(T_wc, occluder)

@@ -44,7 +44,7 @@ def _ground_street(world, X, fp):
     ad = np.abs(d)
     hw, pv = world.half_width, world.pavement
     n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
-    asphalt = 0.30 + 0.07 * n + 0.05 * _fade(fp, 0.02) * tx.sample(world.tiles[3], X[:, 0] * 60, X[:, 2] * 60)
+    asphalt = 0.30 + 0.08 * n
     col = np.repeat(asphalt[:, None], 3, 1)
     lane = tx.step(0.07 - np.abs(ad - hw / 2), fp) * tx.stripes(s, 9.0, 0.4, fp)
     edge = tx.step(0.08 - np.abs(ad - (hw - 0.35)), fp)
@@ -78,18 +78,16 @@ def _ceiling(world, X, fp):
     return np.repeat(v[:, None], 3, 1)
 
 
-def _box_local(world, box_R, obj, X):
-    """Hit points in their box's frame, face coordinates (u along the face, v height above the
-    box's bottom) and the world normal of the face hit. Boxes turn about the vertical only."""
-    b = world.f32()
-    c, s = b["cos"][obj], b["sin"][obj]
-    ctr = b["center"][obj]
-    rx, ry, rz = X[:, 0] - ctr[:, 0], X[:, 1] - ctr[:, 1], X[:, 2] - ctr[:, 2]
+def _box_local(row, X):
+    """Hit points in their box's frame (``row``: the box table gathered per pixel), face
+    coordinates (u along the face, v height above the box's bottom) and the world normal of the
+    face hit. Boxes turn about the vertical only."""
+    c, s = row[:, 0], row[:, 1]
+    rx, ry, rz = X[:, 0] - row[:, 2], X[:, 1] - row[:, 3], X[:, 2] - row[:, 4]
+    hx, hy, hz = row[:, 5], row[:, 6], row[:, 7]
     px = c * rx - s * rz
     pz = s * rx + c * rz
-    py = ry
-    h = b["half"][obj]
-    ax, ay, az = np.abs(px) / h[:, 0], np.abs(py) / h[:, 1], np.abs(pz) / h[:, 2]
+    ax, ay, az = np.abs(px) / hx, np.abs(ry) / hy, np.abs(pz) / hz
     on_x = (ax >= ay) & (ax >= az)
     on_y = ~on_x & (ay >= az)
     on_z = ~on_x & ~on_y
@@ -98,19 +96,17 @@ def _box_local(world, box_R, obj, X):
     normal = np.empty_like(X)
     normal[:, 0] = np.where(on_x, c * sx, np.where(on_z, s * sz, 0))
     normal[:, 2] = np.where(on_x, -s * sx, np.where(on_z, c * sz, 0))
-    normal[:, 1] = np.where(on_y, np.sign(py), 0)
-    u = np.where(on_x, pz + h[:, 2], px + h[:, 0])
-    v = h[:, 1] - py
+    normal[:, 1] = np.where(on_y, np.sign(ry), 0)
+    u = np.where(on_x, pz + hz, px + hx)
+    v = hy - ry
     return u, v, axis, normal
 
 
-def _facade(world, obj, u, v, axis, fp):
-    b = world.f32()
-    base = b["color"][obj]
-    par = b["param"][obj]
-    spacing, floor_h, kind, off = par[:, 0], par[:, 1], par[:, 2], par[:, 3]
+def _facade(world, row, u, v, axis, fp):
+    base = row[:, 8:11]
+    spacing, floor_h, kind, off = row[:, 11], row[:, 12], row[:, 13], row[:, 14]
     uo = u + off
-    n = _fbm(world.tiles, uo, v, fp)
+    n = _fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
     brick = tx.bricks(uo, v, fp)
     brick = 1 - (1 - brick) * _fade(fp, 0.07)
     brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(uo * (1 / 0.24)) * 3.1, np.floor(v * (1 / 0.075)) * 1.7)
@@ -125,19 +121,22 @@ def _facade(world, obj, u, v, axis, fp):
     glass *= 1 - door_slot
     frame *= 1 - door_slot
     res = _fade(fp, 0.8)
-    _blend(col, np.array([0.86, 0.86, 0.84], np.float32), frame * res)
+    f, g, dr = frame * res, glass * res, door * res  # disjoint regions: one blend for all three
     refl = 0.13 + 0.06 * n
-    _blend(col, np.stack([refl, refl * 1.1, refl * 1.3], 1), glass * res)
-    _blend(col, np.array([0.28, 0.17, 0.1], np.float32) * (0.85 + 0.15 * n)[:, None], door * res)
+    wood = 0.85 + 0.15 * n
+    col *= (1 - f - g - dr)[:, None]
+    col[:, 0] += f * 0.86 + g * refl + dr * (0.28 * wood)
+    col[:, 1] += f * 0.86 + g * (refl * 1.1) + dr * (0.17 * wood)
+    col[:, 2] += f * 0.84 + g * (refl * 1.3) + dr * (0.1 * wood)
     roof = axis == 1
     col[roof] = (0.35 + 0.05 * n[roof])[:, None]
     return col
 
 
-def _car(world, obj, u, v, fp):
+def _car(world, row, u, v, fp):
     """Body (param 0 = 0: wheels and sills below 0.35 m) or cabin (param 0 = 1: side windows)."""
-    base = world.f32()["color"][obj]
-    cabin = world.f32()["param"][obj, 0] > 0.5
+    base = row[:, 8:11]
+    cabin = row[:, 11] > 0.5
     n = _fbm(world.tiles, u, v, fp)
     col = base * (0.9 + 0.08 * n)[:, None]
     window = cabin * tx.box_coverage(v, 0.08, 0.55, fp) * tx.box_coverage(tx._frac(u / 1.1) * 1.1, 0.09, 1.1, fp)
@@ -147,10 +146,9 @@ def _car(world, obj, u, v, fp):
     return col
 
 
-def _wall(world, obj, u, v, fp):
-    base = world.f32()["color"][obj]
-    par = world.f32()["param"][obj]
-    kind, off = par[:, 1], par[:, 2]
+def _wall(world, row, u, v, fp):
+    base = row[:, 8:11]
+    kind, off = row[:, 12], row[:, 13]
     n = _fbm(world.tiles, u + off, v, fp)
     col = base * (0.88 + 0.12 * n)[:, None]
     skirt = tx.step(0.12 - v, fp)
@@ -165,7 +163,7 @@ def _wall(world, obj, u, v, fp):
     return col
 
 
-def shade(world, camera, box_R, hits, T_wc) -> np.ndarray:
+def shade(world, camera, hits, T_wc) -> np.ndarray:
     H, W = hits.depth.shape
     mat = hits.material.ravel()
     depth = hits.depth.ravel()
@@ -198,26 +196,25 @@ def shade(world, camera, box_R, hits, T_wc) -> np.ndarray:
     bsel = sel[hits.obj.ravel()[sel] < n_box]
     if len(bsel):
         obj = hits.obj.ravel()[bsel]
-        u, v, axis, normal = _box_local(world, box_R, obj, X[bsel])
+        row = world.f32()["table"][obj]
+        u, v, axis, normal = _box_local(row, X[bsel])
         db = dn[bsel]
         cos = np.abs(normal[:, 0] * db[:, 0] + normal[:, 1] * db[:, 1] + normal[:, 2] * db[:, 2])
         fp = depth[bsel] / f / np.maximum(cos, 0.08)
-        col = np.zeros((len(bsel), 3), np.float32)
+        col = np.empty((len(bsel), 3), np.float32)
         m = mat[bsel]
-        for code, fn in ((FACADE, _facade), (CAR, None), (WALL, None)):
-            k = m == code
-            if not k.any():
+        for code, fn in ((FACADE, _facade), (CAR, _car), (WALL, _wall)):
+            k = np.flatnonzero(m == code)
+            if len(k) == 0:
                 continue
             if code == FACADE:
-                col[k] = _facade(world, obj[k], u[k], v[k], axis[k], fp[k])
-            elif code == CAR:
-                col[k] = _car(world, obj[k], u[k], v[k], fp[k])
+                col[k] = _facade(world, row[k], u[k], v[k], axis[k], fp[k])
             else:
-                col[k] = _wall(world, obj[k], u[k], v[k], fp[k])
-        k = (m == POLE) | (m == TRUNK)
-        if k.any():
+                col[k] = fn(world, row[k], u[k], v[k], fp[k])
+        k = np.flatnonzero((m == POLE) | (m == TRUNK))
+        if len(k):
             n = _fbm(world.tiles, u[k] * 3, v[k], fp[k])
-            col[k] = world.f32()["color"][obj[k]] * (0.8 + 0.2 * n)[:, None]
+            col[k] = row[k, 8:11] * (0.8 + 0.2 * n)[:, None]
         out[bsel] = col * _lambert(normal)[:, None]
 
     ssel = sel[hits.obj.ravel()[sel] >= n_box]

@@ -64,6 +64,9 @@ class World:
                 "sin": np.sin(self.box_yaw).astype(np.float32),
                 "color": self.box_color.astype(np.float32),
                 "param": self.box_param.astype(np.float32),
+                # One row per box, gathered once per pixel: cos, sin, centre (3), half (3), colour (3), param (4).
+                "table": np.column_stack([np.cos(self.box_yaw), np.sin(self.box_yaw), self.box_center, self.box_half, self.box_color, self.box_param]).astype(np.float32)
+                if len(self.box_yaw) else np.zeros((0, 15), np.float32),
             }
             self._f32 = cache
         return cache
