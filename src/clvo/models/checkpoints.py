@@ -1,0 +1,86 @@
+"""NVIDIA FlowNet2 checkpoints: load them as clvo modules, or copy FlowNet2-CSS into CL-VO."""
+
+from pathlib import Path
+
+import torch
+
+from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S
+from .vo import CLVO
+
+
+def read_state_dict(path_or_state) -> dict:
+    """A state dict from a ``.pth.tar`` ({'state_dict': ...}) or a bare state dict (file or dict)."""
+    if isinstance(path_or_state, (str, Path)):
+        path = Path(path_or_state)
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such checkpoint")
+        try:
+            obj = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:  # unpickling errors carry the reason
+            raise ValueError(f"{path}: not a readable PyTorch checkpoint ({exc})") from None
+    else:
+        obj = path_or_state
+    if isinstance(obj, dict) and "state_dict" in obj:
+        obj = obj["state_dict"]
+    if not isinstance(obj, dict) or not all(isinstance(v, torch.Tensor) for v in obj.values()):
+        raise ValueError("checkpoint holds no state dict of tensors")
+    return {k.removeprefix("module."): v for k, v in obj.items()}
+
+
+def flownet2_class(state: dict):
+    """The wrapper class whose parameter names these are."""
+    if any(k.startswith("flownets_2.") for k in state):
+        return FlowNet2CSS
+    if any(k.startswith("flownets_1.") for k in state):
+        return FlowNet2CS
+    if "conv_redir.0.weight" in state:
+        return FlowNet2C
+    if "conv1.0.weight" in state and state["conv1.0.weight"].shape[1] == 6:
+        return FlowNet2S
+    prefixes = sorted({k.split(".")[0] for k in state})[:8]
+    raise ValueError(f"not a FlowNet2-C, -S, -CS or -CSS state dict (top-level names: {prefixes})")
+
+
+def _load_strict(module: torch.nn.Module, state: dict, what: str) -> None:
+    own = module.state_dict()
+    missing = [k for k in own if k not in state]
+    unexpected = [k for k in state if k not in own]
+    shape = [f"{k}: checkpoint {tuple(state[k].shape)} vs model {tuple(own[k].shape)}" for k in own if k in state and state[k].shape != own[k].shape]
+    if missing or unexpected or shape:
+        parts = []
+        if missing:
+            parts.append(f"missing {len(missing)} keys (e.g. {missing[:3]})")
+        if unexpected:
+            parts.append(f"unexpected {len(unexpected)} keys (e.g. {unexpected[:3]})")
+        if shape:
+            parts.append(f"{len(shape)} shape mismatches (e.g. {shape[:2]})")
+        raise ValueError(f"{what}: " + "; ".join(parts))
+    module.load_state_dict(state, strict=True)
+
+
+def load_flownet2(path_or_state):
+    """NVIDIA's FlowNet2-C/-S/-CS/-CSS checkpoint as the matching clvo module, in eval mode.
+
+    Its forward takes NVIDIA's layout (B, 3, 2, H, W) in 0..255 and returns the flow (B, 2, H, W)
+    in pixels.
+    """
+    state = read_state_dict(path_or_state)
+    cls = flownet2_class(state)
+    model = cls()
+    _load_strict(model, state, f"{cls.__name__} checkpoint")
+    return model.eval()
+
+
+def copy_flownet2css_into_clvo(model: CLVO, path_or_state) -> list[str]:
+    """Start CL-VO's flow cascade from FlowNet2-CSS weights (all of C and S1, S2's encoder).
+
+    Returns the keys copied. The model must have NVIDIA's widths (``size='full'``).
+    """
+    state = read_state_dict(path_or_state)
+    if flownet2_class(state) is not FlowNet2CSS:
+        raise ValueError("CL-VO's cascade starts from a FlowNet2-CSS checkpoint")
+    own = {k: v for k, v in model.state_dict().items() if k.split(".")[0] in ("flownetc", "flownets_1", "flownets_2")}
+    subset = {k: state[k] for k in own if k in state}
+    flow = torch.nn.ModuleDict({"flownetc": model.flownetc, "flownets_1": model.flownets_1, "flownets_2": model.flownets_2})
+    _load_strict(flow, subset, "FlowNet2-CSS into CL-VO")
+    return sorted(subset)

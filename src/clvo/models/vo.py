@@ -1,0 +1,105 @@
+"""CL-VO (the paper's Fig. 1) and DeepVO (Wang et al. 2017): image sequences to relative poses.
+
+Both map normalised images (B, T+1, 3, H, W) to relative poses (B, T, 6) (paper Eq. 2): every
+consecutive pair goes through a CNN as one batch, the features through the pose regressor.
+``step(frame)`` streams one frame at a time, carrying the LSTM state, with the same result.
+"""
+
+import torch
+import torch.nn as nn
+
+from .config import ModelConfig
+from .flownet import DIV_FLOW, FlowNetC, FlowNetS, StageInput, upsample4
+from .pose_regressor import PoseRegressor
+
+
+class _SequenceVO(nn.Module):
+    """Pairs -> features -> LSTM; subclasses define ``pair_features``."""
+
+    def __init__(self, config: ModelConfig, feature_channels: int):
+        super().__init__()
+        self.config = config
+        n_features = feature_channels * (config.height // 64) * (config.width // 64)
+        self.regressor = PoseRegressor(n_features, config.lstm_hidden, config.lstm_layers, config.dropout)
+        self._last = None
+        self._state = None
+
+    def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def _check(self, images: torch.Tensor) -> None:
+        if images.dim() != 5 or images.shape[2] != 3 or images.shape[1] < 2:
+            raise ValueError(f"images must be (B, T+1, 3, H, W) with T >= 1, got {tuple(images.shape)}")
+        if images.shape[-2:] != (self.config.height, self.config.width):
+            raise ValueError(f"images are {images.shape[-2]}x{images.shape[-1]}, the model takes {self.config.height}x{self.config.width}")
+
+    def forward(self, images: torch.Tensor, state=None, return_state: bool = False):
+        self._check(images)
+        B, T1 = images.shape[:2]
+        pairs = torch.cat([images[:, :-1], images[:, 1:]], 2).flatten(0, 1)
+        feats = self.pair_features(pairs).reshape(B, T1 - 1, -1)
+        poses, state = self.regressor(feats, state)
+        return (poses, state) if return_state else poses
+
+    def reset(self) -> None:
+        self._last, self._state = None, None
+
+    @torch.no_grad()
+    def step(self, frame: torch.Tensor) -> torch.Tensor | None:
+        """Feed one normalised frame (B, 3, H, W); returns the pose of it relative to the previous
+        frame (B, 6), or None for the first frame. Memory is constant in sequence length."""
+        if self._last is None:
+            self._last = frame
+            return None
+        poses, self._state = self.forward(torch.stack([self._last, frame], 1), self._state, return_state=True)
+        self._last = frame
+        return poses[:, 0]
+
+
+class CLVO(_SequenceVO):
+    """FlowNet2-C -> FlowNet2-S -> FlowNet2-S without refinement, its conv6_1 features into two
+    LSTM layers and a fully connected layer. Sub-module names equal FlowNet2-CSS's, so its
+    weights copy in key by key (``clvo.models.checkpoints``)."""
+
+    def __init__(self, config: ModelConfig):
+        w = config.width_mult
+        flownetc = FlowNetC(w, config.max_displacement, config.stride2, config.corr_impl)
+        super().__init__(config, flownetc.conv6_1[0].out_channels)
+        self.flownetc = flownetc
+        self.stage_input = StageInput()
+        self.flownets_1 = FlowNetS(12, w)
+        self.flownets_2 = FlowNetS(12, w, decoder=False)
+        if config.freeze_flow:
+            self.freeze_flow()
+
+    def flow_modules(self):
+        return [self.flownetc, self.flownets_1, self.flownets_2]
+
+    def freeze_flow(self, frozen: bool = True) -> None:
+        for m in self.flow_modules():
+            m.requires_grad_(not frozen)
+
+    def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
+        flow = upsample4(self.flownetc(pairs)[0] * DIV_FLOW)
+        flow = upsample4(self.flownets_1(self.stage_input(pairs, flow))[0] * DIV_FLOW)
+        return self.flownets_2.encode(self.stage_input(pairs, flow)).flatten(1)
+
+
+class DeepVO(_SequenceVO):
+    """DeepVO: FlowNetS's encoder conv1..conv6 on the stacked pair (6 channels), two LSTM layers,
+    dropout and a fully connected layer (Wang et al., ICRA 2017)."""
+
+    def __init__(self, config: ModelConfig):
+        encoder = FlowNetS(6, config.width_mult, decoder=False, conv6_1=False)
+        super().__init__(config, encoder.out_channels)
+        self.encoder = encoder
+
+    def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
+        return self.encoder.encode(pairs).flatten(1)
+
+
+def build_model(config: ModelConfig) -> _SequenceVO:
+    models = {"clvo": CLVO, "deepvo": DeepVO}
+    if config.name not in models:
+        raise ValueError(f"model must be one of {sorted(models)}, got {config.name!r}")
+    return models[config.name](config)
