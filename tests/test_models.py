@@ -209,7 +209,8 @@ def test_clvo_starts_from_flownet2css_weights(ref):
     sd = ref["regen"](ref["keys"]["FlowNet2CSS"]["keys"])
     copied = copy_flownet2css_into_clvo(model, sd)
     assert "flownets_2.conv6_1.0.weight" in copied and not any("predict_flow" in k and k.startswith("flownets_2") for k in copied)
-X
+    # S2's decoder is not used: deconv5..2 (8 keys), predict_flow6..2 (10), upsampled_flow (4, weight only).
+    assert len(copied) == 132 - 22
     css = regen_model(ref, "FlowNet2CSS")
     got = {}
     _capture(css.flownets_2.conv6_1, got, "c61")
