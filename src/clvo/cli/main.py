@@ -4,9 +4,10 @@ never imports torch and starts in well under a second."""
 import argparse
 import sys
 
-from . import metrics, synth
+from . import eval as eval_cmd
+from . import infer, metrics, synth, train
 
-COMMANDS = {"metrics": metrics, "synth": synth}
+COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer}
 
 
 def build_parser() -> argparse.ArgumentParser:

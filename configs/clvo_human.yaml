@@ -1,0 +1,16 @@
+# CL-VO on human-motion data (helmet camera, every 6th frame): delta / zeta = 1 / 0.001.
+model:
+  name: clvo
+  size: full
+  height: 192
+  width: 256
+data:
+  root: runs/walk
+  train: ["00", "01", "02"]
+  val: ["03"]
+loss:
+  delta: 1.0
+  zeta: 0.001
+curriculum:
+  preset: ga-cl
+out: runs/clvo_human

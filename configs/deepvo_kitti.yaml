@@ -1,0 +1,22 @@
+# DeepVO on KITTI with the relative loss only (the baseline); curriculum=ga-cl gives DeepVO+GA-CL.
+model:
+  name: deepvo
+  size: full
+data:
+  root: data/kitti_odometry
+  train: ["00", "01", "02", "08", "09"]
+  val: ["03", "04", "05", "06", "07", "10"]
+  per_sequence: 10
+  min_len: 5
+  max_len: 10
+  batch_size: 4
+loss:
+  delta: 1.0
+  zeta: 100.0
+curriculum:
+  preset: relative
+  window: 2
+  max_epochs: 200
+  patience: 10
+lr: 0.001
+out: runs/deepvo_kitti

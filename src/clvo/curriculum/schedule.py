@@ -1,0 +1,88 @@
+"""Curriculum stages and the rule that moves between them.
+
+A stage is (alpha, w, max_epochs, patience). The next stage starts when the validation loss has
+not improved for ``patience`` epochs, or after ``max_epochs`` epochs in the stage, from the best
+weights of the stage so far (the caller restores them when ``update`` says so). Optionally alpha
+ramps linearly from the previous stage's value over ``ramp_epochs`` epochs.
+"""
+
+from dataclasses import asdict, dataclass, field
+
+
+@dataclass
+class Stage:
+    alpha: float
+    window: int
+    max_epochs: int = 200
+    patience: int = 10
+
+
+def preset(name: str, window: int = 2, max_epochs: int = 200, patience: int = 10) -> list[Stage]:
+    """The paper's schedules: ``ga-cl`` alpha 1 -> 0.5 -> 0.1 (KITTI, w = 2), ``anti`` the same
+    stages reversed, ``relative`` alpha = 1 throughout, ``bounded`` w = 2 and alpha = 0.5
+    throughout (the ablation of Fig. 7)."""
+    alphas = {"ga-cl": (1.0, 0.5, 0.1), "anti": (0.1, 0.5, 1.0), "relative": (1.0, 1.0, 1.0), "bounded": (0.5, 0.5, 0.5)}
+    if name not in alphas:
+        raise ValueError(f"curriculum must be one of {sorted(alphas)}, got {name!r}")
+    w = 2 if name == "bounded" else window
+    return [Stage(a, w, max_epochs, patience) for a in alphas[name]]
+
+
+PRESETS = ("ga-cl", "anti", "relative", "bounded")
+
+
+@dataclass
+class Curriculum:
+    stages: list[Stage]
+    ramp_epochs: int = 0
+    stage: int = 0
+    epoch_in_stage: int = 0
+    best_loss: float = float("inf")
+    since_best: int = 0
+    finished: bool = False
+    history: list = field(default_factory=list)
+
+    @property
+    def current(self) -> Stage:
+        return self.stages[self.stage]
+
+    @property
+    def window(self) -> int:
+        return self.current.window
+
+    @property
+    def alpha(self) -> float:
+        """The stage's alpha, or on the way to it while ramping from the previous stage."""
+        a = self.current.alpha
+        if self.ramp_epochs > 0 and self.stage > 0 and self.epoch_in_stage < self.ramp_epochs:
+            prev = self.stages[self.stage - 1].alpha
+            return prev + (a - prev) * (self.epoch_in_stage + 1) / (self.ramp_epochs + 1)
+        return a
+
+    def update(self, val_loss: float) -> dict:
+        """Record one epoch's validation loss. Returns {"improved", "advance", "finished"}: on
+        ``advance`` the caller restores the best weights of the stage just ended."""
+        self.epoch_in_stage += 1
+        improved = val_loss < self.best_loss
+        if improved:
+            self.best_loss, self.since_best = val_loss, 0
+        else:
+            self.since_best += 1
+        self.history.append({"stage": self.stage, "epoch_in_stage": self.epoch_in_stage, "val_loss": val_loss, "improved": improved})
+        done = self.since_best >= self.current.patience or self.epoch_in_stage >= self.current.max_epochs
+        advance = done and self.stage + 1 < len(self.stages)
+        if done and not advance:
+            self.finished = True
+        if advance:
+            self.stage += 1
+            self.epoch_in_stage, self.best_loss, self.since_best = 0, float("inf"), 0
+        return {"improved": improved, "advance": advance, "finished": self.finished}
+
+    def state_dict(self) -> dict:
+        return asdict(self)
+
+    @staticmethod
+    def from_state(state: dict) -> "Curriculum":
+        state = dict(state)
+        stages = [Stage(**s) for s in state.pop("stages")]
+        return Curriculum(stages, **state)

@@ -1,0 +1,1 @@
+"""Training with PyTorch Lightning (imported only here and only when a command trains)."""

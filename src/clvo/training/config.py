@@ -1,0 +1,92 @@
+"""Typed run configuration, read from YAML and overridden from the command line (OmegaConf).
+
+The defaults are the paper's KITTI settings (Sec. IV-D): Adam at 1e-3, dropout 0.2,
+delta / zeta = 1 / 100, 10 random sub-trajectories per training sequence per epoch, the GA-CL
+curriculum alpha 1 -> 0.5 -> 0.1 with w = 2 and up to 200 epochs a stage.
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from ..models.config import SIZES, ModelConfig
+
+
+@dataclass
+class DataConfig:
+    root: str = "runs/synth-demo"
+    train: list[str] = field(default_factory=lambda: ["00", "01", "02", "08", "09"])
+    val: list[str] = field(default_factory=lambda: ["03", "04", "05", "06", "07", "10"])
+    camera: str = "auto"
+    per_sequence: int = 10
+    min_len: int = 5
+    max_len: int = 10
+    val_len: int = 20
+    batch_size: int = 4
+    num_workers: int = 0
+    cache_dir: str = "runs/cache"
+    normalize_std: bool = False
+
+
+@dataclass
+class LossConfig:
+    delta: float = 1.0
+    zeta: float = 100.0
+
+
+@dataclass
+class CurriculumConfig:
+    preset: str = "ga-cl"
+    window: int = 2
+    max_epochs: int = 200
+    patience: int = 10
+    ramp_epochs: int = 0
+
+
+@dataclass
+class TrainConfig:
+    model: ModelConfig = field(default_factory=ModelConfig)
+    data: DataConfig = field(default_factory=DataConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    lr: float = 1e-3
+    seed: int = 0
+    out: str = "runs/train"
+    accelerator: str = "auto"
+    devices: str = "auto"
+    strategy: str = "auto"
+    num_nodes: int = 1
+    max_batches_per_epoch: int = 0  # 0 = all
+    flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
+    progress: bool = True
+
+
+def load_config(path: str | None = None, overrides: list[str] | None = None) -> TrainConfig:
+    """Defaults < YAML file < ``key=value`` overrides. ``model.size=tiny`` applies that size's
+    settings before any explicit ``model.*`` key; ``curriculum=NAME`` selects a preset."""
+    base = OmegaConf.structured(TrainConfig)
+    layers = [OmegaConf.load(path)] if path else []
+    dotlist = []
+    for o in overrides or []:
+        if "=" not in o:
+            raise ValueError(f"override {o!r} is not key=value")
+        k, v = o.split("=", 1)
+        dotlist.append(f"curriculum.preset={v}" if k == "curriculum" else o)
+    layers.append(OmegaConf.from_dotlist(dotlist))
+    merged = OmegaConf.merge(base, *layers)
+    size = merged.model.size
+    if size not in SIZES:
+        raise ValueError(f"model.size must be one of {sorted(SIZES)}, got {size!r}")
+    sized = OmegaConf.merge(base, {"model": SIZES[size]}, *layers)
+    cfg: TrainConfig = OmegaConf.to_object(sized)
+    if cfg.model.height % 64 or cfg.model.width % 64:
+        raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
+    return cfg
+
+
+def save_config(cfg: TrainConfig, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+    return path

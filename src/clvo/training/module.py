@@ -1,0 +1,109 @@
+"""The LightningModule: a VO model trained with the bounded loss under the curriculum."""
+
+import math
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+
+from ..curriculum import Curriculum, preset
+from ..evaluation.kitti_devkit import mean_errors, segment_errors
+from ..losses import bounded_pose_loss_terms
+from ..models import build_model
+from .config import TrainConfig
+from .predict import predict_relative, trajectory_from_relative
+
+
+def atomic_torch_save(obj, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(obj, tmp)
+    tmp.replace(path)
+
+
+class VOModule(L.LightningModule):
+    def __init__(self, cfg: TrainConfig, normalizer_state: dict | None = None, val_sequences=None):
+        super().__init__()
+        self.cfg = cfg
+        self.model = build_model(cfg.model)
+        c = cfg.curriculum
+        self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience), ramp_epochs=c.ramp_epochs)
+        self.normalizer_state = normalizer_state
+        self.val_sequences = val_sequences or []
+        self._val_losses: list[torch.Tensor] = []
+        self.stage_best_path = Path(cfg.out) / "stage_best.pt"
+
+    # -- the loop ---------------------------------------------------------------------------
+    def configure_optimizers(self):
+        return torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.cfg.lr)
+
+    def on_train_epoch_start(self):
+        torch.manual_seed(self.cfg.seed * 100003 + self.current_epoch)
+        ds = self.trainer.train_dataloader.dataset
+        ds.set_epoch(self.current_epoch)
+
+    def _loss(self, batch):
+        images, targets = batch
+        pred = self.model(images)
+        return bounded_pose_loss_terms(pred, targets, self.curriculum.alpha, self.curriculum.window, self.cfg.loss.delta, self.cfg.loss.zeta)
+
+    def training_step(self, batch, batch_idx):
+        terms = self._loss(batch)
+        self.log_dict({"train/loss": terms.total, "train/rel": terms.rel, "train/com": terms.com}, prog_bar=False, on_epoch=True, on_step=False, batch_size=batch[0].shape[0])
+        return terms.total
+
+    def validation_step(self, batch, batch_idx):
+        terms = self._loss(batch)
+        self.log("val/loss", terms.total, prog_bar=True, on_epoch=True, batch_size=batch[0].shape[0], sync_dist=True)
+        self._val_losses.append(terms.total.detach())
+
+    def on_validation_epoch_end(self):
+        if self.trainer.sanity_checking:
+            return
+        val_loss = float(self.trainer.callback_metrics["val/loss"])
+        metrics = self.trajectory_metrics()
+        self.log_dict({"val/t_err_pct": metrics[0], "val/r_err_deg_per_100m": metrics[1],
+                       "curriculum/alpha": float(self.curriculum.alpha), "curriculum/window": float(self.curriculum.window),
+                       "curriculum/stage": float(self.curriculum.stage)}, sync_dist=True)
+        step = self.curriculum.update(val_loss)
+        if self.trainer.is_global_zero and step["improved"]:
+            self.stage_best_path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_torch_save(self.model.state_dict(), self.stage_best_path)
+        if step["advance"]:
+            self.trainer.strategy.barrier()
+            self.model.load_state_dict(torch.load(self.stage_best_path, map_location=self.device, weights_only=True))
+        if step["finished"]:
+            self.trainer.should_stop = True
+
+    def trajectory_metrics(self) -> tuple[float, float]:
+        """Pooled devkit t_err (%) and r_err (deg/100 m) of whole validation sequences."""
+        from ..data.subtrajectories import Normalizer
+
+        if not self.val_sequences:
+            return math.nan, math.nan
+        norm = Normalizer.from_state(self.normalizer_state)
+        segs = []
+        for s in self.val_sequences:
+            est = trajectory_from_relative(predict_relative(self.model, s.frames, norm))
+            segs.append(segment_errors(s.poses, est))
+        from ..evaluation.kitti_devkit import SegmentErrors
+
+        m = mean_errors(SegmentErrors.concatenate(segs))
+        if m is None:
+            return math.nan, math.nan
+        return m[0] * 100.0, float(np.degrees(m[1]) * 100.0)
+
+    # -- checkpoints ------------------------------------------------------------------------
+    def on_save_checkpoint(self, checkpoint):
+        from omegaconf import OmegaConf
+
+        checkpoint["clvo"] = {
+            "curriculum": self.curriculum.state_dict(),
+            "normalizer": self.normalizer_state,
+            "config": OmegaConf.to_container(OmegaConf.structured(self.cfg)),
+        }
+
+    def on_load_checkpoint(self, checkpoint):
+        state = checkpoint["clvo"]
+        self.curriculum = Curriculum.from_state(state["curriculum"])
+        self.normalizer_state = state["normalizer"]

@@ -1,0 +1,84 @@
+"""``clvo train``: data, module, trainer, resume. Lightning does the loop, checkpointing,
+logging, progress bars and DDP (start several processes with ``torchrun``)."""
+
+import os
+from pathlib import Path
+
+import lightning as L
+import torch
+from lightning.pytorch.callbacks import ModelCheckpoint
+from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
+from lightning.pytorch.plugins.io import TorchCheckpointIO
+from torch.utils.data import DataLoader
+
+from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
+from .config import TrainConfig, save_config
+from .data import fit_normalizer, load_sequences
+from .module import VOModule
+
+
+class AtomicCheckpointIO(TorchCheckpointIO):
+    """Write to a temporary file, then rename: a kill never leaves a half-written checkpoint."""
+
+    def save_checkpoint(self, checkpoint, path, storage_options=None):
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        torch.save(checkpoint, tmp)
+        os.replace(tmp, path)
+
+
+def build(cfg: TrainConfig):
+    d, m = cfg.data, cfg.model
+    train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
+    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
+    normalizer = fit_normalizer(train, d.normalize_std)
+    train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed)
+    val_ds = Windows(val, normalizer, d.val_len)
+    module = VOModule(cfg, normalizer.state(), val)
+    if cfg.flownet2_css:
+        from ..models import copy_flownet2css_into_clvo
+
+        copy_flownet2css_into_clvo(module.model, cfg.flownet2_css)
+    loaders = (
+        DataLoader(train_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
+        DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
+    )
+    return module, loaders
+
+
+def train(cfg: TrainConfig, resume: bool = False) -> Path:
+    """Train; returns the run folder. ``resume`` continues from ``<out>/checkpoints/last.ckpt``."""
+    out = Path(cfg.out)
+    ckpt_dir = out / "checkpoints"
+    last = ckpt_dir / "last.ckpt"
+    if resume and not last.exists():
+        raise FileNotFoundError(f"{last}: nothing to resume")
+    if not resume and last.exists():
+        raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another out=")
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+    module, (train_dl, val_dl) = build(cfg)
+    save_config(cfg, out / "config.yaml")
+    total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
+    callbacks = [
+        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor="val/loss", mode="min", save_last=True, save_top_k=1, enable_version_counter=False),
+    ]
+    trainer = L.Trainer(
+        default_root_dir=str(out),
+        max_epochs=total_epochs,
+        accelerator=cfg.accelerator,
+        devices=cfg.devices if cfg.devices == "auto" else int(cfg.devices),
+        strategy=cfg.strategy,
+        num_nodes=cfg.num_nodes,
+        callbacks=callbacks,
+        logger=[TensorBoardLogger(str(out), name="tb", version=""), CSVLogger(str(out), name="csv", version="")],
+        plugins=[AtomicCheckpointIO()],
+        enable_progress_bar=cfg.progress,
+        limit_train_batches=cfg.max_batches_per_epoch or 1.0,
+        num_sanity_val_steps=0,
+        deterministic=True,
+        log_every_n_steps=1,
+        enable_model_summary=False,
+    )
+    trainer.fit(module, train_dl, val_dl, ckpt_path=str(last) if resume else None)
+    return out

@@ -1,0 +1,49 @@
+"""The curriculum on scripted validation losses, and the paper's presets."""
+
+import pytest
+
+from clvo.curriculum import Curriculum, Stage, preset
+
+
+def test_presets_hold_the_papers_numbers():
+    assert [(s.alpha, s.window) for s in preset("ga-cl")] == [(1.0, 2), (0.5, 2), (0.1, 2)]
+    assert [(s.alpha, s.window) for s in preset("anti")] == [(0.1, 2), (0.5, 2), (1.0, 2)]
+    assert {s.alpha for s in preset("relative")} == {1.0}
+    assert {(s.alpha, s.window) for s in preset("bounded", window=3)} == {(0.5, 2)}
+    assert all(s.max_epochs == 200 for s in preset("ga-cl"))  # "can extend to 200 epochs for each stage"
+    assert [s.window for s in preset("ga-cl", window=3)] == [3, 3, 3]
+    with pytest.raises(ValueError, match="curriculum must be one of"):
+        preset("easy")
+
+
+def test_switches_after_patience_epochs_without_improvement():
+    c = Curriculum([Stage(1.0, 2, max_epochs=50, patience=2), Stage(0.5, 2, 50, 2), Stage(0.1, 2, 50, 2)])
+    script = [5.0, 4.0, 4.5, 4.2,  # stage 0: best 4.0 at epoch 2, two epochs without improvement
+              9.0, 8.0, 8.0, 8.5,  # stage 1: its own best (8.0); equal is no improvement
+              3.0, 2.0, 2.5, 2.6]  # stage 2: then finished
+    events = [c.update(v) for v in script]
+    assert [e["advance"] for e in events] == [False, False, False, True, False, False, False, True, False, False, False, False]
+    assert events[-1]["finished"] and c.finished
+    assert [h["stage"] for h in c.history] == [0] * 4 + [1] * 4 + [2] * 4
+    assert c.alpha == 0.1
+
+
+def test_switches_at_max_epochs_and_restores_state():
+    c = Curriculum([Stage(1.0, 2, max_epochs=3, patience=10), Stage(0.5, 3, 3, 10)])
+    for v in (3.0, 2.0, 1.0):
+        e = c.update(v)
+    assert e["advance"] and c.stage == 1 and c.window == 3
+    c.update(4.0)
+    saved = c.state_dict()
+    back = Curriculum.from_state(saved)
+    assert back == c and back.epoch_in_stage == 1 and back.best_loss == 4.0
+
+
+def test_alpha_ramps_between_stages():
+    c = Curriculum([Stage(1.0, 2, 1, 5), Stage(0.5, 2, 10, 5)], ramp_epochs=4)
+    c.update(1.0)
+    ramp = []
+    for v in (5.0, 4.0, 3.0, 2.0, 1.0):
+        ramp.append(c.alpha)
+        c.update(v)
+    assert ramp == pytest.approx([0.9, 0.8, 0.7, 0.6, 0.5])
