@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     except FormatError as exc:
         print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, FileExistsError) as exc:
+    except (ValueError, FileExistsError, FileNotFoundError) as exc:
         print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -60,6 +60,7 @@ class TrainConfig:
     max_batches_per_epoch: int = 0  # 0 = all
     flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
     progress: bool = True
+    audit: bool = False  # each rank writes the sub-trajectories it trained on and a digest of its final weights
 
 
 def load_config(path: str | None = None, overrides: list[str] | None = None) -> TrainConfig:
@@ -80,6 +81,9 @@ def load_config(path: str | None = None, overrides: list[str] | None = None) -> 
         raise ValueError(f"model.size must be one of {sorted(SIZES)}, got {size!r}")
     sized = OmegaConf.merge(base, {"model": SIZES[size]}, *layers)
     cfg: TrainConfig = OmegaConf.to_object(sized)
+    # YAML reads an unquoted 00 as the number 0: sequence names are KITTI's two digits.
+    cfg.data.train = [n.zfill(2) if n.isdigit() else n for n in cfg.data.train]
+    cfg.data.val = [n.zfill(2) if n.isdigit() else n for n in cfg.data.val]
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
     return cfg

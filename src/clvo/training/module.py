@@ -37,10 +37,34 @@ class VOModule(L.LightningModule):
     def configure_optimizers(self):
         return torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.cfg.lr)
 
+    def on_train_batch_start(self, batch, batch_idx):
+        # Dropout draws from a generator seeded per (epoch, batch): a resumed run repeats it
+        # exactly, whatever else (a DataLoader iterator, say) drew from the global generator.
+        torch.manual_seed((self.cfg.seed * 1_000_003 + self.current_epoch) * 100_003 + batch_idx)
+
     def on_train_epoch_start(self):
-        torch.manual_seed(self.cfg.seed * 100003 + self.current_epoch)
-        ds = self.trainer.train_dataloader.dataset
-        ds.set_epoch(self.current_epoch)
+        loader = self.trainer.train_dataloader
+        loader.dataset.set_epoch(self.current_epoch)
+        if self.cfg.audit:
+            import json
+
+            ds, rank = loader.dataset, self.trainer.global_rank
+            mine = [ds.samples[i] for i in iter(loader.sampler)]
+            path = Path(self.cfg.out) / "audit" / f"rank{rank}_epoch{self.current_epoch}.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(mine))
+
+    def on_train_end(self):
+        if self.cfg.audit:
+            import hashlib
+
+            h = hashlib.sha256()
+            for k, v in sorted(self.model.state_dict().items()):
+                h.update(k.encode())
+                h.update(v.detach().cpu().contiguous().numpy().tobytes())
+            path = Path(self.cfg.out) / "audit" / f"rank{self.trainer.global_rank}_weights.sha256"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(h.hexdigest())
 
     def _loss(self, batch):
         images, targets = batch

@@ -61,7 +61,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
     save_config(cfg, out / "config.yaml")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = [
-        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor="val/loss", mode="min", save_last=True, save_top_k=1, enable_version_counter=False),
+        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor="val/loss", mode="min", save_top_k=1, enable_version_counter=False),
+        ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1, enable_version_counter=False),
     ]
     trainer = L.Trainer(
         default_root_dir=str(out),
