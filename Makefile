@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test bench clean
+.PHONY: install test bench demo clean
 
 install: $(STAMP)
 
@@ -21,6 +21,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_metrics.py
 	$(BIN)/python benchmarks/bench_synth.py
 	$(BIN)/python benchmarks/bench_models.py
+	$(BIN)/python benchmarks/bench_train.py
+
+# The main job on a laptop: render the demo data set, train tiny CL-VO through the curriculum, evaluate.
+demo: $(STAMP)
+	test -f runs/synth-demo/manifest.json || $(BIN)/clvo synth --preset demo --out runs/synth-demo
+	$(BIN)/clvo train --config configs/clvo_demo.yaml out=runs/clvo_demo_$$(date +%Y%m%d_%H%M%S)
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

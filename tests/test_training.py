@@ -91,3 +91,36 @@ def test_train_refuses_to_overwrite_and_resume_needs_a_run(data, tmp_path):
     from clvo.cli.main import main
 
     assert main(["train", "--resume", *overrides(data, tmp_path / "none")]) == 2
+
+
+def devkit_t_err(gt_list, est_list):
+    from clvo.evaluation.kitti_devkit import SegmentErrors, mean_errors, segment_errors
+
+    return mean_errors(SegmentErrors.concatenate([segment_errors(g, e) for g, e in zip(gt_list, est_list)]))[0] * 100
+
+
+def test_short_training_beats_zero_and_mean_motion(tmp_path):
+    """Tiny DeepVO, a minute of training on rendered streets: validation t_err well below that of
+    predicting no motion and of predicting the training set's mean motion."""
+    from clvo.cli.main import main
+    from clvo.data.kitti import find_sequence, relative_targets
+    from clvo.io import read_kitti_poses
+    from clvo.training.predict import trajectory_from_relative
+
+    root = tmp_path / "root"
+    generate_dataset(root, SynthConfig(sequences=["00", "01", "02", "03"], frames=[200, 200, 200, 220], height=64, width=192, seed=11), progress=False)
+    out = tmp_path / "run"
+    ov = [f"data.root={root}", "data.train=['00','01','02']", "data.val=['03']", "model.name=deepvo", "model.size=tiny",
+          "data.per_sequence=30", "data.batch_size=8", f"data.cache_dir={tmp_path / 'cache'}", "curriculum.max_epochs=7",
+          "curriculum.patience=7", f"out={out}", "progress=false", "accelerator=cpu", "devices=1"]
+    assert main(["train", *ov]) == 0
+    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "best.ckpt"), "--data", str(root), "--sequences", "03", "--out", str(tmp_path / "eval"), "--no-plots"]) == 0
+    gt = find_sequence(root, "03").poses
+    est = read_kitti_poses(tmp_path / "eval" / "03.txt").poses
+    learned = devkit_t_err([gt], [est])
+    mean = np.concatenate([relative_targets(find_sequence(root, s).poses) for s in ("00", "01", "02")]).mean(0)
+    zero_err = devkit_t_err([gt], [trajectory_from_relative(np.zeros((len(gt) - 1, 6)))])
+    mean_err = devkit_t_err([gt], [trajectory_from_relative(np.tile(mean, (len(gt) - 1, 1)))])
+    m = json.loads((tmp_path / "eval" / "metrics.json").read_text())
+    assert m["sequences"]["03"]["t_err_pct"] == pytest.approx(learned, rel=1e-6)
+    assert learned < 0.5 * mean_err and learned < 0.5 * zero_err, (learned, mean_err, zero_err)

@@ -17,6 +17,17 @@ DIV_FLOW = 20.0
 RGB_MAX = 255.0
 
 
+def init_weights(module: nn.Module) -> None:
+    """He initialisation for the LeakyReLU(0.1) stacks, zero biases. PyTorch's default leaves the
+    conv6 features of a 10-layer FlowNet encoder nearly constant across inputs (their spread falls
+    about 2.5x a layer), which stalls training from scratch; loading a checkpoint overwrites this."""
+    for m in module.modules():
+        if isinstance(m, (nn.Conv2d, nn.ConvTranspose2d)):
+            nn.init.kaiming_normal_(m.weight, a=0.1, mode="fan_in", nonlinearity="leaky_relu")
+            if m.bias is not None:
+                nn.init.zeros_(m.bias)
+
+
 def _ch(c: int, width: float) -> int:
     return c if width == 1 else max(4, int(round(c * width)))
 
@@ -94,6 +105,7 @@ class FlowNetS(_Decoder, nn.Module):
         self.has_decoder = decoder
         if decoder:
             self._build_decoder(c2, c3, c4, c5, c6, width, up_bias=False)
+        init_weights(self)
 
     def _features(self, x):
         c2 = self.conv2(self.conv1(x))
@@ -135,6 +147,7 @@ class FlowNetC(_Decoder, nn.Module):
         self.conv6 = conv(c5, c6, stride=2)
         self.conv6_1 = conv(c6, c6)
         self._build_decoder(c2, c3, c4, c5, c6, width, up_bias=True)
+        init_weights(self)
 
     def forward(self, x: torch.Tensor):
         """x: (B, 6, H, W) normalised img1 and img2 -> (flow2, ..., flow6) in flow / 20."""
