@@ -5,9 +5,9 @@ import argparse
 import sys
 
 from . import eval as eval_cmd
-from . import infer, metrics, synth, train
+from . import baseline, infer, metrics, synth, train
 
-COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer}
+COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer, "baseline": baseline}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,92 @@
+"""Classical baselines: bounded errors on rendered sequences with exact poses, and on real KITTI."""
+
+import csv
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from clvo.baselines import MonoVO, StereoVO
+from clvo.cli.main import main
+from clvo.data.synthetic import SynthConfig
+from clvo.data.synthetic.generate import SequenceRenderer
+from clvo.evaluation import ate
+from clvo.io import read_kitti_poses
+
+from .conftest import shared
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    """A car driving 140 frames at 192x640 with the right camera, photometric effects on."""
+    seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=140, height=192, width=640, seed=5), 0, 140, Path("unused"))
+    right = np.eye(4)
+    right[0, 3] = seq.camera.baseline
+    grey = lambda rgb, k: cv2.cvtColor(seq.photo.apply(rgb, k), cv2.COLOR_RGB2GRAY)
+    left = [grey(seq.renderer.render(T)[0], k) for k, T in enumerate(seq.path.poses)]
+    rightv = [grey(seq.renderer.render(T @ right)[0], k) for k, T in enumerate(seq.path.poses)]
+    return seq, left, rightv
+
+
+def per_frame(gt, est):
+    rg, re = np.linalg.inv(gt[:-1]) @ gt[1:], np.linalg.inv(est[:-1]) @ est[1:]
+    rot = np.degrees(Rotation.from_matrix(np.swapaxes(re[:, :3, :3], 1, 2) @ rg[:, :3, :3]).magnitude())
+    return rot, np.linalg.norm(rg[:, :3, 3], axis=1), np.linalg.norm(re[:, :3, 3], axis=1), np.linalg.norm(re[:, :3, 3] - rg[:, :3, 3], axis=1)
+
+
+def test_mono_rotation_and_camera_height_scale_on_exact_poses(rendered):
+    seq, left, _ = rendered
+    est, log = MonoVO(seq.camera.K).run(left)
+    rot, step_gt, step_est, _ = per_frame(seq.path.poses, est)
+    moving = step_gt > 0.5
+    assert moving.sum() > 50
+    assert np.median(rot[moving]) < 0.05  # degrees per frame
+    ratio = np.median(step_est[moving] / step_gt[moving])
+    assert 0.85 < ratio < 1.15, ratio  # scale from the 1.65 m camera height, no ground truth
+    assert {r["state"] for r in log} >= {"init", "ok"}
+
+
+def test_stereo_translation_error_is_small(rendered):
+    seq, left, right = rendered
+    est, log = StereoVO(seq.camera.K, seq.camera.baseline).run(zip(left, right))
+    _, step_gt, _, trans_err = per_frame(seq.path.poses, est)
+    moving = step_gt > 0.5
+    assert np.median(trans_err[moving] / step_gt[moving]) < 0.02
+    path = step_gt.sum()
+    assert ate(seq.path.poses, est, "none")[0] < 0.01 * path
+
+
+def test_mono_survives_bad_frames(rendered):
+    seq, left, _ = rendered
+    frames = list(left[:60])
+    frames[40] = np.zeros_like(frames[40])
+    frames[41] = np.zeros_like(frames[41])
+    est, log = MonoVO(seq.camera.K).run(frames)
+    assert len(est) == 60 and np.isfinite(est).all()
+    assert log[40]["state"] != "ok" and log[41]["state"] != "ok"
+    rel = np.linalg.inv(est[39]) @ est[40]
+    prev = np.linalg.inv(est[38]) @ est[39]
+    np.testing.assert_allclose(rel, prev, atol=1e-9)  # constant-velocity guess
+
+
+@pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.6, (0.8, 1.3)), ("01", 1.5, (0.5, 2.0))])
+def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
+    """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway. On 06 the
+    road lies about 1.45 m below the camera, so the 1.65 m camera height scales about 10 % high."""
+    root = shared("kitti_mini")
+    assert main(["baseline", "mono", "--data", str(root), "--sequences", seq, "--out", str(tmp_path)]) == 0
+    gt = read_kitti_poses(root / "poses" / f"{seq}.txt").poses
+    est = read_kitti_poses(tmp_path / f"{seq}.txt").poses
+    assert ate(gt, est, "sim3")[0] < max_ate
+    ratio = np.linalg.norm(np.diff(est[:, :3, 3], axis=0), axis=1).sum() / np.linalg.norm(np.diff(gt[:, :3, 3], axis=0), axis=1).sum()
+    assert scale_range[0] < ratio < scale_range[1], ratio
+    rows = list(csv.DictReader(open(tmp_path / f"{seq}_log.csv")))
+    assert len(rows) == 51 and set(rows[0]) == {"frame", "features", "inliers", "state", "scale", "time_s"}
+
+
+def test_stereo_without_a_right_camera_is_a_clear_error(tmp_path, capsys):
+    root = shared("kitti_mini")
+    assert main(["baseline", "stereo", "--data", str(root), "--sequences", "06", "--out", str(tmp_path)]) == 2
+    assert "stereo needs image_1/" in capsys.readouterr().err
