@@ -22,6 +22,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_synth.py
 	$(BIN)/python benchmarks/bench_models.py
 	$(BIN)/python benchmarks/bench_train.py
+	$(BIN)/python benchmarks/bench_baselines.py
 
 # The main job on a laptop: render the demo data set, train tiny CL-VO through the curriculum, evaluate.
 demo: $(STAMP)
