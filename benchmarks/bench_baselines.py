@@ -1,6 +1,7 @@
 """Classical baselines on rendered KITTI-like sequences (192x640, stereo, exact poses): frames/s
 and KITTI t_err / r_err and ATE for the monocular (camera-height scale) and stereo VO.
-ORB-SLAM3 runs separately through its own package (not included yet).
+ORB-SLAM3 monocular joins the table where the ``peers`` extra (pyorbslam3) is installed; its
+scale is arbitrary, so every method is also given after Sim(3) alignment (kitti-odom-eval's 7dof).
 
 Run: .venv/bin/python benchmarks/bench_baselines.py [--frames 400]
 """
@@ -21,6 +22,7 @@ from clvo.baselines import MonoVO, StereoVO  # noqa: E402
 from clvo.data.kitti import image_files  # noqa: E402
 from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
 from clvo.evaluation import ate  # noqa: E402
+from clvo.evaluation.kitti_odom_eval import evaluate as odom_eval  # noqa: E402
 from clvo.evaluation.kitti_devkit import SegmentErrors, mean_errors, segment_errors  # noqa: E402
 from clvo.io import read_kitti_calib, read_kitti_poses  # noqa: E402
 
@@ -50,15 +52,48 @@ def main():
         times["stereo"] += time.perf_counter() - t0
         results["mono"].append((gt, mono))
         results["stereo"].append((gt, stereo))
+    peer_fps = None
+    try:
+        import pyorbslam3  # noqa: F401
+    except ImportError:
+        print("pyorbslam3 not installed (pip install '.[peers]'): ORB-SLAM3 left out")
+    else:
+        sys.path.insert(0, str(Path(__file__).parent / "peers"))
+        from run_orbslam3 import run_sequence
+
+        peer_out = root.parent / "orbslam3"
+        peer_out.mkdir()
+        results["ORB-SLAM3 mono"] = []
+        per_frame = []
+        for name in names:
+            r = run_sequence(root, name, [o for o in names if o != name], peer_out)
+            per_frame.append(r["mean_track_s"])
+            est = read_kitti_poses(peer_out / f"{name}.txt")
+            results["ORB-SLAM3 mono"].append((read_kitti_poses(root / "poses" / f"{name}.txt").poses, est))
+        peer_fps = 1.0 / float(np.mean(per_frame))
+
     rows = []
     for method, pairs in results.items():
-        m = mean_errors(SegmentErrors.concatenate([segment_errors(g, e) for g, e in pairs]))
-        ate_none = np.mean([ate(g, e, "none")[0] for g, e in pairs])
-        ate_sim3 = np.mean([ate(g, e, "sim3")[0] for g, e in pairs])
-        rows.append([method, f"{n / times[method]:.1f}", "-" if m is None else f"{m[0] * 100:.2f}", "-" if m is None else f"{np.degrees(m[1]) * 100:.3f}", f"{ate_none:.2f}", f"{ate_sim3:.2f}"])
+        if method == "ORB-SLAM3 mono":
+            fps = f"{peer_fps:.1f} (fed at 10)"
+            m = None
+            ate_none = float("nan")
+            al = [odom_eval(g, e.poses, e.frame_ids, "7dof") for g, e in pairs]
+            gaps = sum(len(g) - len(e) for g, e in pairs)
+        else:
+            fps = f"{n / times[method]:.1f}"
+            m = mean_errors(SegmentErrors.concatenate([segment_errors(g, e) for g, e in pairs]))
+            ate_none = np.mean([ate(g, e, "none")[0] for g, e in pairs])
+            al = [odom_eval(g, e, None, "7dof") for g, e in pairs]
+            gaps = 0
+        t7 = np.mean([a.t_err_pct for a in al])
+        r7 = np.mean([a.r_err_deg_per_100m for a in al])
+        a7 = np.mean([a.ate_m for a in al])
+        rows.append([method, fps, "-" if m is None else f"{m[0] * 100:.2f}", "-" if m is None else f"{np.degrees(m[1]) * 100:.3f}",
+                     "-" if not np.isfinite(ate_none) else f"{ate_none:.2f}", f"{t7:.2f}", f"{r7:.3f}", f"{a7:.2f}", str(gaps)])
     path = sum(np.linalg.norm(np.diff(g[:, :3, 3], axis=0), axis=1).sum() for g, _ in results["mono"])
-    print_table(f"Baselines on {len(names)} rendered sequences x {args.frames} frames ({path:.0f} m), 192x640, no alignment for t_err/r_err",
-                ["method", "frames/s", "t_err (%)", "r_err (deg/100m)", "ATE (m)", "ATE Sim(3) (m)"], rows)
+    print_table(f"Baselines on {len(names)} rendered sequences x {args.frames} frames ({path:.0f} m), 192x640",
+                ["method", "frames/s", "t_err %", "r_err deg/100m", "ATE m", "t_err % (Sim3)", "r_err (Sim3)", "ATE m (Sim3)", "frames without pose"], rows)
 
 
 if __name__ == "__main__":
