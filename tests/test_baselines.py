@@ -90,3 +90,32 @@ def test_stereo_without_a_right_camera_is_a_clear_error(tmp_path, capsys):
     root = shared("kitti_mini")
     assert main(["baseline", "stereo", "--data", str(root), "--sequences", "06", "--out", str(tmp_path)]) == 2
     assert "stereo needs image_1/" in capsys.readouterr().err
+
+
+def test_orb_vocabulary_is_in_dbow2_text_layout(rendered, tmp_path):
+    """The layout DBoW2's loadFromTextFile reads: header 'k L scoring weighting', then
+    'parent is_leaf 32 bytes weight' per node, parents before children, no trailing newline."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks" / "peers"))
+    from orb_vocabulary import build, write
+
+    _, left, _ = rendered
+    orb = cv2.ORB_create(nfeatures=500)
+    desc = [orb.detectAndCompute(img, None)[1] for img in left[::20]]
+    nodes = build(desc, k=10, levels=3)
+    write(nodes, tmp_path / "voc.txt", 10, 3)
+    text = (tmp_path / "voc.txt").read_text()
+    assert not text.endswith("\n")
+    lines = text.split("\n")
+    assert lines[0] == "10 3 0 0"
+    leaves = 0
+    for nid, line in enumerate(lines[1:], start=1):
+        f = line.split()
+        assert len(f) == 35
+        parent, leaf, weight = int(f[0]), int(f[1]), float(f[-1])
+        assert 0 <= parent < nid and all(0 <= int(b) <= 255 for b in f[2:34])
+        if leaf:
+            leaves += 1
+            assert weight > 0
+    assert leaves > 100 and len(lines) - 1 == len(nodes)
