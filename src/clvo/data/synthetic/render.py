@@ -26,6 +26,7 @@ class Hits:
     obj: np.ndarray
     points: np.ndarray  # (H, W, 3) world coordinates of the hit (undefined for sky)
     dirs: np.ndarray  # (H, W, 3) world ray directions (camera z = 1)
+    inv_norm: np.ndarray  # (H, W) 1 / |dirs|, the same for every pose
 
 
 def _rot_y(yaw):
@@ -42,6 +43,7 @@ class Renderer:
         self.world, self.camera = world, camera
         self.H, self.W = camera.height, camera.width
         self.rays = camera.rays().reshape(self.H, self.W, 3).astype(np.float32)
+        self.inv_norm = (1.0 / np.linalg.norm(self.rays, axis=-1)).astype(np.float32)
         self.max_depth = max_depth
         self.cull = cull_distance
         self.box_R = _rot_y(world.box_yaw)
@@ -111,7 +113,7 @@ class Renderer:
             center_c, radius = occluder
             self._sphere(np.asarray(center_c, np.float32), radius, self.rays, depth, obj, material, -2, BLOB)
         points = o + depth[..., None] * d
-        return Hits(depth, material, obj, points, d)
+        return Hits(depth, material, obj, points, d, self.inv_norm)
 
     def _planes(self, d, o, depth, material):
         """Ground (a height field that follows the path, flat where the path is) and ceiling."""

@@ -169,14 +169,15 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
     depth = hits.depth.ravel()
     X = hits.points.reshape(-1, 3)
     d = hits.dirs.reshape(-1, 3)
-    dn = d * (1.0 / np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]))[:, None]
+    inv_norm = hits.inv_norm.ravel()
+    dn_y = d[:, 1] * inv_norm
     out = np.zeros((H * W, 3), np.float32)
     f = float(camera.K[0, 0])
     sky_top, sky_hor = world.sky_top.astype(np.float32), world.sky_horizon.astype(np.float32)
 
     sel = np.flatnonzero(mat == SKY)
     if len(sel):
-        e = np.clip(-dn[sel, 1] * 3.0, 0, 1)
+        e = np.clip(-dn_y[sel] * 3.0, 0, 1)
         out[sel] = _mix(np.broadcast_to(sky_hor, (len(sel), 3)), sky_top, e)
 
     up = np.array([0.0, -1.0, 0.0], np.float32)
@@ -184,7 +185,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
         sel = np.flatnonzero(mat == m)
         if not len(sel):
             continue
-        fp = depth[sel] / f / np.maximum(np.abs(dn[sel, 1]), 0.08)
+        fp = depth[sel] / f / np.maximum(np.abs(dn_y[sel]), 0.08)
         if m == GROUND:
             col = _ground_street(world, X[sel], fp) if world.style == "street" else _ground_floor(world, X[sel], fp)
             out[sel] = col * _lambert(up[None])[0]
@@ -198,7 +199,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
         obj = hits.obj.ravel()[bsel]
         row = world.f32()["table"][obj]
         u, v, axis, normal = _box_local(row, X[bsel])
-        db = dn[bsel]
+        db = d[bsel] * inv_norm[bsel, None]
         cos = np.abs(normal[:, 0] * db[:, 0] + normal[:, 1] * db[:, 1] + normal[:, 2] * db[:, 2])
         fp = depth[bsel] / f / np.maximum(cos, 0.08)
         col = np.empty((len(bsel), 3), np.float32)
