@@ -12,6 +12,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--sequences", nargs="+", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--camera", default="auto")
+    p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
     p.add_argument("--no-plots", action="store_true")
     return p
 
@@ -19,7 +20,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..data.cache import load_frame
+    from ..data.cache import cached_frames
     from ..data.kitti import find_sequence
     from ..evaluation.plots import write_plots
     from ..evaluation.report import evaluate_sequences, format_table, write_report
@@ -27,7 +28,6 @@ def run(args) -> int:
     from ..io import Trajectory, write_kitti_poses
     from ..training.checkpoint import load_trained
     from ..training.predict import predict_relative, trajectory_from_relative
-    import numpy as np
 
     model, norm, cfg = load_trained(args.checkpoint)
     H, W = cfg["model"]["height"], cfg["model"]["width"]
@@ -35,7 +35,7 @@ def run(args) -> int:
     pairs = []
     for name in args.sequences:
         files = find_sequence(args.data, name, args.camera)
-        frames = np.stack([load_frame(f, H, W) for f in files.images])
+        frames = cached_frames(files.images, H, W, args.cache_dir, name)
         est = trajectory_from_relative(predict_relative(model, frames, norm, progress=True))
         write_kitti_poses(out / f"{name}.txt", est)
         pairs.append(SequencePair(name, Trajectory(files.poses), Trajectory(est)))

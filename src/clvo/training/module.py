@@ -30,7 +30,6 @@ class VOModule(L.LightningModule):
         self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience), ramp_epochs=c.ramp_epochs)
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
-        self._val_losses: list[torch.Tensor] = []
         self.stage_best_path = Path(cfg.out) / "stage_best.pt"
 
     # -- the loop ---------------------------------------------------------------------------
@@ -79,7 +78,6 @@ class VOModule(L.LightningModule):
     def validation_step(self, batch, batch_idx):
         terms = self._loss(batch)
         self.log("val/loss", terms.total, prog_bar=True, on_epoch=True, batch_size=batch[0].shape[0], sync_dist=True)
-        self._val_losses.append(terms.total.detach())
 
     def on_validation_epoch_end(self):
         if self.trainer.sanity_checking:
