@@ -78,10 +78,11 @@ def _ceiling(world, X, fp):
     return np.repeat(v[:, None], 3, 1)
 
 
-def _box_local(row, X):
-    """Hit points in their box's frame (``row``: the box table gathered per pixel), face
-    coordinates (u along the face, v height above the box's bottom) and the world normal of the
-    face hit. Boxes turn about the vertical only."""
+def _box_local(row, X, view):
+    """Face coordinates of box hits (``row``: the box table gathered per pixel): u along the face,
+    v height above the box's bottom, the face axis, its Lambert term and |cos| to the view ray
+    (``view``, unit directions). Boxes turn about the vertical only, so a face normal is a signed
+    box axis and its dot products come from the vectors rotated into the box frame."""
     c, s = row[:, 0], row[:, 1]
     rx, ry, rz = X[:, 0] - row[:, 2], X[:, 1] - row[:, 3], X[:, 2] - row[:, 4]
     hx, hy, hz = row[:, 5], row[:, 6], row[:, 7]
@@ -90,16 +91,18 @@ def _box_local(row, X):
     ax, ay, az = np.abs(px) / hx, np.abs(ry) / hy, np.abs(pz) / hz
     on_x = (ax >= ay) & (ax >= az)
     on_y = ~on_x & (ay >= az)
-    on_z = ~on_x & ~on_y
     axis = np.where(on_x, 0, np.where(on_y, 1, 2)).astype(np.int8)
-    sx, sz = np.sign(px), np.sign(pz)
-    normal = np.empty_like(X)
-    normal[:, 0] = np.where(on_x, c * sx, np.where(on_z, s * sz, 0))
-    normal[:, 2] = np.where(on_x, -s * sx, np.where(on_z, c * sz, 0))
-    normal[:, 1] = np.where(on_y, np.sign(ry), 0)
+    sign = np.where(on_x, np.sign(px), np.where(on_y, np.sign(ry), np.sign(pz)))
+
+    def dot(v0, v1, v2):
+        return sign * np.where(on_x, c * v0 - s * v2, np.where(on_y, v1, s * v0 + c * v2))
+
+    sun = SUN.astype(np.float32)
+    lam = 0.55 + 0.45 * np.clip(dot(sun[0], sun[1], sun[2]), 0, None)
+    cos = np.abs(dot(view[:, 0], view[:, 1], view[:, 2]))
     u = np.where(on_x, pz + hz, px + hx)
     v = hy - ry
-    return u, v, axis, normal
+    return u, v, axis, lam.astype(np.float32), cos
 
 
 def _facade(world, row, u, v, axis, fp):
@@ -198,9 +201,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
     if len(bsel):
         obj = hits.obj.ravel()[bsel]
         row = world.f32()["table"][obj]
-        u, v, axis, normal = _box_local(row, X[bsel])
-        db = d[bsel] * inv_norm[bsel, None]
-        cos = np.abs(normal[:, 0] * db[:, 0] + normal[:, 1] * db[:, 1] + normal[:, 2] * db[:, 2])
+        u, v, axis, lam, cos = _box_local(row, X[bsel], d[bsel] * inv_norm[bsel, None])
         fp = depth[bsel] / f / np.maximum(cos, 0.08)
         col = np.empty((len(bsel), 3), np.float32)
         m = mat[bsel]
@@ -216,7 +217,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
         if len(k):
             n = _fbm(world.tiles, u[k] * 3, v[k], fp[k])
             col[k] = row[k, 8:11] * (0.8 + 0.2 * n)[:, None]
-        out[bsel] = col * _lambert(normal)[:, None]
+        out[bsel] = col * lam[:, None]
 
     ssel = sel[hits.obj.ravel()[sel] >= n_box]
     if len(ssel):
