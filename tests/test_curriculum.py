@@ -47,3 +47,22 @@ def test_alpha_ramps_between_stages():
         ramp.append(c.alpha)
         c.update(v)
     assert ramp == pytest.approx([0.9, 0.8, 0.7, 0.6, 0.5])
+
+
+def test_run_config_defaults_overrides_and_errors(tmp_path):
+    from clvo.training.config import load_config
+
+    cfg = load_config(None, ["model.size=tiny", "curriculum=anti", "data.train=[00,01]", "loss.zeta=0.001"])
+    assert (cfg.model.height, cfg.model.width, cfg.model.lstm_hidden) == (64, 192, 256)
+    assert cfg.curriculum.preset == "anti" and cfg.data.train == ["00", "01"] and cfg.loss.zeta == 0.001
+    paper = load_config()
+    assert (paper.lr, paper.model.dropout, paper.loss.delta, paper.loss.zeta, paper.data.per_sequence) == (1e-3, 0.2, 1.0, 100.0, 10)
+    assert paper.curriculum.preset == "ga-cl" and paper.curriculum.window == 2 and paper.curriculum.max_epochs == 200
+    with pytest.raises(ValueError, match="data.rooot"):
+        load_config(None, ["data.rooot=x"])
+    with pytest.raises(ValueError, match="lr"):
+        load_config(None, ["lr=fast"])
+    with pytest.raises(FileNotFoundError, match="no such config file"):
+        load_config(str(tmp_path / "missing.yaml"))
+    kitti = load_config("configs/clvo_kitti.yaml")
+    assert kitti.data.val == ["03", "04", "05", "06", "07", "10"] and kitti.model.size == "full"

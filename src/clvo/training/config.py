@@ -65,7 +65,21 @@ class TrainConfig:
 
 def load_config(path: str | None = None, overrides: list[str] | None = None) -> TrainConfig:
     """Defaults < YAML file < ``key=value`` overrides. ``model.size=tiny`` applies that size's
-    settings before any explicit ``model.*`` key; ``curriculum=NAME`` selects a preset."""
+    settings before any explicit ``model.*`` key; ``curriculum=NAME`` selects a preset. An unknown
+    key or a value of the wrong type is a ValueError that names it."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    if path and not Path(path).is_file():
+        raise FileNotFoundError(f"{path}: no such config file")
+    try:
+        return _load_config(path, overrides)
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None)
+        where = f"config{' ' + str(path) if path else ''}" + (f", key {key}" if key else "")
+        raise ValueError(f"{where}: {str(exc).splitlines()[0]}") from None
+
+
+def _load_config(path, overrides) -> TrainConfig:
     base = OmegaConf.structured(TrainConfig)
     layers = [OmegaConf.load(path)] if path else []
     dotlist = []
