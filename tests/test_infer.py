@@ -1,0 +1,65 @@
+"""``clvo infer`` and ``clvo eval`` on a checkpoint: streaming equals whole-sequence inference,
+and both file formats come out right."""
+
+import cv2
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from clvo.cli.main import main
+from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.io import read_kitti_poses, read_tum
+from clvo.models import build_model, model_config
+from clvo.training.config import TrainConfig
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    """A checkpoint laid out as ``clvo train`` writes it, around an untrained tiny DeepVO."""
+    d = tmp_path_factory.mktemp("ckpt")
+    torch.manual_seed(0)
+    cfg = TrainConfig()
+    cfg.model = model_config("deepvo", "tiny")
+    model = build_model(cfg.model)
+    ckpt = {
+        "state_dict": {f"model.{k}": v for k, v in model.state_dict().items()},
+        "clvo": {"config": OmegaConf.to_container(OmegaConf.structured(cfg)), "normalizer": {"mean": [0.4, 0.4, 0.4], "std": None}, "curriculum": {}},
+    }
+    torch.save(ckpt, d / "m.ckpt")
+    generate_dataset(d / "root", SynthConfig(sequences=["00"], frames=12, height=64, width=192, seed=2), progress=False)
+    return d
+
+
+def test_infer_on_images_equals_eval(checkpoint, tmp_path):
+    d = checkpoint
+    images = d / "root" / "sequences" / "00" / "image_2"
+    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--images", str(images), "--out", str(tmp_path / "s.txt")]) == 0
+    assert main(["eval", "--checkpoint", str(d / "m.ckpt"), "--data", str(d / "root"), "--sequences", "00", "--out", str(tmp_path / "e"),
+                 "--cache-dir", str(tmp_path / "cache"), "--no-plots"]) == 0
+    streamed = read_kitti_poses(tmp_path / "s.txt").poses
+    chunked = read_kitti_poses(tmp_path / "e" / "00.txt").poses
+    assert len(streamed) == 12
+    np.testing.assert_allclose(streamed, chunked, atol=1e-5)
+    assert (tmp_path / "e" / "metrics.json").exists()
+
+
+def test_infer_on_a_video_writes_tum(checkpoint, tmp_path):
+    d = checkpoint
+    frames = sorted((d / "root" / "sequences" / "00" / "image_2").glob("*.png"))
+    writer = cv2.VideoWriter(str(tmp_path / "v.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (192, 64))
+    for f in frames:
+        writer.write(cv2.imread(str(f)))
+    writer.release()
+    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--video", str(tmp_path / "v.avi"), "--out", str(tmp_path / "v.txt"), "--format", "tum"]) == 0
+    traj = read_tum(tmp_path / "v.txt")
+    assert len(traj) == len(frames)
+    np.testing.assert_allclose(np.diff(traj.stamps), 0.1, atol=1e-6)
+    np.testing.assert_allclose(traj.poses[0], np.eye(4), atol=1e-12)
+
+
+def test_infer_errors_are_clear(checkpoint, tmp_path, capsys):
+    assert main(["infer", "--checkpoint", str(tmp_path / "none.ckpt"), "--images", str(tmp_path), "--out", str(tmp_path / "x.txt")]) == 2
+    assert "no such checkpoint" in capsys.readouterr().err
+    assert main(["infer", "--checkpoint", str(checkpoint / "m.ckpt"), "--images", str(tmp_path), "--out", str(tmp_path / "x.txt")]) == 2
+    assert "holds no .png or .jpg images" in capsys.readouterr().err
