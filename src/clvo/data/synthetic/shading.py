@@ -110,11 +110,16 @@ def _facade(world, row, u, v, axis, fp):
     spacing, floor_h, kind, off = row[:, 11], row[:, 12], row[:, 13], row[:, 14]
     uo = u + off
     n = _fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
-    brick = tx.bricks(uo, v, fp)
-    brick = 1 - (1 - brick) * _fade(fp, 0.07)
-    brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(uo * (1 / 0.24)) * 3.1, np.floor(v * (1 / 0.075)) * 1.7)
-    siding = 1 - 0.25 * tx.stripes(v, 0.18, 0.15, fp) * _fade(fp, 0.12)
-    tone = np.where(kind == 0, brick * brick_tone * 0.9 + (1 - brick) * 1.15, np.where(kind == 1, 1.0, siding))
+    tone = np.ones_like(u)
+    b = np.flatnonzero(kind == 0)  # brick: only where a facade is brick
+    if len(b):
+        ub, vb, fb = uo[b], v[b], fp[b]
+        brick = 1 - (1 - tx.bricks(ub, vb, fb)) * _fade(fb, 0.07)
+        brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(ub * (1 / 0.24)) * 3.1, np.floor(vb * (1 / 0.075)) * 1.7)
+        tone[b] = brick * brick_tone * 0.9 + (1 - brick) * 1.15
+    sd = np.flatnonzero(kind == 2)  # siding
+    if len(sd):
+        tone[sd] = 1 - 0.25 * tx.stripes(v[sd], 0.18, 0.15, fp[sd]) * _fade(fp[sd], 0.12)
     col = base * (tone * (0.88 + 0.14 * n))[:, None]
     glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9, fp)
     slot = np.floor(u / spacing)
