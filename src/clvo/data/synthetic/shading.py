@@ -123,11 +123,12 @@ def _facade(world, row, u, v, axis, fp):
     col = base * (tone * (0.88 + 0.14 * n))[:, None]
     glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9, fp)
     slot = np.floor(u / spacing)
-    door_slot = (((slot.astype(np.int32) & 3) == 1) & (v < floor_h)).astype(np.float32)
-    du = (u - slot * spacing) - 0.5 * spacing
-    door = door_slot * tx.box_coverage(du, -0.6, 0.6, fp) * tx.step(2.3 - v, fp)
-    glass *= 1 - door_slot
-    frame *= 1 - door_slot
+    ds = np.flatnonzero(((slot.astype(np.int32) & 3) == 1) & (v < floor_h))  # ground-floor door bays
+    door = np.zeros_like(u)
+    du = (u[ds] - slot[ds] * spacing[ds]) - 0.5 * spacing[ds]
+    door[ds] = tx.box_coverage(du, -0.6, 0.6, fp[ds]) * tx.step(2.3 - v[ds], fp[ds])
+    glass[ds] = 0
+    frame[ds] = 0
     res = _fade(fp, 0.8)
     f, g, dr = frame * res, glass * res, door * res  # disjoint regions: one blend for all three
     refl = 0.13 + 0.06 * n
