@@ -12,18 +12,6 @@ from .world import BLOB, CAR, CEILING, FACADE, FOLIAGE, GROUND, POLE, SKY, TRUNK
 SUN = np.array([-0.4, -0.8, 0.45]) / np.linalg.norm([-0.4, -0.8, 0.45])
 
 
-def _fade(footprint: np.ndarray, scale: float) -> np.ndarray:
-    """1 where a pattern of period ``scale`` m is resolved, 0 where it is below a pixel."""
-    return np.clip(1.5 - footprint * (1.0 / scale), 0.0, 1.0)
-
-
-def _fbm(tiles, u, v, fp, scales=(0.03, 0.2, 1.5), weights=(0.5, 0.35, 0.35)):
-    out = np.zeros_like(u)
-    for k, (s, w) in enumerate(zip(scales, weights)):
-        out += (w * _fade(fp, s)) * tx.sample(tiles[k % len(tiles)], u * (1 / s) + 37.0 * k, v * (1 / s) + 11.0 * k)
-    return out
-
-
 def _mix(a, b, t):
     return a + (b - a) * t[..., None]
 
@@ -43,12 +31,12 @@ def _ground_street(world, X, fp):
     s, d = s.astype(np.float32), d.astype(np.float32)
     ad = np.abs(d)
     hw, pv = world.half_width, world.pavement
-    n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
+    n = tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)
     asphalt = 0.30 + 0.08 * n
     col = np.repeat(asphalt[:, None], 3, 1)
     lane = tx.step(0.07 - np.abs(ad - hw / 2), fp) * tx.stripes(s, 9.0, 0.4, fp)
     edge = tx.step(0.08 - np.abs(ad - (hw - 0.35)), fp)
-    paint = np.maximum(lane, edge) * _fade(fp, 0.3)
+    paint = np.maximum(lane, edge) * tx.fade(fp, 0.3)
     col = _mix(col, np.array([0.85, 0.85, 0.8], np.float32), paint)
     kerb = (ad >= hw) & (ad < hw + 0.25)
     pav = (ad >= hw + 0.25) & (ad < hw + pv)
@@ -56,7 +44,7 @@ def _ground_street(world, X, fp):
     col[kerb] = (0.62 + 0.08 * n[kerb])[:, None]
     if pav.any():
         t = tx.tiles_pattern(s[pav], d[pav], 0.5, 0.02, fp[pav])
-        t = 1 - (1 - t) * _fade(fp[pav], 0.1)
+        t = 1 - (1 - t) * tx.fade(fp[pav], 0.1)
         col[pav] = ((0.50 + 0.07 * n[pav]) * (0.75 + 0.25 * t))[:, None] * np.array([1.0, 0.97, 0.93], np.float32)
     if grass.any():
         col[grass] = np.array([0.26, 0.34, 0.16], np.float32) * (0.8 + 0.35 * n[grass])[:, None]
@@ -64,17 +52,17 @@ def _ground_street(world, X, fp):
 
 
 def _ground_floor(world, X, fp):
-    n = _fbm(world.tiles, X[:, 0], X[:, 2], fp)
+    n = tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)
     t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.015, fp)
-    t = 1 - (1 - t) * _fade(fp, 0.12)
+    t = 1 - (1 - t) * tx.fade(fp, 0.12)
     return np.array([0.55, 0.5, 0.44], np.float32) * ((0.85 + 0.12 * n) * (0.7 + 0.3 * t))[:, None]
 
 
 def _ceiling(world, X, fp):
     t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.02, fp)
-    t = 1 - (1 - t) * _fade(fp, 0.12)
+    t = 1 - (1 - t) * tx.fade(fp, 0.12)
     panel = tx.tiles_pattern(X[:, 0] + 0.3, X[:, 2] + 0.3, 2.4, 1.8, fp)
-    v = (0.72 + 0.05 * _fbm(world.tiles, X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
+    v = (0.72 + 0.05 * tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
     return np.repeat(v[:, None], 3, 1)
 
 
@@ -109,17 +97,17 @@ def _facade(world, row, u, v, axis, fp):
     base = row[:, 8:11]
     spacing, floor_h, kind, off = row[:, 11], row[:, 12], row[:, 13], row[:, 14]
     uo = u + off
-    n = _fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
+    n = tx.fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
     tone = np.ones_like(u)
     b = np.flatnonzero(kind == 0)  # brick: only where a facade is brick
     if len(b):
         ub, vb, fb = uo[b], v[b], fp[b]
-        brick = 1 - (1 - tx.bricks(ub, vb, fb)) * _fade(fb, 0.07)
+        brick = 1 - (1 - tx.bricks(ub, vb, fb)) * tx.fade(fb, 0.07)
         brick_tone = 0.85 + 0.15 * tx.sample(world.tiles[2], np.floor(ub * (1 / 0.24)) * 3.1, np.floor(vb * (1 / 0.075)) * 1.7)
         tone[b] = brick * brick_tone * 0.9 + (1 - brick) * 1.15
     sd = np.flatnonzero(kind == 2)  # siding
     if len(sd):
-        tone[sd] = 1 - 0.25 * tx.stripes(v[sd], 0.18, 0.15, fp[sd]) * _fade(fp[sd], 0.12)
+        tone[sd] = 1 - 0.25 * tx.stripes(v[sd], 0.18, 0.15, fp[sd]) * tx.fade(fp[sd], 0.12)
     col = base * (tone * (0.88 + 0.14 * n))[:, None]
     glass, frame = tx.window_grid(u, v, spacing, floor_h, 1.3, 1.5, 0.9, fp)
     slot = np.floor(u / spacing)
@@ -129,7 +117,7 @@ def _facade(world, row, u, v, axis, fp):
     door[ds] = tx.box_coverage(du, -0.6, 0.6, fp[ds]) * tx.step(2.3 - v[ds], fp[ds])
     glass[ds] = 0
     frame[ds] = 0
-    res = _fade(fp, 0.8)
+    res = tx.fade(fp, 0.8)
     f, g, dr = frame * res, glass * res, door * res  # disjoint regions: one blend for all three
     refl = 0.13 + 0.06 * n
     wood = 0.85 + 0.15 * n
@@ -146,7 +134,7 @@ def _car(world, row, u, v, fp):
     """Body (param 0 = 0: wheels and sills below 0.35 m) or cabin (param 0 = 1: side windows)."""
     base = row[:, 8:11]
     cabin = row[:, 11] > 0.5
-    n = _fbm(world.tiles, u, v, fp)
+    n = tx.fbm(world.tiles, u, v, fp)
     col = base * (0.9 + 0.08 * n)[:, None]
     window = cabin * tx.box_coverage(v, 0.08, 0.55, fp) * tx.box_coverage(tx._frac(u / 1.1) * 1.1, 0.09, 1.1, fp)
     wheel = ~cabin * tx.step(0.35 - v, fp)
@@ -158,7 +146,7 @@ def _car(world, row, u, v, fp):
 def _wall(world, row, u, v, fp):
     base = row[:, 8:11]
     kind, off = row[:, 12], row[:, 13]
-    n = _fbm(world.tiles, u + off, v, fp)
+    n = tx.fbm(world.tiles, u + off, v, fp)
     col = base * (0.88 + 0.12 * n)[:, None]
     skirt = tx.step(0.12 - v, fp)
     _blend(col, (0.22 + 0.05 * n)[:, None], skirt)
@@ -206,7 +194,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
     bsel = sel[hits.obj.ravel()[sel] < n_box]
     if len(bsel):
         obj = hits.obj.ravel()[bsel]
-        row = world.f32()["table"][obj]
+        row = world.box_table()[obj]
         u, v, axis, lam, cos = _box_local(row, X[bsel], d[bsel] * inv_norm[bsel, None])
         fp = depth[bsel] / f / np.maximum(cos, 0.08)
         col = np.empty((len(bsel), 3), np.float32)
@@ -221,7 +209,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
                 col[k] = fn(world, row[k], u[k], v[k], fp[k])
         k = np.flatnonzero((m == POLE) | (m == TRUNK))
         if len(k):
-            n = _fbm(world.tiles, u[k] * 3, v[k], fp[k])
+            n = tx.fbm(world.tiles, u[k] * 3, v[k], fp[k])
             col[k] = row[k, 8:11] * (0.8 + 0.2 * n)[:, None]
         out[bsel] = col * lam[:, None]
 
@@ -230,7 +218,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
         k = hits.obj.ravel()[ssel] - n_box
         Xs = X[ssel]
         fp = depth[ssel] / f
-        n = _fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], fp, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
+        n = tx.fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], fp, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
         normal = (Xs - world.sphere_center[k]) / world.sphere_radius[k][:, None]
         col = world.sphere_color[k].astype(np.float32) * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None]
         out[ssel] = col * _lambert(normal.astype(np.float32))[:, None]
@@ -238,7 +226,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
     sel = np.flatnonzero(mat == BLOB)
     if len(sel):
         vv, uu = np.divmod(sel, W)
-        n = _fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(sel), np.float32))
+        n = tx.fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(sel), np.float32))
         out[sel] = np.array([0.78, 0.58, 0.48], np.float32) * (0.85 + 0.12 * n)[:, None]
 
     haze = np.where(np.isfinite(depth) & (mat != BLOB), 1.0 - np.exp(depth * np.float32(-1 / 400.0)), 0.0).astype(np.float32)

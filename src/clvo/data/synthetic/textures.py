@@ -34,11 +34,18 @@ def sample(tile: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return ab + ((c + (d - c) * fx) - ab) * fy
 
 
-def fbm(tiles: np.ndarray, u: np.ndarray, v: np.ndarray, scales=(0.03, 0.2, 1.5), weights=(0.5, 0.35, 0.35)) -> np.ndarray:
-    """Multi-octave noise: octave k has texels of ``scales[k]`` metres, each from its own tile."""
+def fade(footprint: np.ndarray, scale: float) -> np.ndarray:
+    """1 where a pattern of period ``scale`` m is resolved, 0 where it is below a pixel of
+    ``footprint`` metres (a cheap stand-in for mip-mapping)."""
+    return np.clip(1.5 - footprint * (1.0 / scale), 0.0, 1.0)
+
+
+def fbm(tiles: np.ndarray, u: np.ndarray, v: np.ndarray, fp: np.ndarray, scales=(0.03, 0.2, 1.5), weights=(0.5, 0.35, 0.35)) -> np.ndarray:
+    """Multi-octave noise: octave k has texels of ``scales[k]`` metres, each from its own tile,
+    faded out where its texels are smaller than the pixel footprint ``fp``."""
     out = np.zeros_like(u)
     for k, (s, w) in enumerate(zip(scales, weights)):
-        out += w * sample(tiles[k % len(tiles)], u * (1 / s) + 37.0 * k, v * (1 / s) + 11.0 * k)
+        out += (w * fade(fp, s)) * sample(tiles[k % len(tiles)], u * (1 / s) + 37.0 * k, v * (1 / s) + 11.0 * k)
     return out
 
 

@@ -52,24 +52,15 @@ class World:
         self._n32 = self.normal.astype(np.float32)
         self._s32 = self.s.astype(np.float32)
 
-    def f32(self) -> dict:
-        """Per-box and per-sphere arrays in float32 for the per-pixel code (cached)."""
-        cache = getattr(self, "_f32", None)
-        if cache is None or cache["n"] != len(self.box_yaw):
-            cache = {
-                "n": len(self.box_yaw),
-                "center": self.box_center.astype(np.float32),
-                "half": self.box_half.astype(np.float32),
-                "cos": np.cos(self.box_yaw).astype(np.float32),
-                "sin": np.sin(self.box_yaw).astype(np.float32),
-                "color": self.box_color.astype(np.float32),
-                "param": self.box_param.astype(np.float32),
-                # One row per box, gathered once per pixel: cos, sin, centre (3), half (3), colour (3), param (4).
-                "table": np.column_stack([np.cos(self.box_yaw), np.sin(self.box_yaw), self.box_center, self.box_half, self.box_color, self.box_param]).astype(np.float32)
-                if len(self.box_yaw) else np.zeros((0, 15), np.float32),
-            }
-            self._f32 = cache
-        return cache
+    def box_table(self) -> np.ndarray:
+        """(N boxes, 15) float32, gathered once per shaded pixel: cos and sin of the yaw, centre (3),
+        half sizes (3), colour (3), parameters (4). Cached; rebuilt if boxes change."""
+        table = getattr(self, "_box_table", None)
+        if table is None or len(table) != len(self.box_yaw):
+            table = np.column_stack([np.cos(self.box_yaw), np.sin(self.box_yaw), self.box_center, self.box_half,
+                                     self.box_color, self.box_param]).astype(np.float32).reshape(-1, 15)
+            self._box_table = table
+        return table
 
     def nearest_sample(self, x: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Index of the nearest centreline sample for world points (x, z), from the 1 m grid."""
