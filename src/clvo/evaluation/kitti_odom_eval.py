@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .align import align_trajectory
-from .kitti_devkit import LENGTHS, STEP, SegmentErrors, last_frames
+from .kitti_devkit import LENGTHS, STEP, SegmentErrors, last_frames, rotation_error, translation_error
 
 
 @dataclass
@@ -61,8 +61,8 @@ def evaluate(gt: np.ndarray, est: np.ndarray, frame_ids: np.ndarray | None = Non
         first_frame=f,
         last_frame=l,
         length=L,
-        r_err=_rot_err(E) / L,
-        t_err=_trans_err(E) / L,
+        r_err=rotation_error(E, "float64") / L,
+        t_err=translation_error(E, "float64") / L,
         speed=L / (0.1 * (l - f + 1.0)),
     )
     if len(seg):
@@ -80,15 +80,6 @@ def evaluate(gt: np.ndarray, est: np.ndarray, frame_ids: np.ndarray | None = Non
     gt_rel = np.linalg.inv(gt_all[i]) @ gt_all[i + 1]
     est_rel = np.linalg.inv(est_full[i]) @ est_full[i + 1]
     rel_err = np.linalg.inv(gt_rel) @ est_rel
-    rpe_m = float(np.mean(_trans_err(rel_err)))
-    rpe_deg = float(np.mean(_rot_err(rel_err))) * 180 / np.pi
+    rpe_m = float(np.mean(translation_error(rel_err, "float64")))
+    rpe_deg = float(np.mean(rotation_error(rel_err, "float64"))) * 180 / np.pi
     return OdomEvalResult(t_err, r_err, ate, rpe_m, rpe_deg, seg, gt_at, est, ids, transform)
-
-
-def _rot_err(E: np.ndarray) -> np.ndarray:
-    d = 0.5 * (E[:, 0, 0] + E[:, 1, 1] + E[:, 2, 2] - 1.0)
-    return np.arccos(np.maximum(np.minimum(d, 1.0), -1.0))
-
-
-def _trans_err(E: np.ndarray) -> np.ndarray:
-    return np.sqrt(E[:, 0, 3] ** 2 + E[:, 1, 3] ** 2 + E[:, 2, 3] ** 2)

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from ..geometry.np_se3 import orthonormality_error
 from .errors import FormatError, read_text
 
 
@@ -56,8 +57,7 @@ def parse_table(
 
 def check_rotations(path, R: np.ndarray, line_numbers: np.ndarray, tol: float = 1e-3) -> None:
     """Each (3, 3) must be a rotation: max |R^T R - I| <= tol and det > 0."""
-    RtR = np.swapaxes(R, -1, -2) @ R
-    ortho = np.abs(RtR - np.eye(3)).max(axis=(-1, -2))
+    ortho = orthonormality_error(R)
     det = np.linalg.det(R)
     bad = np.flatnonzero((ortho > tol) | (det <= 0))
     if bad.size:
