@@ -8,6 +8,16 @@ from ..data.subtrajectories import Normalizer
 from ..models import ModelConfig, build_model
 
 
+def atomic_torch_save(obj, path: str | Path) -> Path:
+    """``torch.save`` to a temporary file, then rename: a kill never leaves a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(obj, tmp)
+    tmp.replace(path)
+    return path
+
+
 def load_trained(path: str | Path, device: str = "cpu"):
     """(model in eval mode, its Normalizer, the run's config dict) from a ``.ckpt`` file.
 

@@ -11,14 +11,9 @@ from ..curriculum import Curriculum, preset
 from ..evaluation.kitti_devkit import mean_errors, segment_errors
 from ..losses import bounded_pose_loss_terms
 from ..models import build_model
+from .checkpoint import atomic_torch_save
 from .config import TrainConfig
 from .predict import predict_relative, trajectory_from_relative
-
-
-def atomic_torch_save(obj, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(obj, tmp)
-    tmp.replace(path)
 
 
 class VOModule(L.LightningModule):
@@ -89,7 +84,6 @@ class VOModule(L.LightningModule):
                        "curriculum/stage": float(self.curriculum.stage)}, sync_dist=True)
         step = self.curriculum.update(val_loss)
         if self.trainer.is_global_zero and step["improved"]:
-            self.stage_best_path.parent.mkdir(parents=True, exist_ok=True)
             atomic_torch_save(self.model.state_dict(), self.stage_best_path)
         if step["advance"]:
             self.trainer.strategy.barrier()

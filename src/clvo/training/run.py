@@ -1,17 +1,16 @@
 """``clvo train``: data, module, trainer, resume. Lightning does the loop, checkpointing,
 logging, progress bars and DDP (start several processes with ``torchrun``)."""
 
-import os
 from pathlib import Path
 
 import lightning as L
-import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 from torch.utils.data import DataLoader
 
 from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
+from .checkpoint import atomic_torch_save
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences
 from .module import VOModule
@@ -21,11 +20,7 @@ class AtomicCheckpointIO(TorchCheckpointIO):
     """Write to a temporary file, then rename: a kill never leaves a half-written checkpoint."""
 
     def save_checkpoint(self, checkpoint, path, storage_options=None):
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        torch.save(checkpoint, tmp)
-        os.replace(tmp, path)
+        atomic_torch_save(checkpoint, path)
 
 
 def build(cfg: TrainConfig):
