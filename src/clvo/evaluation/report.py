@@ -30,8 +30,8 @@ def _err_fields(m: tuple[float, float] | None, n: int) -> dict:
     return {"t_err_pct": t * 100.0, "r_err_deg_per_100m": r * DEG * 100.0, "r_err_deg_per_m": r * DEG, "segments": n}
 
 
-def _by_length(seg: SegmentErrors) -> list[dict]:
-    rows = errors_by_length(seg)
+def _in_report_units(rows: list[dict]) -> list[dict]:
+    """Per-length or per-speed rows with t_err in % and r_err in deg / 100 m."""
     for row in rows:
         t, r = row.pop("t_err"), row.pop("r_err")
         row["t_err_pct"] = None if t is None else t * 100.0
@@ -76,14 +76,9 @@ def evaluate_sequence(pair: SequencePair, protocol: str = "devkit", alignment: s
     out["rpe_rot_rmse_deg"] = r.rot_rmse
     out.update(extra)
     out["alignment"] = aligned_transform
-    out["by_length"] = _by_length(seg)
+    out["by_length"] = _in_report_units(errors_by_length(seg))
     if protocol == "devkit":
-        out["by_speed"] = [
-            {"speed_mps": row["speed_mps"], "segments": row["segments"],
-             "t_err_pct": None if row["t_err"] is None else row["t_err"] * 100.0,
-             "r_err_deg_per_100m": None if row["r_err"] is None else row["r_err"] * DEG * 100.0}
-            for row in errors_by_speed(seg)
-        ]
+        out["by_speed"] = _in_report_units(errors_by_speed(seg))
     notes = [n for n in (pair.note, NO_SEGMENT_NOTE if len(seg) == 0 else None) if n]
     if notes:
         out["note"] = "; ".join(notes)
@@ -101,7 +96,7 @@ def evaluate_sequences(pairs: list[SequencePair], protocol: str = "devkit", alig
         segs.append(seg)
     pooled_seg = SegmentErrors.concatenate(segs)
     pooled = _err_fields(mean_errors(pooled_seg), len(pooled_seg))
-    pooled["by_length"] = _by_length(pooled_seg)
+    pooled["by_length"] = _in_report_units(errors_by_length(pooled_seg))
     keys = ["t_err_pct", "r_err_deg_per_100m", "r_err_deg_per_m", "ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg"]
     if protocol == "kitti-odom-eval":
         keys += ["rpe_mean_m", "rpe_mean_deg"]
