@@ -160,75 +160,80 @@ def _wall(world, row, u, v, fp):
     return col
 
 
+_BOX_SHADERS = {FACADE: _facade, CAR: _car, WALL: _wall}
+
+
+def _box_segment(world, code, obj, X, view, depth, f):
+    """Colours of the hits on boxes of one material (``obj``: their box ids)."""
+    row = np.take(world.box_table(), obj, axis=0)
+    u, v, axis, lam, cos = _box_local(row, X, view)
+    fp = depth / f / np.maximum(cos, 0.08)
+    if code == FACADE:
+        col = _facade(world, row, u, v, axis, fp)
+    elif code in _BOX_SHADERS:
+        col = _BOX_SHADERS[code](world, row, u, v, fp)
+    else:  # poles and trunks
+        col = row[:, 8:11] * (0.8 + 0.2 * tx.fbm(world.tiles, u * 3, v, fp))[:, None]
+    return col * lam[:, None]
+
+
 def shade(world, camera, hits, T_wc) -> np.ndarray:
+    """Pixels are sorted by material once, so every material shades one contiguous slice without
+    gathers of its own, and one permutation puts the colours back."""
     H, W = hits.depth.shape
     mat = hits.material.ravel()
-    depth = hits.depth.ravel()
-    X = hits.points.reshape(-1, 3)
-    d = hits.dirs.reshape(-1, 3)
-    inv_norm = hits.inv_norm.ravel()
-    dn_y = d[:, 1] * inv_norm
-    out = np.zeros((H * W, 3), np.float32)
+    order = np.argsort(mat, kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(mat, minlength=BLOB + 1))])
+    depth = np.take(hits.depth.ravel(), order)
+    X = np.take(hits.points.reshape(-1, 3), order, axis=0)
+    d = np.take(hits.dirs.reshape(-1, 3), order, axis=0)
+    inv_norm = np.take(hits.inv_norm.ravel(), order)
+    obj = np.take(hits.obj.ravel(), order)
+    col = np.empty((H * W, 3), np.float32)
     f = float(camera.K[0, 0])
     sky_top, sky_hor = world.sky_top.astype(np.float32), world.sky_horizon.astype(np.float32)
 
-    sel = np.flatnonzero(mat == SKY)
-    if len(sel):
-        e = np.clip(-dn_y[sel] * 3.0, 0, 1)
-        out[sel] = _mix(np.broadcast_to(sky_hor, (len(sel), 3)), sky_top, e)
+    def segment(m):
+        return slice(bounds[m], bounds[m + 1])
 
-    up = np.array([0.0, -1.0, 0.0], np.float32)
+    s = segment(SKY)
+    if s.stop > s.start:
+        e = np.clip(-d[s, 1] * inv_norm[s] * 3.0, 0, 1)
+        col[s] = _mix(np.broadcast_to(sky_hor, (len(e), 3)), sky_top, e)
+
     for m in (GROUND, CEILING):
-        sel = np.flatnonzero(mat == m)
-        if not len(sel):
+        s = segment(m)
+        if s.stop == s.start:
             continue
-        fp = depth[sel] / f / np.maximum(np.abs(dn_y[sel]), 0.08)
-        if m == GROUND:
-            col = _ground_street(world, X[sel], fp) if world.style == "street" else _ground_floor(world, X[sel], fp)
-            out[sel] = col * _lambert(up[None])[0]
+        fp = depth[s] / f / np.maximum(np.abs(d[s, 1] * inv_norm[s]), 0.08)
+        if m == CEILING:
+            col[s] = _ceiling(world, X[s], fp) * 0.9
         else:
-            out[sel] = _ceiling(world, X[sel], fp) * 0.9
+            ground = _ground_street if world.style == "street" else _ground_floor
+            col[s] = ground(world, X[s], fp) * _lambert(np.array([[0.0, -1.0, 0.0]], np.float32))[0]
 
-    sel = np.flatnonzero(hits.obj.ravel() >= 0)
-    n_box = len(world.box_yaw)
-    bsel = sel[hits.obj.ravel()[sel] < n_box]
-    if len(bsel):
-        obj = hits.obj.ravel()[bsel]
-        row = world.box_table()[obj]
-        u, v, axis, lam, cos = _box_local(row, X[bsel], d[bsel] * inv_norm[bsel, None])
-        fp = depth[bsel] / f / np.maximum(cos, 0.08)
-        col = np.empty((len(bsel), 3), np.float32)
-        m = mat[bsel]
-        for code, fn in ((FACADE, _facade), (CAR, _car), (WALL, _wall)):
-            k = np.flatnonzero(m == code)
-            if len(k) == 0:
-                continue
-            if code == FACADE:
-                col[k] = _facade(world, row[k], u[k], v[k], axis[k], fp[k])
-            else:
-                col[k] = fn(world, row[k], u[k], v[k], fp[k])
-        k = np.flatnonzero((m == POLE) | (m == TRUNK))
-        if len(k):
-            n = tx.fbm(world.tiles, u[k] * 3, v[k], fp[k])
-            col[k] = row[k, 8:11] * (0.8 + 0.2 * n)[:, None]
-        out[bsel] = col * lam[:, None]
+    for m in (FACADE, CAR, POLE, TRUNK, WALL):
+        s = segment(m)
+        if s.stop > s.start:
+            col[s] = _box_segment(world, m, obj[s], X[s], d[s] * inv_norm[s, None], depth[s], f)
 
-    ssel = sel[hits.obj.ravel()[sel] >= n_box]
-    if len(ssel):
-        k = hits.obj.ravel()[ssel] - n_box
-        Xs = X[ssel]
-        fp = depth[ssel] / f
-        n = tx.fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], fp, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
-        normal = (Xs - world.sphere_center[k]) / world.sphere_radius[k][:, None]
-        col = world.sphere_color[k].astype(np.float32) * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None]
-        out[ssel] = col * _lambert(normal.astype(np.float32))[:, None]
+    s = segment(FOLIAGE)
+    if s.stop > s.start:
+        k = obj[s] - len(world.box_yaw)
+        Xs = X[s]
+        n = tx.fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], depth[s] / f, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
+        normal = (Xs - np.take(world.sphere_center, k, axis=0)) / np.take(world.sphere_radius, k)[:, None]
+        base = np.take(world.sphere_color, k, axis=0).astype(np.float32)
+        col[s] = base * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None] * _lambert(normal.astype(np.float32))[:, None]
 
-    sel = np.flatnonzero(mat == BLOB)
-    if len(sel):
-        vv, uu = np.divmod(sel, W)
-        n = tx.fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(sel), np.float32))
-        out[sel] = np.array([0.78, 0.58, 0.48], np.float32) * (0.85 + 0.12 * n)[:, None]
+    s = segment(BLOB)
+    if s.stop > s.start:
+        vv, uu = np.divmod(order[s], W)
+        n = tx.fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(vv), np.float32))
+        col[s] = np.array([0.78, 0.58, 0.48], np.float32) * (0.85 + 0.12 * n)[:, None]
 
-    haze = np.where(np.isfinite(depth) & (mat != BLOB), 1.0 - np.exp(depth * np.float32(-1 / 400.0)), 0.0).astype(np.float32)
-    _blend(out, sky_hor, haze)
-    return out.reshape(H, W, 3)
+    lit = slice(bounds[GROUND], bounds[BLOB])  # every surface but sky and the hand takes haze
+    _blend(col[lit], sky_hor, 1.0 - np.exp(depth[lit] * np.float32(-1 / 400.0)))
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(len(order), dtype=order.dtype)
+    return np.take(col, inverse, axis=0).reshape(H, W, 3)

@@ -28,8 +28,8 @@ def sample(tile: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     n = TILE + 1
     base = (y0.astype(np.int32) & (TILE - 1)) * n + (x0.astype(np.int32) & (TILE - 1))
     flat = tile.reshape(-1)
-    a, b = flat[base], flat[base + 1]
-    c, d = flat[base + n], flat[base + n + 1]
+    a, b = np.take(flat, base), np.take(flat, base + 1)
+    c, d = np.take(flat, base + n), np.take(flat, base + n + 1)
     ab = a + (b - a) * fx
     return ab + ((c + (d - c) * fx) - ab) * fy
 

@@ -66,14 +66,14 @@ class World:
         """Index of the nearest centreline sample for world points (x, z), from the 1 m grid."""
         gx = np.clip(((x - self.grid_origin[0]) * (1 / GRID_CELL)).astype(np.int32), 0, self.nearest.shape[1] - 1)
         gz = np.clip(((z - self.grid_origin[1]) * (1 / GRID_CELL)).astype(np.int32), 0, self.nearest.shape[0] - 1)
-        return self.nearest.reshape(-1)[gz * self.nearest.shape[1] + gx]
+        return np.take(self.nearest.reshape(-1), gz * self.nearest.shape[1] + gx)
 
     def path_coords(self, x: np.ndarray, z: np.ndarray):
         """(sample index, along-path s, signed lateral offset d) of world points; exact near the path."""
         i = self.nearest_sample(x, z)
-        c, t = self._c32[i], self._t32[i]
+        c, t = np.take(self._c32, i, axis=0), np.take(self._t32, i, axis=0)
         dx, dz = x - c[:, 0], z - c[:, 2]
-        s = self._s32[i] + dx * t[:, 0] + dz * t[:, 2]
+        s = np.take(self._s32, i) + dx * t[:, 0] + dz * t[:, 2]
         d = dx * t[:, 2] - dz * t[:, 0]
         return i, s, d
 
