@@ -17,6 +17,7 @@ from _timing import print_table  # noqa: E402
 
 from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
 
+TARGET_PER_CORE = 25.0
 PEAK = """
 import json, resource, sys, tempfile
 from clvo.data.synthetic import SynthConfig, generate_dataset
@@ -63,6 +64,8 @@ def main():
             e = fps(extra, 1)
             rows.append([label + " + stereo, depth, flow", "1", f"{e:.1f}", f"{e:.1f}", f"{e / one:.2f}"])
     print_table("clvo synth, 2 sequences x 100 frames, PNGs written (frames/s)", ["size", "workers", "frames/s", "per core", "x 1 worker"], rows)
+    worst = min(float(rows[0][3]), float(rows[2][3]))
+    print(f"target: at least {TARGET_PER_CORE} frames/s per core at 192x640 with PNGs: {'met' if worst >= TARGET_PER_CORE else 'NOT met'} ({worst:.1f})")
 
     mem = []
     for n in (50, 400):

@@ -67,35 +67,33 @@ def _ceiling(world, X, fp):
 
 
 def _box_local(row, X, view):
-    """Face coordinates of box hits (``row``: the box table gathered per pixel): u along the face,
-    v height above the box's bottom, the face axis, its Lambert term and |cos| to the view ray
-    (``view``, unit directions). Boxes turn about the vertical only, so a face normal is a signed
-    box axis and its dot products come from the vectors rotated into the box frame."""
-    c, s = row[:, 0], row[:, 1]
-    rx, ry, rz = X[:, 0] - row[:, 2], X[:, 1] - row[:, 3], X[:, 2] - row[:, 4]
-    hx, hy, hz = row[:, 5], row[:, 6], row[:, 7]
+    """Face coordinates of box hits (``row``: the box table gathered per pixel, one row per
+    field): u along the face, v height above the box's bottom, the face axis, its Lambert term
+    and |cos| to the view ray (``view``, unit directions). Boxes turn about the vertical only, so
+    a face normal is a signed box axis and its dot products come from the vectors rotated into
+    the box frame."""
+    c, s = row[0], row[1]
+    rx, ry, rz = X[:, 0] - row[2], X[:, 1] - row[3], X[:, 2] - row[4]
+    hx, hy, hz = row[5], row[6], row[7]
     px = c * rx - s * rz
     pz = s * rx + c * rz
     ax, ay, az = np.abs(px) / hx, np.abs(ry) / hy, np.abs(pz) / hz
     on_x = (ax >= ay) & (ax >= az)
-    on_y = ~on_x & (ay >= az)
-    axis = np.where(on_x, 0, np.where(on_y, 1, 2)).astype(np.int8)
-    sign = np.where(on_x, np.sign(px), np.where(on_y, np.sign(ry), np.sign(pz)))
-
-    def dot(v0, v1, v2):
-        return sign * np.where(on_x, c * v0 - s * v2, np.where(on_y, v1, s * v0 + c * v2))
-
+    axis = np.where(on_x, 0, np.where(ay >= az, 1, 2)).astype(np.int8)
+    sign = np.sign(np.choose(axis, (px, ry, pz)))
     sun = SUN.astype(np.float32)
-    lam = 0.55 + 0.45 * np.clip(dot(sun[0], sun[1], sun[2]), 0, None)
-    cos = np.abs(dot(view[:, 0], view[:, 1], view[:, 2]))
+    sun_box = np.choose(axis, (c * sun[0] - s * sun[2], sun[1], s * sun[0] + c * sun[2]))
+    lam = 0.55 + 0.45 * np.clip(sign * sun_box, 0, None)
+    v0, v2 = view[:, 0], view[:, 2]
+    cos = np.abs(np.choose(axis, (c * v0 - s * v2, view[:, 1], s * v0 + c * v2)))
     u = np.where(on_x, pz + hz, px + hx)
     v = hy - ry
     return u, v, axis, lam.astype(np.float32), cos
 
 
 def _facade(world, row, u, v, axis, fp):
-    base = row[:, 8:11]
-    spacing, floor_h, kind, off = row[:, 11], row[:, 12], row[:, 13], row[:, 14]
+    base = row[8:11].T
+    spacing, floor_h, kind, off = row[11], row[12], row[13], row[14]
     uo = u + off
     n = tx.fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
     tone = np.ones_like(u)
@@ -132,8 +130,8 @@ def _facade(world, row, u, v, axis, fp):
 
 def _car(world, row, u, v, fp):
     """Body (param 0 = 0: wheels and sills below 0.35 m) or cabin (param 0 = 1: side windows)."""
-    base = row[:, 8:11]
-    cabin = row[:, 11] > 0.5
+    base = row[8:11].T
+    cabin = row[11] > 0.5
     n = tx.fbm(world.tiles, u, v, fp)
     col = base * (0.9 + 0.08 * n)[:, None]
     window = cabin * tx.box_coverage(v, 0.08, 0.55, fp) * tx.box_coverage(tx._frac(u / 1.1) * 1.1, 0.09, 1.1, fp)
@@ -144,8 +142,8 @@ def _car(world, row, u, v, fp):
 
 
 def _wall(world, row, u, v, fp):
-    base = row[:, 8:11]
-    kind, off = row[:, 12], row[:, 13]
+    base = row[8:11].T
+    kind, off = row[12], row[13]
     n = tx.fbm(world.tiles, u + off, v, fp)
     col = base * (0.88 + 0.12 * n)[:, None]
     skirt = tx.step(0.12 - v, fp)
@@ -165,7 +163,7 @@ _BOX_SHADERS = {FACADE: _facade, CAR: _car, WALL: _wall}
 
 def _box_segment(world, code, obj, X, view, depth, f):
     """Colours of the hits on boxes of one material (``obj``: their box ids)."""
-    row = np.take(world.box_table(), obj, axis=0)
+    row = np.take(world.box_table(), obj, axis=1)
     u, v, axis, lam, cos = _box_local(row, X, view)
     fp = depth / f / np.maximum(cos, 0.08)
     if code == FACADE:
@@ -173,7 +171,7 @@ def _box_segment(world, code, obj, X, view, depth, f):
     elif code in _BOX_SHADERS:
         col = _BOX_SHADERS[code](world, row, u, v, fp)
     else:  # poles and trunks
-        col = row[:, 8:11] * (0.8 + 0.2 * tx.fbm(world.tiles, u * 3, v, fp))[:, None]
+        col = row[8:11].T * (0.8 + 0.2 * tx.fbm(world.tiles, u * 3, v, fp))[:, None]
     return col * lam[:, None]
 
 

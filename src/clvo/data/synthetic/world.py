@@ -53,12 +53,13 @@ class World:
         self._s32 = self.s.astype(np.float32)
 
     def box_table(self) -> np.ndarray:
-        """(N boxes, 15) float32, gathered once per shaded pixel: cos and sin of the yaw, centre (3),
-        half sizes (3), colour (3), parameters (4). Cached; rebuilt if boxes change."""
+        """(15, N boxes) float32, one row per field, gathered once per shaded pixel: cos and sin of
+        the yaw, centre (3), half sizes (3), colour (3), parameters (4). Cached; rebuilt if boxes
+        change."""
         table = getattr(self, "_box_table", None)
-        if table is None or len(table) != len(self.box_yaw):
-            table = np.column_stack([np.cos(self.box_yaw), np.sin(self.box_yaw), self.box_center, self.box_half,
-                                     self.box_color, self.box_param]).astype(np.float32).reshape(-1, 15)
+        if table is None or table.shape[1] != len(self.box_yaw):
+            table = np.ascontiguousarray(np.column_stack([np.cos(self.box_yaw), np.sin(self.box_yaw), self.box_center, self.box_half,
+                                                          self.box_color, self.box_param]).astype(np.float32).reshape(-1, 15).T)
             self._box_table = table
         return table
 
