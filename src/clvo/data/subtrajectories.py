@@ -2,8 +2,8 @@
 
 Each epoch draws, for each training sequence, ``per_sequence`` sub-trajectories with a random
 start and a random length in [min_len, max_len] relative poses, from a generator seeded by
-(seed, epoch), so that a resumed run draws the same samples. A batch is cropped to its shortest
-member. Validation uses each held-out sequence cut into consecutive windows.
+(seed, epoch), so that a resumed run draws the same samples; optionally augmented with frame
+strides, reversal and mirroring. A batch is cropped to its shortest member. Validation uses each held-out sequence cut into consecutive windows.
 """
 
 from dataclasses import dataclass
@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from torch.utils.data import Dataset
+
+from .kitti import relative_targets
 
 
 @dataclass
@@ -44,23 +46,54 @@ class SequenceData:
     poses: np.ndarray  # (N, 4, 4)
 
 
+MIRROR = np.array([-1, 1, 1, 1, -1, -1], np.float32)  # [tx, ty, tz, rx, ry, rz] under x -> -x
+
+
+@dataclass(frozen=True)
+class Augment:
+    """Sub-trajectory augmentation, off by default (the paper has none). ``strides``: frame
+    steps drawn uniformly (a stride of k is a k times faster drive through the same street);
+    ``reverse``: the probability of playing a sub-trajectory backwards; ``mirror``: of flipping it
+    left-right (pose x -> -x: tx, ry and rz change sign). Speed from images cannot be memorised
+    from what a street looks like when the same street passes at several speeds and directions."""
+
+    strides: tuple[int, ...] = (1,)
+    reverse: float = 0.0
+    mirror: float = 0.0
+
+    @property
+    def active(self) -> bool:
+        return tuple(self.strides) != (1,) or self.reverse > 0 or self.mirror > 0
+
+
 class SubTrajectories(Dataset):
-    def __init__(self, sequences: list[SequenceData], normalizer: Normalizer, per_sequence: int = 10, min_len: int = 5, max_len: int = 10, seed: int = 0):
+    def __init__(self, sequences: list[SequenceData], normalizer: Normalizer, per_sequence: int = 10, min_len: int = 5, max_len: int = 10, seed: int = 0,
+                 augment: Augment = Augment()):
         usable = [s for s in sequences if len(s.targets) >= min_len]
         if not usable:
             raise ValueError(f"no training sequence has the {min_len} relative poses a sub-trajectory needs")
+        if any(int(k) < 1 for k in augment.strides):
+            raise ValueError(f"augmentation strides must be positive frame steps, got {list(augment.strides)}")
         self.sequences, self.normalizer = usable, normalizer
         self.per_sequence, self.min_len, self.max_len, self.seed = per_sequence, min_len, max_len, seed
+        self.augment = augment
         self.set_epoch(0)
 
     def set_epoch(self, epoch: int) -> None:
+        """Samples (sequence, start, length, stride, reversed, mirrored) drawn from (seed, epoch).
+        Without augmentation no extra numbers are drawn, so such runs draw what they always did."""
         rng = np.random.default_rng([self.seed, epoch])
+        aug = self.augment
         samples = []
         for si, s in enumerate(self.sequences):
             for _ in range(self.per_sequence):
-                length = int(rng.integers(self.min_len, min(self.max_len, len(s.targets)) + 1))
-                start = int(rng.integers(0, len(s.targets) - length + 1))
-                samples.append((si, start, length))
+                stride = int(rng.choice(aug.strides)) if aug.active else 1
+                stride = min(stride, len(s.targets) // self.min_len)
+                n = len(s.targets) // stride
+                length = int(rng.integers(self.min_len, min(self.max_len, n) + 1))
+                start = int(rng.integers(0, len(s.targets) - length * stride + 1))
+                flips = (bool(rng.random() < aug.reverse), bool(rng.random() < aug.mirror)) if aug.active else (False, False)
+                samples.append((si, start, length, stride, *flips))
         order = rng.permutation(len(samples))
         self.samples = [samples[i] for i in order]
 
@@ -68,10 +101,17 @@ class SubTrajectories(Dataset):
         return len(self.samples)
 
     def __getitem__(self, i: int):
-        si, start, length = self.samples[i]
+        si, start, length, stride, backwards, mirrored = self.samples[i]
         s = self.sequences[si]
-        images = self.normalizer(s.frames[start : start + length + 1])
-        return images, torch.from_numpy(s.targets[start : start + length].copy())
+        if stride == 1 and not backwards:
+            frames, targets = s.frames[start : start + length + 1], s.targets[start : start + length].copy()
+        else:
+            idx = start + stride * np.arange(length + 1)
+            idx = idx[::-1] if backwards else idx
+            frames, targets = s.frames[idx], relative_targets(s.poses[idx])
+        if mirrored:
+            frames, targets = frames[:, :, ::-1], targets * MIRROR
+        return self.normalizer(frames), torch.from_numpy(targets)
 
 
 class Windows(Dataset):

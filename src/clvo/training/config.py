@@ -14,6 +14,15 @@ from ..models.config import SIZES, ModelConfig
 
 
 @dataclass
+class AugmentConfig:
+    """Sub-trajectory augmentation (``clvo.data.subtrajectories.Augment``); the paper uses none."""
+
+    strides: list[int] = field(default_factory=lambda: [1])
+    reverse: float = 0.0
+    mirror: float = 0.0
+
+
+@dataclass
 class DataConfig:
     root: str = "runs/synth-demo"
     train: list[str] = field(default_factory=lambda: ["00", "01", "02", "08", "09"])
@@ -27,6 +36,7 @@ class DataConfig:
     num_workers: int = 0
     cache_dir: str = "runs/cache"
     normalize_std: bool = False
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
 
 
 @dataclass

@@ -9,7 +9,7 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 from torch.utils.data import DataLoader
 
-from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
+from ..data.subtrajectories import Augment, SubTrajectories, Windows, crop_collate
 from .checkpoint import atomic_torch_save
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences
@@ -28,7 +28,8 @@ def build(cfg: TrainConfig):
     train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
     val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
     normalizer = fit_normalizer(train, d.normalize_std)
-    train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed)
+    augment = Augment(tuple(d.augment.strides), d.augment.reverse, d.augment.mirror)
+    train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, augment)
     val_ds = Windows(val, normalizer, d.val_len)
     module = VOModule(cfg, normalizer.state(), val)
     if cfg.flownet2_css:
