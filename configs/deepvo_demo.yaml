@@ -1,4 +1,7 @@
-# Tiny DeepVO on `clvo synth --preset demo` data: trains on two CPU cores in minutes.
+# Tiny DeepVO on `clvo synth --preset demo` data: trains on two CPU cores in a few minutes.
+# Four short training streets are few enough to memorise; frame strides and mirroring make the
+# same street pass at other speeds and the other way round, so the model must read motion from
+# the images (without them, validation speed is not learnt at all).
 model:
   name: deepvo
   size: tiny
@@ -6,12 +9,18 @@ data:
   root: runs/synth-demo
   train: ["00", "01", "02", "03"]
   val: ["04", "05"]
-  per_sequence: 10
+  per_sequence: 100
   min_len: 5
   max_len: 10
-  batch_size: 4
+  batch_size: 8
+  augment:
+    strides: [1, 2]
+    mirror: 0.5
+loss:
+  zeta: 1000.0
+lr_decay: 0.88
 curriculum:
   preset: ga-cl
-  max_epochs: 6
-  patience: 3
+  max_epochs: 10
+  patience: 10
 out: runs/deepvo_demo

@@ -48,7 +48,9 @@ def final_state(out: Path) -> dict:
 
 
 def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
-    ov = dict(**{"curriculum.max_epochs": 2})  # 3 stages x 2 epochs: stage switches restore best weights
+    # 3 stages x 2 epochs: stage switches restore best weights; the learning rate decays and the
+    # samples are augmented, so the scheduler's and the sampler's states must resume too.
+    ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5}
     a = clvo("train", *overrides(data, tmp_path / "a", **ov))
     out_a = a.communicate(timeout=600)[0]
     assert a.returncode == 0, out_a
@@ -93,42 +95,55 @@ def test_train_refuses_to_overwrite_and_resume_needs_a_run(data, tmp_path):
     assert main(["train", "--resume", *overrides(data, tmp_path / "none")]) == 2
 
 
+def test_best_checkpoint_follows_t_err_where_validation_has_devkit_segments():
+    from clvo.data.subtrajectories import SequenceData
+    from clvo.training.run import best_monitor
+
+    def straight(n, step):
+        poses = np.tile(np.eye(4), (n, 1, 1))
+        poses[:, 2, 3] = np.arange(n) * step
+        return SequenceData("s", np.zeros((n, 1, 1, 3), np.uint8), np.zeros((n - 1, 6), np.float32), poses)
+
+    assert best_monitor([straight(50, 1.0)]) == "val/loss"  # 49 m: no 100 m segment, no t_err
+    assert best_monitor([straight(50, 1.0), straight(120, 1.0)]) == "val/t_err_pct"
+
+
 def devkit_t_err(gt_list, est_list):
     from clvo.evaluation.kitti_devkit import SegmentErrors, mean_errors, segment_errors
 
     return mean_errors(SegmentErrors.concatenate([segment_errors(g, e) for g, e in zip(gt_list, est_list)]))[0] * 100
 
 
-def test_short_training_learns_motion_beyond_trivial_predictors(tmp_path):
-    """Tiny DeepVO, about two minutes of training on eight rendered streets, then ``clvo eval`` on
-    a ninth: the frame-to-frame translation error is well below that of predicting no motion and
-    below that of predicting the training set's mean motion, and t_err is far below no motion's.
-    (The tiny model does not yet beat mean motion on t_err in this budget: see the notes.)"""
+def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
+    """``clvo synth --preset demo``, then ``clvo train --config configs/deepvo_demo.yaml`` (tiny
+    DeepVO, about three minutes here) and ``clvo eval`` on the held-out streets 04 and 05:
+    validation t_err is clearly below that of predicting no motion and of predicting the training
+    set's mean motion (two seeds here: 7.6 and 7.0 % against 22.7 and 100 %; the last ten epochs
+    7-12 %), and the frame-to-frame translation error is below both too (0.27-0.31 m against
+    0.39 and 0.93 m)."""
     from clvo.cli.main import main
     from clvo.data.kitti import find_sequence, relative_targets
     from clvo.evaluation import frame_pairs, rpe
     from clvo.io import read_kitti_poses
     from clvo.training.predict import trajectory_from_relative
 
-    root = tmp_path / "root"
-    names = [f"{i:02d}" for i in range(9)]
-    generate_dataset(root, SynthConfig(sequences=names, frames=[150] * 8 + [220], height=64, width=192, seed=11), progress=False)
-    out = tmp_path / "run"
-    train_names = "[" + ",".join(f"'{n}'" for n in names[:8]) + "]"
-    ov = [f"data.root={root}", f"data.train={train_names}", "data.val=['08']", "model.name=deepvo", "model.size=tiny",
-          "data.per_sequence=15", "data.batch_size=8", "data.val_len=10", "loss.zeta=1000", f"data.cache_dir={tmp_path / 'cache'}",
-          "curriculum=relative", "curriculum.max_epochs=12", "curriculum.patience=50", f"out={out}", "progress=false",
-          "accelerator=cpu", "devices=1"]
-    assert main(["train", *ov]) == 0
-    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "last.ckpt"), "--data", str(root), "--sequences", "08", "--out", str(tmp_path / "eval"), "--no-plots"]) == 0
-    gt = find_sequence(root, "08").poses
-    est = read_kitti_poses(tmp_path / "eval" / "08.txt").poses
-    mean = np.concatenate([relative_targets(find_sequence(root, n).poses) for n in names[:8]]).mean(0)
-    zero = trajectory_from_relative(np.zeros((len(gt) - 1, 6)))
-    mean_traj = trajectory_from_relative(np.tile(mean, (len(gt) - 1, 1)))
-    pairs = frame_pairs(len(gt), 1)
-    learned_rpe, zero_rpe, mean_rpe = (rpe(gt, e, pairs).trans_rmse for e in (est, zero, mean_traj))
-    assert learned_rpe < 0.5 * zero_rpe and learned_rpe < 0.9 * mean_rpe, (learned_rpe, mean_rpe, zero_rpe)
-    m = json.loads((tmp_path / "eval" / "metrics.json").read_text())
-    assert m["sequences"]["08"]["t_err_pct"] == pytest.approx(devkit_t_err([gt], [est]), rel=1e-6)
-    assert m["sequences"]["08"]["t_err_pct"] < 0.5 * devkit_t_err([gt], [zero])
+    root, out, ev = tmp_path / "synth-demo", tmp_path / "run", tmp_path / "eval"
+    assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2"]) == 0
+    ov = [f"data.root={root}", f"out={out}", f"data.cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1"]
+    assert main(["train", "--config", str(ROOT / "configs" / "deepvo_demo.yaml"), *ov]) == 0
+    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "last.ckpt"), "--data", str(root), "--sequences", "04", "05", "--out", str(ev), "--no-plots"]) == 0
+    names = ["04", "05"]
+    gt = [find_sequence(root, n).poses for n in names]
+    est = [read_kitti_poses(ev / f"{n}.txt").poses for n in names]
+    mean = np.concatenate([relative_targets(find_sequence(root, n).poses) for n in ["00", "01", "02", "03"]]).mean(0)
+    zero = [trajectory_from_relative(np.zeros((len(g) - 1, 6))) for g in gt]
+    mean_traj = [trajectory_from_relative(np.tile(mean, (len(g) - 1, 1))) for g in gt]
+    learned, by_zero, by_mean = devkit_t_err(gt, est), devkit_t_err(gt, zero), devkit_t_err(gt, mean_traj)
+    assert learned < 0.6 * by_mean and learned < 0.2 * by_zero, (learned, by_mean, by_zero)
+    m = json.loads((ev / "metrics.json").read_text())
+    assert m["pooled"]["t_err_pct"] == pytest.approx(learned, rel=1e-6)
+
+    def frame_rmse(trajs):
+        return np.mean([rpe(g, e, frame_pairs(len(g), 1)).trans_rmse for g, e in zip(gt, trajs)])
+
+    assert frame_rmse(est) < 0.9 * frame_rmse(mean_traj) and frame_rmse(est) < 0.4 * frame_rmse(zero)

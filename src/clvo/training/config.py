@@ -61,6 +61,7 @@ class TrainConfig:
     loss: LossConfig = field(default_factory=LossConfig)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     lr: float = 1e-3
+    lr_decay: float = 1.0  # the learning rate is multiplied by this after every epoch (the paper gives only the initial 1e-3)
     seed: int = 0
     out: str = "runs/train"
     accelerator: str = "auto"

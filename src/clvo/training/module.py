@@ -29,7 +29,10 @@ class VOModule(L.LightningModule):
 
     # -- the loop ---------------------------------------------------------------------------
     def configure_optimizers(self):
-        return torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.cfg.lr)
+        opt = torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.cfg.lr)
+        if self.cfg.lr_decay == 1.0:
+            return opt
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": torch.optim.lr_scheduler.ExponentialLR(opt, self.cfg.lr_decay), "interval": "epoch"}}
 
     def on_train_batch_start(self, batch, batch_idx):
         # Dropout draws from a generator seeded per (epoch, batch): a resumed run repeats it
@@ -81,7 +84,7 @@ class VOModule(L.LightningModule):
         metrics = self.trajectory_metrics()
         self.log_dict({"val/t_err_pct": metrics[0], "val/r_err_deg_per_100m": metrics[1],
                        "curriculum/alpha": float(self.curriculum.alpha), "curriculum/window": float(self.curriculum.window),
-                       "curriculum/stage": float(self.curriculum.stage)}, sync_dist=True)
+                       "curriculum/stage": float(self.curriculum.stage), "lr": float(self.optimizers().param_groups[0]["lr"])}, sync_dist=True)
         step = self.curriculum.update(val_loss)
         if self.trainer.is_global_zero and step["improved"]:
             atomic_torch_save(self.model.state_dict(), self.stage_best_path)

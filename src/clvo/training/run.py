@@ -43,6 +43,16 @@ def build(cfg: TrainConfig):
     return module, loaders
 
 
+def best_monitor(val_sequences) -> str:
+    """``best.ckpt`` keeps the lowest validation t_err: the curriculum's losses change scale with
+    alpha, so they do not compare across stages. Validation sequences shorter than the devkit's
+    shortest segment (100 m) have no t_err; then the validation loss decides."""
+    import numpy as np
+
+    lengths = [np.linalg.norm(np.diff(s.poses[:, :3, 3], axis=0), axis=1).sum() for s in val_sequences]
+    return "val/t_err_pct" if lengths and max(lengths) > 100.0 else "val/loss"
+
+
 def train(cfg: TrainConfig, resume: bool = False) -> Path:
     """Train; returns the run folder. ``resume`` continues from ``<out>/checkpoints/last.ckpt``."""
     out = Path(cfg.out)
@@ -57,7 +67,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
     save_config(cfg, out / "config.yaml")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = [
-        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor="val/loss", mode="min", save_top_k=1, enable_version_counter=False),
+        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=best_monitor(module.val_sequences), mode="min", save_top_k=1, enable_version_counter=False),
         ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1, enable_version_counter=False),
     ]
     trainer = L.Trainer(
