@@ -19,7 +19,7 @@ from _timing import print_table  # noqa: E402
 
 from clvo.data.cache import load_frame  # noqa: E402
 from clvo.data.kitti import find_sequence  # noqa: E402
-from clvo.data.subtrajectories import SubTrajectories, crop_collate  # noqa: E402
+from clvo.data.subtrajectories import Augment, SubTrajectories, crop_collate  # noqa: E402
 from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
 from clvo.losses import bounded_pose_loss  # noqa: E402
 from clvo.models import build_model, model_config  # noqa: E402
@@ -43,12 +43,17 @@ def main():
         x, _ = ds[i]
         frames += x.shape[0]
     t_cached = time.perf_counter() - t0
+    aug = SubTrajectories(seqs, norm, per_sequence=40, min_len=5, max_len=10, seed=0, augment=Augment((1, 2), mirror=0.5))
+    t0 = time.perf_counter()
+    aug_frames = sum(aug[i][0].shape[0] for i in range(len(aug)))
+    t_aug = time.perf_counter() - t0
     files = find_sequence(tmp / "root", "00").images
     t0 = time.perf_counter()
     for f in files:
         load_frame(f, H, W)
     t_decode = (time.perf_counter() - t0) / len(files)
     rows.append(["from the memory-mapped cache (normalised tensors)", f"{frames / t_cached:.0f}", "1.0"])
+    rows.append(["from the cache with strides 1-2 and mirroring (deepvo_demo.yaml)", f"{aug_frames / t_aug:.0f}", f"{(frames / t_cached) / (aug_frames / t_aug):.1f}"])
     rows.append(["decoding and resizing PNGs (what the cache saves)", f"{1 / t_decode:.0f}", f"{(frames / t_cached) * t_decode:.1f}"])
     rows.append(["building the cache once (400 frames)", f"{400 / t_build:.0f}", "-"])
     print_table("Data pipeline, frames/s (128x384 PNGs to 64x192 model input)", ["path", "frames/s", "x slower than cache"], rows)
