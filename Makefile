@@ -27,7 +27,9 @@ bench: $(STAMP)
 # The main job on a laptop: render the demo data set, train tiny CL-VO through the curriculum, evaluate.
 demo: $(STAMP)
 	test -f runs/synth-demo/manifest.json || $(BIN)/clvo synth --preset demo --out runs/synth-demo
-	$(BIN)/clvo train --config configs/clvo_demo.yaml out=runs/clvo_demo_$$(date +%Y%m%d_%H%M%S)
+	out=runs/clvo_demo_$$(date +%Y%m%d_%H%M%S); \
+	$(BIN)/clvo train --config configs/clvo_demo.yaml out=$$out && \
+	$(BIN)/clvo eval --checkpoint $$out/checkpoints/best.ckpt --data runs/synth-demo --sequences 04 05 --out $$out/eval
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

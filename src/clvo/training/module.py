@@ -81,7 +81,8 @@ class VOModule(L.LightningModule):
         if self.trainer.sanity_checking:
             return
         val_loss = float(self.trainer.callback_metrics["val/loss"])
-        metrics = self.trajectory_metrics()
+        # Whole-sequence metrics on one rank only; the others receive them.
+        metrics = self.trainer.strategy.broadcast(self.trajectory_metrics() if self.trainer.is_global_zero else None, src=0)
         self.log_dict({"val/t_err_pct": metrics[0], "val/r_err_deg_per_100m": metrics[1],
                        "curriculum/alpha": float(self.curriculum.alpha), "curriculum/window": float(self.curriculum.window),
                        "curriculum/stage": float(self.curriculum.stage), "lr": float(self.optimizers().param_groups[0]["lr"])}, sync_dist=True)

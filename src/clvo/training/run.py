@@ -1,6 +1,7 @@
 """``clvo train``: data, module, trainer, resume. Lightning does the loop, checkpointing,
 logging, progress bars and DDP (start several processes with ``torchrun``)."""
 
+import warnings
 from pathlib import Path
 
 import lightning as L
@@ -62,6 +63,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         raise FileNotFoundError(f"{last}: nothing to resume")
     if not resume and last.exists():
         raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another out=")
+    # Lightning's own use of a torch API that torch 2.13 deprecates; nothing a user can act on.
+    warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated")
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     module, (train_dl, val_dl) = build(cfg)
     save_config(cfg, out / "config.yaml")

@@ -158,7 +158,7 @@ def _wall(world, row, u, v, fp):
     return col
 
 
-_BOX_SHADERS = {FACADE: _facade, CAR: _car, WALL: _wall}
+_BOX_SHADERS = {CAR: _car, WALL: _wall}
 
 
 def _box_segment(world, code, obj, X, view, depth, f):
