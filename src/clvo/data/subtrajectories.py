@@ -3,10 +3,11 @@
 Each epoch draws, for each training sequence, ``per_sequence`` sub-trajectories with a random
 start and a random length in [min_len, max_len] relative poses, from a generator seeded by
 (seed, epoch), so that a resumed run draws the same samples; optionally augmented with frame
-strides, reversal and mirroring. A batch is cropped to its shortest member. Validation uses each held-out sequence cut into consecutive windows.
+strides, reversal and mirroring. A batch is cropped to its shortest member. Validation uses each
+held-out sequence cut into consecutive windows.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -49,26 +50,28 @@ class SequenceData:
 MIRROR = np.array([-1, 1, 1, 1, -1, -1], np.float32)  # [tx, ty, tz, rx, ry, rz] under x -> -x
 
 
-@dataclass(frozen=True)
+@dataclass
 class Augment:
-    """Sub-trajectory augmentation, off by default (the paper has none). ``strides``: frame
-    steps drawn uniformly (a stride of k is a k times faster drive through the same street);
-    ``reverse``: the probability of playing a sub-trajectory backwards; ``mirror``: of flipping it
-    left-right (pose x -> -x: tx, ry and rz change sign). Speed from images cannot be memorised
-    from what a street looks like when the same street passes at several speeds and directions."""
+    """Sub-trajectory augmentation, off by default (the paper has none); also the run config's
+    ``data.augment``. ``strides``: frame steps drawn uniformly (a stride of k is a k times faster
+    drive through the same street); ``reverse``: the probability of playing a sub-trajectory
+    backwards; ``mirror``: of flipping it left-right (pose x -> -x: tx, ry and rz change sign).
+    Speed from images cannot be memorised from what a street looks like when the same street
+    passes at several speeds and directions."""
 
-    strides: tuple[int, ...] = (1,)
+    strides: list[int] = field(default_factory=lambda: [1])
     reverse: float = 0.0
     mirror: float = 0.0
 
     @property
     def active(self) -> bool:
-        return tuple(self.strides) != (1,) or self.reverse > 0 or self.mirror > 0
+        return list(self.strides) != [1] or self.reverse > 0 or self.mirror > 0
 
 
 class SubTrajectories(Dataset):
     def __init__(self, sequences: list[SequenceData], normalizer: Normalizer, per_sequence: int = 10, min_len: int = 5, max_len: int = 10, seed: int = 0,
-                 augment: Augment = Augment()):
+                 augment: Augment | None = None):
+        augment = augment or Augment()
         usable = [s for s in sequences if len(s.targets) >= min_len]
         if not usable:
             raise ValueError(f"no training sequence has the {min_len} relative poses a sub-trajectory needs")

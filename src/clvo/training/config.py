@@ -10,16 +10,8 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from ..data.subtrajectories import Augment
 from ..models.config import SIZES, ModelConfig
-
-
-@dataclass
-class AugmentConfig:
-    """Sub-trajectory augmentation (``clvo.data.subtrajectories.Augment``); the paper uses none."""
-
-    strides: list[int] = field(default_factory=lambda: [1])
-    reverse: float = 0.0
-    mirror: float = 0.0
 
 
 @dataclass
@@ -36,7 +28,7 @@ class DataConfig:
     num_workers: int = 0
     cache_dir: str = "runs/cache"
     normalize_std: bool = False
-    augment: AugmentConfig = field(default_factory=AugmentConfig)
+    augment: Augment = field(default_factory=Augment)
 
 
 @dataclass

@@ -10,7 +10,7 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 from torch.utils.data import DataLoader
 
-from ..data.subtrajectories import Augment, SubTrajectories, Windows, crop_collate
+from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
 from .checkpoint import atomic_torch_save
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences
@@ -29,8 +29,7 @@ def build(cfg: TrainConfig):
     train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
     val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
     normalizer = fit_normalizer(train, d.normalize_std)
-    augment = Augment(tuple(d.augment.strides), d.augment.reverse, d.augment.mirror)
-    train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, augment)
+    train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, d.augment)
     val_ds = Windows(val, normalizer, d.val_len)
     module = VOModule(cfg, normalizer.state(), val)
     if cfg.flownet2_css:
@@ -48,10 +47,10 @@ def best_monitor(val_sequences) -> str:
     """``best.ckpt`` keeps the lowest validation t_err: the curriculum's losses change scale with
     alpha, so they do not compare across stages. Validation sequences shorter than the devkit's
     shortest segment (100 m) have no t_err; then the validation loss decides."""
-    import numpy as np
+    from ..evaluation.kitti_devkit import LENGTHS, trajectory_distances
 
-    lengths = [np.linalg.norm(np.diff(s.poses[:, :3, 3], axis=0), axis=1).sum() for s in val_sequences]
-    return "val/t_err_pct" if lengths and max(lengths) > 100.0 else "val/loss"
+    has_segments = any(trajectory_distances(s.poses, "float64")[-1] > min(LENGTHS) for s in val_sequences)
+    return "val/t_err_pct" if has_segments else "val/loss"
 
 
 def train(cfg: TrainConfig, resume: bool = False) -> Path:

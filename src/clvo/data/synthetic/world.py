@@ -135,6 +135,12 @@ def _heading(t):
     return float(np.arctan2(t[0], t[2]))
 
 
+def _sample_at(world: World, s: float) -> int | None:
+    """Index of the centreline sample at arc length ``s``; None past the path's end."""
+    i = int(np.searchsorted(world.s, s))
+    return i if i < len(world.s) else None
+
+
 def _street(world: World, rng: np.random.Generator):
     boxes = _Boxes()
     spheres = []
@@ -143,12 +149,9 @@ def _street(world: World, rng: np.random.Generator):
     for side in (-1.0, 1.0):
         s = rng.uniform(0, 8)
         while s < total:  # building blocks
-            i = int(np.searchsorted(world.s, s))
-            if i >= len(world.s):
-                break
             width = rng.uniform(8, 24)
-            i = int(np.searchsorted(world.s, s + width / 2))
-            if i >= len(world.s):
+            i = _sample_at(world, s + width / 2)
+            if i is None:
                 break
             depth = rng.uniform(8, 16)
             height = rng.uniform(6, 22)
@@ -162,8 +165,8 @@ def _street(world: World, rng: np.random.Generator):
             s += width + rng.choice([rng.uniform(0, 1.5), rng.uniform(4, 12)])
         s = rng.uniform(0, 10)
         while s < total:  # parked cars
-            i = int(np.searchsorted(world.s, s))
-            if i >= len(world.s):
+            i = _sample_at(world, s)
+            if i is None:
                 break
             if rng.random() < 0.55:
                 half = np.array([0.9, 0.45, 2.1])
@@ -177,8 +180,8 @@ def _street(world: World, rng: np.random.Generator):
             s += rng.uniform(5.5, 25)
         s = rng.uniform(0, 20)
         while s < total:  # poles
-            i = int(np.searchsorted(world.s, s))
-            if i >= len(world.s):
+            i = _sample_at(world, s)
+            if i is None:
                 break
             h = rng.uniform(4, 7)
             center = world.centre[i] + side * world.normal[i] * (hw + 0.6) - np.array([0, h / 2, 0])
@@ -186,8 +189,8 @@ def _street(world: World, rng: np.random.Generator):
             s += rng.uniform(18, 40)
         s = rng.uniform(0, 15)
         while s < total:  # trees
-            i = int(np.searchsorted(world.s, s))
-            if i >= len(world.s):
+            i = _sample_at(world, s)
+            if i is None:
                 break
             if rng.random() < 0.6:
                 trunk_h, r = rng.uniform(2.0, 3.0), rng.uniform(1.0, 1.9)
@@ -208,12 +211,9 @@ def _corridor(world: World, rng: np.random.Generator):
         for side in (-1.0, 1.0):
             s = rng.uniform(0, 1)
             while s < total:
-                i = int(np.searchsorted(world.s, s))
-                if i >= len(world.s):
-                    break
                 length = rng.uniform(1.5, 4.0)
-                i = int(np.searchsorted(world.s, s + length / 2))
-                if i >= len(world.s):
+                i = _sample_at(world, s + length / 2)
+                if i is None:
                     break
                 wide = layer == 0 and rng.random() < 0.15  # an opening onto a room
                 setback = world.half_width + extra + (rng.uniform(2.5, 4.5) if wide else 0.0)
