@@ -29,7 +29,7 @@ demo: $(STAMP)
 	test -f runs/synth-demo/manifest.json || $(BIN)/clvo synth --preset demo --out runs/synth-demo
 	out=runs/clvo_demo_$$(date +%Y%m%d_%H%M%S); \
 	$(BIN)/clvo train --config configs/clvo_demo.yaml out=$$out && \
-	$(BIN)/clvo eval --checkpoint $$out/checkpoints/best.ckpt --data runs/synth-demo --sequences 04 05 --out $$out/eval
+	$(BIN)/clvo eval --checkpoint $$out/checkpoints/best.ckpt --data runs/synth-demo --sequences 06 07 --out $$out/eval
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

@@ -1,4 +1,4 @@
-"""The windowed composition layer (paper Eq. 8) on 6-vectors, forward + backward, CPU.
+"""The windowed composition layer (paper Eq. 10) on 6-vectors, forward + backward, CPU.
 
 clvo's layer (matrices, loop over the window) against a loop over time steps, and against roma
 where it is installed (``pip install roma``; not a clvo dependency).

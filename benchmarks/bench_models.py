@@ -45,7 +45,6 @@ def flops_per_pair(model, x) -> tuple[float, float]:
 def where_time_goes(model, x) -> list[tuple[str, float]]:
     """Seconds per part of one forward pass of CL-VO over the pairs of x."""
     pairs = torch.cat([x[:, :-1], x[:, 1:]], 2).flatten(0, 1)
-    out = []
     with torch.no_grad():
         t0 = time.perf_counter()
         flow = upsample4(model.flownetc(pairs)[0] * DIV_FLOW)
@@ -121,7 +120,7 @@ def main():
                 parts = where_time_goes(model, x)
                 total = sum(t for _, t in parts)
                 breakdown += [[f"clvo {size}", p, f"{t / n_pairs * 1e3:.1f}", f"{t / total:.0%}"] for p, t in parts]
-            del model
+            model = None  # free the large model before the next size
     print_table("Pairs per second on this CPU, FLOPs per pair, fraction of measured peak",
                 ["model", "params (M)", "fwd pairs/s", "fwd+bwd pairs/s", "GFLOP/pair fwd", "GFLOP/pair fwd+bwd", "peak fwd", "peak fwd+bwd"], rows)
     print_table("Where CL-VO's forward time goes", ["model", "part", "ms/pair", "share"], breakdown)

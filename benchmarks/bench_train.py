@@ -11,7 +11,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -53,7 +52,8 @@ def main():
         load_frame(f, H, W)
     t_decode = (time.perf_counter() - t0) / len(files)
     rows.append(["from the memory-mapped cache (normalised tensors)", f"{frames / t_cached:.0f}", "1.0"])
-    rows.append(["from the cache with strides 1-2 and mirroring (deepvo_demo.yaml)", f"{aug_frames / t_aug:.0f}", f"{(frames / t_cached) / (aug_frames / t_aug):.1f}"])
+    rows.append(["from the cache with strides 1-2 and mirroring (deepvo_demo.yaml)", f"{aug_frames / t_aug:.0f}",
+                 f"{(frames / t_cached) / (aug_frames / t_aug):.1f}"])
     rows.append(["decoding and resizing PNGs (what the cache saves)", f"{1 / t_decode:.0f}", f"{(frames / t_cached) * t_decode:.1f}"])
     rows.append(["building the cache once (400 frames)", f"{400 / t_build:.0f}", "-"])
     print_table("Data pipeline, frames/s (128x384 PNGs to 64x192 model input)", ["path", "frames/s", "x slower than cache"], rows)

@@ -8,6 +8,8 @@ data:
   root: runs/synth-demo
   train: ["00", "01", "02", "03"]
   val: ["04", "05"]
+  val_from_train: 0.0
+  test: ["06", "07"]  # seen only by clvo eval / clvo reproduce
   per_sequence: 100
   min_len: 5
   max_len: 10
@@ -22,4 +24,7 @@ curriculum:
   preset: ga-cl
   max_epochs: 10
   patience: 10
+# The cascade starts from the tiny FlowNet2-CSS prior pretrained on rendered flow
+# (weights/flownet2css_tiny_synth.md says how it was made); flownet2_css= starts from scratch.
+flownet2_css: weights/flownet2css_tiny_synth.pth.tar
 out: runs/clvo_demo

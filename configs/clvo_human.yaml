@@ -7,7 +7,9 @@ model:
 data:
   root: runs/walk
   train: ["00", "01", "02"]
-  val: ["03"]
+  val: []
+  val_from_train: 0.1
+  test: ["03"]
 loss:
   delta: 1.0
   zeta: 0.001

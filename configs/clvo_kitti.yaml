@@ -1,11 +1,13 @@
-# CL-VO on KITTI odometry, the paper's settings (Sec. IV-D): train 00 01 02 08 09, test the rest.
+# CL-VO on KITTI odometry, the paper's settings (Sec. IV-D): train 00 01 02 08 09, test 03-07 and 10.
 model:
   name: clvo
   size: full
 data:
   root: data/kitti_odometry
   train: ["00", "01", "02", "08", "09"]
-  val: ["03", "04", "05", "06", "07", "10"]
+  val: []
+  val_from_train: 0.1  # validation: the last tenth of each training sequence, never trained on
+  test: ["03", "04", "05", "06", "07", "10"]  # the paper's test sequences, seen only by clvo eval / reproduce
   per_sequence: 10
   min_len: 5
   max_len: 10
@@ -19,4 +21,7 @@ curriculum:
   max_epochs: 200
   patience: 10
 lr: 0.001
+# The cascade starts from FlowNet2-CSS: NVIDIA's FlowNet2-CSS_checkpoint.pth.tar (downloaded by
+# you), or one made by clvo pretrain-flow --config configs/flownet2_full_synth.yaml.
+flownet2_css: data/FlowNet2-CSS_checkpoint.pth.tar
 out: runs/clvo_kitti

@@ -9,6 +9,8 @@ data:
   root: runs/synth-demo
   train: ["00", "01", "02", "03"]
   val: ["04", "05"]
+  val_from_train: 0.0
+  test: ["06", "07"]  # seen only by clvo eval / clvo reproduce
   per_sequence: 100
   min_len: 5
   max_len: 10

@@ -5,7 +5,9 @@ model:
 data:
   root: data/kitti_odometry
   train: ["00", "01", "02", "08", "09"]
-  val: ["03", "04", "05", "06", "07", "10"]
+  val: []
+  val_from_train: 0.1  # validation: the last tenth of each training sequence, never trained on
+  test: ["03", "04", "05", "06", "07", "10"]  # the paper's test sequences, seen only by clvo eval / reproduce
   per_sequence: 10
   min_len: 5
   max_len: 10

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from clvo.cli.main import main
-from clvo.io import read_kitti_poses, write_kitti_poses
+from clvo.io import write_kitti_poses
 
 from .conftest import shared
 from .helpers import car_path, noisy_estimate

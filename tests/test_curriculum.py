@@ -1,5 +1,6 @@
 """The curriculum on scripted validation losses, and the paper's presets."""
 
+import numpy as np
 import pytest
 
 from clvo.curriculum import Curriculum, Stage, preset
@@ -49,6 +50,22 @@ def test_alpha_ramps_between_stages():
     assert ramp == pytest.approx([0.9, 0.8, 0.7, 0.6, 0.5])
 
 
+def test_patience_counts_only_at_the_stages_own_alpha():
+    """While alpha ramps, validation losses belong to other objectives: a stage with patience 2
+    must not end during a 4-epoch ramp however its losses move, and its best is from its alpha."""
+    c = Curriculum([Stage(1.0, 2, 1, 2), Stage(0.5, 2, 20, 2), Stage(0.1, 2, 20, 2)], ramp_epochs=4)
+    c.update(1.0)
+    assert c.stage == 1
+    for v in (1.0, 2.0, 3.0, 4.0):  # ramping, worse every epoch
+        assert c.alpha != 0.5
+        step = c.update(v)
+        assert not step["advance"] and not step["improved"]
+    assert c.alpha == 0.5 and c.stage == 1 and c.best_loss == float("inf")
+    assert c.update(9.0)["improved"] and c.best_loss == 9.0  # the first loss at alpha 0.5 is the stage's first best
+    c.update(9.5)
+    assert c.update(9.7)["advance"] and c.stage == 2
+
+
 def test_run_config_defaults_overrides_and_errors(tmp_path):
     from clvo.training.config import load_config
 
@@ -65,4 +82,46 @@ def test_run_config_defaults_overrides_and_errors(tmp_path):
     with pytest.raises(FileNotFoundError, match="no such config file"):
         load_config(str(tmp_path / "missing.yaml"))
     kitti = load_config("configs/clvo_kitti.yaml")
-    assert kitti.data.val == ["03", "04", "05", "06", "07", "10"] and kitti.model.size == "full"
+    assert kitti.model.size == "full"
+
+
+PAPER_TEST = {"03", "04", "05", "06", "07", "10"}
+
+
+@pytest.mark.parametrize("path", [None, "configs/clvo_kitti.yaml", "configs/deepvo_kitti.yaml", "configs/clvo_demo.yaml",
+                                  "configs/deepvo_demo.yaml", "configs/clvo_human.yaml"])
+def test_no_config_validates_on_its_test_sequences(path):
+    """Validation switches stages, restores stage-best weights and picks best.ckpt: it must never
+    see a test sequence. KITTI validates on the last tenth of its training sequences and tests on
+    the paper's 03-07 and 10; the synthetic configs have test sequences of their own."""
+    from clvo.training.config import load_config
+
+    cfg = load_config(path)
+    assert cfg.data.test and not set(cfg.data.test) & (set(cfg.data.train) | set(cfg.data.val))
+    if path is None or "kitti" in path:
+        assert set(cfg.data.test) == PAPER_TEST and not cfg.data.val and cfg.data.val_from_train == pytest.approx(0.1)
+
+
+def test_a_test_sequence_in_validation_is_refused():
+    from clvo.training.config import load_config
+
+    with pytest.raises(ValueError, match=r"test sequences \['05'\]"):
+        load_config(None, ["data.val=[05]"])
+
+
+def test_validation_tails_are_never_trained_on():
+    from clvo.data.subtrajectories import SequenceData
+    from clvo.training.data import split_tails
+
+    n = 100
+    frames = np.arange(n, dtype=np.uint8)[:, None, None, None] * np.ones((1, 2, 2, 3), np.uint8)
+    poses = np.tile(np.eye(4), (n, 1, 1))
+    poses[:, 2, 3] = np.arange(n)
+    from clvo.data.kitti import relative_targets
+
+    heads, tails = split_tails([SequenceData("00", frames, relative_targets(poses), poses)], 0.1)
+    h, t = heads[0], tails[0]
+    assert t.name == "00-tail" and len(t.frames) == 10 and len(h.frames) == 90
+    assert not set(h.frames[:, 0, 0, 0]) & set(t.frames[:, 0, 0, 0])
+    assert len(h.targets) == len(h.frames) - 1 and len(t.targets) == len(t.frames) - 1
+    np.testing.assert_array_equal(t.poses, poses[90:])

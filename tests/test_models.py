@@ -67,6 +67,35 @@ def test_flow_equals_nvidia_reference(ref, name):
     assert expected["flow"].abs().max() > 1.0  # a real flow, not zeros
 
 
+def test_warp_weights_keep_float32_precision_at_any_width():
+    """Bilinear weights from x + u lose ulp(W) / 2 (6e-5 px at W = 1024) in float32; from the flow's
+    own fraction they do not. On a smooth image of unit slope the warp must match float64 to
+    well below that."""
+    H, W = 4, 1024
+    g = torch.Generator().manual_seed(0)
+    x = torch.arange(W, dtype=torch.float64)
+    img = torch.sin(x / 3.0).expand(1, 1, H, W).contiguous()
+    flow = torch.rand(1, 2, H, W, generator=g, dtype=torch.float64) * 6 - 3
+    exact = warp(img, flow)
+    err = (warp(img.float(), flow.float()).double() - exact)[..., 8:-8].abs().max()
+    assert err < 1e-6, err  # 1.4e-7 here; 9.9e-6 with weights from x + u
+
+
+@pytest.mark.parametrize("shape", [(2, 3, 2, 192, 256), (1, 3, 2, 128, 1024)])
+def test_flownet2css_float32_stays_within_1e4_px_of_float64(ref, shape):
+    """Weights regenerated with NVIDIA's recipe at another seed (1) and inputs of other sizes:
+    float32 within 1e-4 px of the same module in float64 (NVIDIA's float32 is within 3e-5 of
+    float64; before the warp fix ours drifted by 1.2e-4 at width 1024)."""
+    m = FlowNet2CSS().eval()
+    m.load_state_dict(ref["regen"](ref["keys"]["FlowNet2CSS"]["keys"], seed=1), strict=True)
+    x = torch.rand(shape, generator=torch.Generator().manual_seed(7)) * 255
+    with torch.no_grad():
+        f32 = m(x)
+        f64 = m.double()(x.double())
+    assert f64.abs().max() > 1.0
+    assert (f32.double() - f64).abs().max() < 1e-4
+
+
 def _capture(module, store, name, index=None):
     def hook(_, __, out):
         store.setdefault(name, []).append((out[index] if index is not None else out).detach().clone())

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from clvo.cli.main import main
 from clvo.data.synthetic import SynthConfig, car_path, generate_dataset, kitti_camera, replay_path, walk_path
 from clvo.data.synthetic.generate import SequenceRenderer, check_size, make_path
-from clvo.io import FormatError, read_kitti_calib, read_kitti_poses, read_kitti_times, write_kitti_poses
+from clvo.io import read_kitti_calib, read_kitti_poses, read_kitti_times, write_kitti_poses
 
 from .conftest import shared
 

@@ -3,7 +3,6 @@ processes, and learning beyond trivial predictors."""
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -39,7 +38,8 @@ def overrides(data, out, **extra):
 
 def clvo(*args, **kw):
     env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
-    return subprocess.Popen([sys.executable, "-m", "clvo.cli.main", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
+    return subprocess.Popen([sys.executable, "-m", "clvo.cli.main", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            **kw)
 
 
 def final_state(out: Path) -> dict:
@@ -50,7 +50,8 @@ def final_state(out: Path) -> dict:
 def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     # 3 stages x 2 epochs: stage switches restore best weights; the learning rate decays and the
     # samples are augmented, so the scheduler's and the sampler's states must resume too.
-    ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5}
+    # Two DataLoader workers: the epoch must reach them through the sampler, not a stale dataset.
+    ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5, "data.num_workers": 2}
     a = clvo("train", *overrides(data, tmp_path / "a", **ov))
     out_a = a.communicate(timeout=600)[0]
     assert a.returncode == 0, out_a
@@ -72,6 +73,72 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     assert sa["clvo"]["curriculum"] == sb["clvo"]["curriculum"]
     for k, v in sa["state_dict"].items():
         assert torch.equal(v, sb["state_dict"][k]), k
+
+
+def _digest(model) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for k, v in sorted(model.state_dict().items()):
+        h.update(k.encode())
+        h.update(v.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def test_stage_switches_restore_stage_best_with_a_fresh_optimizer_and_checkpoints_hold_the_validated_weights(data, tmp_path):
+    """Patience 1: every stage ends at its first epoch without improvement, so each switch must
+    bring back weights other than the last validated ones. At the first step of a new stage:
+    alpha is the stage's, the weights are the stage's best (lowest validation loss), Adam has no
+    moments and the learning rate is the configured one. Every checkpoint holds the weights whose
+    metrics it was saved under (the swap used to happen before the checkpoint callbacks saved)."""
+    from lightning.pytorch.callbacks import Callback
+
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    class Probe(Callback):
+        def __init__(self):
+            self.epochs, self.starts, self._seen = [], [], -1
+
+        def on_validation_epoch_end(self, trainer, module):  # before the module's hook
+            self.validated = (_digest(module.model), module.curriculum.stage)
+
+        def on_validation_end(self, trainer, module):  # after the module's hook, before ModelCheckpoint saves
+            m = trainer.callback_metrics
+            self.epochs.append({"digest": self.validated[0], "stage": self.validated[1], "saved": _digest(module.model),
+                                "val_loss": float(m["val/loss"]), "monitored": {k: float(v) for k, v in m.items() if k.startswith("val/")}})
+
+        def on_train_batch_start(self, trainer, module, batch, batch_idx):
+            if trainer.current_epoch != self._seen:
+                self._seen = trainer.current_epoch
+                opt = trainer.optimizers[0]
+                self.starts.append({"epoch": trainer.current_epoch, "stage": module.curriculum.stage, "alpha": module.curriculum.alpha,
+                                    "digest": _digest(module.model), "adam_state": len(opt.state), "lr": opt.param_groups[0]["lr"]})
+
+    out = tmp_path / "switch"
+    cfg = load_config(None, overrides(data, out, **{"curriculum.max_epochs": 3, "curriculum.patience": 1, "lr_decay": 0.5}))
+    probe = Probe()
+    train(cfg, callbacks=[probe])
+    for e in probe.epochs:
+        assert e["saved"] == e["digest"], "a checkpoint was saved with other weights than those its metrics belong to"
+    switches = [s for prev, s in zip(probe.starts, probe.starts[1:]) if s["stage"] != prev["stage"]]
+    assert [s["alpha"] for s in switches] == [0.5, 0.1]
+    restored_other = 0
+    for s in switches:
+        ended = [e for e in probe.epochs if e["stage"] == s["stage"] - 1]
+        best = min(ended, key=lambda e: e["val_loss"])
+        assert s["digest"] == best["digest"], "the new stage did not start from the stage-best weights"
+        restored_other += s["digest"] != ended[-1]["digest"]
+        assert s["adam_state"] == 0 and s["lr"] == pytest.approx(cfg.lr)
+    assert restored_other >= 1, "no switch brought back older weights: the test lost its teeth"
+    best_ckpt = torch.load(out / "checkpoints" / "best.ckpt", map_location="cpu", weights_only=False)
+    from clvo.training.checkpoint import load_trained
+
+    model, _, _ = load_trained(out / "checkpoints" / "best.ckpt")
+    owner = [e for e in probe.epochs if e["digest"] == _digest(model)]
+    assert owner, "best.ckpt holds weights no epoch validated"
+    state = next(v for k, v in best_ckpt["callbacks"].items() if "'monitor': None" not in k)
+    assert float(state["best_model_score"]) == pytest.approx(owner[-1]["monitored"][state["monitor"]], rel=1e-6)
 
 
 def test_ddp_two_cpu_processes_disjoint_data_identical_weights(data, tmp_path):
@@ -131,8 +198,9 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2"]) == 0
     ov = [f"data.root={root}", f"out={out}", f"data.cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1"]
     assert main(["train", "--config", str(ROOT / "configs" / "deepvo_demo.yaml"), *ov]) == 0
-    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "last.ckpt"), "--data", str(root), "--sequences", "04", "05", "--out", str(ev), "--no-plots"]) == 0
-    names = ["04", "05"]
+    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "last.ckpt"), "--data", str(root), "--sequences", "06", "07", "--out", str(ev),
+                 "--no-plots"]) == 0
+    names = ["06", "07"]
     gt = [find_sequence(root, n).poses for n in names]
     est = [read_kitti_poses(ev / f"{n}.txt").poses for n in names]
     mean = np.concatenate([relative_targets(find_sequence(root, n).poses) for n in ["00", "01", "02", "03"]]).mean(0)

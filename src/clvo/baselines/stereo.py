@@ -59,7 +59,8 @@ class StereoVO:
             X0 = X[keep]
             rel, state, n_inl = last_rel, "ok", 0
             if len(p1) >= self.cfg.min_inliers and len(X0) == len(p1):
-                ok, rvec, tvec, inl = cv2.solvePnPRansac(X0, p1, self.K, None, reprojectionError=self.cfg.reprojection_px, iterationsCount=200, confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
+                ok, rvec, tvec, inl = cv2.solvePnPRansac(X0, p1, self.K, None, reprojectionError=self.cfg.reprojection_px, iterationsCount=200,
+                                                         confidence=0.999, flags=cv2.SOLVEPNP_ITERATIVE)
                 n_inl = 0 if inl is None else len(inl)
                 if ok and n_inl >= self.cfg.min_inliers:
                     if self.cfg.refine:

@@ -33,8 +33,6 @@ def run(args) -> int:
     import csv
     from pathlib import Path
 
-    import numpy as np
-
     from ..baselines import MonoConfig, MonoVO, StereoVO
     from ..data.kitti import find_sequence, image_files
     from ..io import FormatError, read_kitti_calib, write_kitti_poses

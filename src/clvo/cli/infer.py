@@ -19,11 +19,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def frames_from(args, H: int, W: int):
     """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time."""
+    from pathlib import Path
+
     import cv2
 
     from ..data.cache import load_frame
     from ..data.kitti import image_files
-    from pathlib import Path
 
     if args.images:
         for i, f in enumerate(image_files(Path(args.images))):
@@ -48,7 +49,6 @@ def run(args) -> int:
     from pathlib import Path
 
     import numpy as np
-    import torch
     from tqdm import tqdm
 
     from ..geometry import pose_to_matrix

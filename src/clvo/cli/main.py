@@ -4,10 +4,11 @@ never imports torch and starts in well under a second."""
 import argparse
 import sys
 
+from . import baseline, flow_eval, infer, metrics, pretrain_flow, synth, train
 from . import eval as eval_cmd
-from . import baseline, infer, metrics, synth, train
 
-COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer, "baseline": baseline}
+COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer, "baseline": baseline, "pretrain-flow": pretrain_flow,
+            "flow-eval": flow_eval}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +18,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"clvo {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name, module in COMMANDS.items():
+    for module in COMMANDS.values():
         module.add_parser(sub)
     return parser
 

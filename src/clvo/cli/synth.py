@@ -31,13 +31,15 @@ def parse_size(text: str, round_size: bool) -> tuple[int, int]:
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("synth", help=HELP, description=HELP)
     p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
-    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk"],
-                   help="demo: 6 x 250 frames at 128x384; kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz")
+    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk", "flow", "flow-walk"],
+                   help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "
+                   "kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz; "
+                   "flow, flow-walk: flow pretraining pairs from random 6-DoF steps along streets or corridors (with --flow)")
     p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02")
     p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
     p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")
     p.add_argument("--round-size", action="store_true", help="round --size to multiples of 64")
-    p.add_argument("--motion", help="car, walk or replay:PATH (a KITTI pose file to follow)")
+    p.add_argument("--motion", help="car, walk, car-jitter, walk-jitter (random 6-DoF steps for flow training) or replay:PATH (a KITTI pose file to follow)")
     p.add_argument("--stereo", action="store_true", help="also render the right camera (image_3), 0.54 m to the right")
     p.add_argument("--depth", action="store_true", help="write depth/NNNNNN.png (uint16, millimetres)")
     p.add_argument("--flow", action="store_true", help="write flow/NNNNNN.png: forward optical flow to the next frame")
@@ -71,7 +73,7 @@ def run(args) -> int:
         changes["motion"] = args.motion
         if args.motion.startswith("replay:") and not args.frames:
             changes["frames"] = 0
-    changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow, flow_format=args.flow_format,
+    changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or cfg.flow, flow_format=args.flow_format,
                    photometric=not args.no_photometric, vignetting=args.vignetting, seed=args.seed)
     cfg = dataclasses.replace(cfg, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite)

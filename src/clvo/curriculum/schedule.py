@@ -3,7 +3,9 @@
 A stage is (alpha, w, max_epochs, patience). The next stage starts when the validation loss has
 not improved for ``patience`` epochs, or after ``max_epochs`` epochs in the stage, from the best
 weights of the stage so far (the caller restores them when ``update`` says so). Optionally alpha
-ramps linearly from the previous stage's value over ``ramp_epochs`` epochs.
+ramps linearly from the previous stage's value over ``ramp_epochs`` epochs; validation losses
+at other alphas do not compare with the stage's, so patience and the stage best count only from
+the first epoch at the stage's own alpha.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -20,7 +22,7 @@ class Stage:
 def preset(name: str, window: int = 2, max_epochs: int = 200, patience: int = 10) -> list[Stage]:
     """The paper's schedules: ``ga-cl`` alpha 1 -> 0.5 -> 0.1 (KITTI, w = 2), ``anti`` the same
     stages reversed, ``relative`` alpha = 1 throughout, ``bounded`` w = 2 and alpha = 0.5
-    throughout (the ablation of Fig. 7)."""
+    throughout (the ablation of the paper's GA-CL figure)."""
     alphas = {"ga-cl": (1.0, 0.5, 0.1), "anti": (0.1, 0.5, 1.0), "relative": (1.0, 1.0, 1.0), "bounded": (0.5, 0.5, 0.5)}
     if name not in alphas:
         raise ValueError(f"curriculum must be one of {sorted(alphas)}, got {name!r}")
@@ -60,9 +62,14 @@ class Curriculum:
         return a
 
     def update(self, val_loss: float) -> dict:
-        """Record one epoch's validation loss. Returns {"improved", "advance", "finished"}: on
-        ``advance`` the caller restores the best weights of the stage just ended."""
+        """Record one epoch's validation loss. Returns {"improved", "advance", "restore",
+        "finished"}: on ``restore`` the caller restores the best weights of the stage just ended."""
+        ramping = self.alpha != self.current.alpha
         self.epoch_in_stage += 1
+        if ramping:
+            self.history.append({"stage": self.stage, "epoch_in_stage": self.epoch_in_stage, "val_loss": val_loss, "improved": False, "ramping": True})
+            done = self.epoch_in_stage >= self.current.max_epochs
+            return self._end_epoch(done, improved=False)
         improved = val_loss < self.best_loss
         if improved:
             self.best_loss, self.since_best = val_loss, 0
@@ -70,13 +77,17 @@ class Curriculum:
             self.since_best += 1
         self.history.append({"stage": self.stage, "epoch_in_stage": self.epoch_in_stage, "val_loss": val_loss, "improved": improved})
         done = self.since_best >= self.current.patience or self.epoch_in_stage >= self.current.max_epochs
+        return self._end_epoch(done, improved)
+
+    def _end_epoch(self, done: bool, improved: bool) -> dict:
         advance = done and self.stage + 1 < len(self.stages)
+        restore = advance and self.best_loss < float("inf")  # a stage that ended within its ramp has no best of its own
         if done and not advance:
             self.finished = True
         if advance:
             self.stage += 1
             self.epoch_in_stage, self.best_loss, self.since_best = 0, float("inf"), 0
-        return {"improved": improved, "advance": advance, "finished": self.finished}
+        return {"improved": improved, "advance": advance, "restore": restore, "finished": self.finished}
 
     def state_dict(self) -> dict:
         return asdict(self)

@@ -3,8 +3,12 @@
 Each epoch draws, for each training sequence, ``per_sequence`` sub-trajectories with a random
 start and a random length in [min_len, max_len] relative poses, from a generator seeded by
 (seed, epoch), so that a resumed run draws the same samples; optionally augmented with frame
-strides, reversal and mirroring. A batch is cropped to its shortest member. Validation uses each
-held-out sequence cut into consecutive windows.
+strides, reversal and mirroring. Every sample holds up to ``max_len`` poses and its own drawn
+length; a batch is cut to the drawn length of its first sample, so the lengths trained are
+uniform over [min_len, max_len] as configured (cropping every batch to its shortest member would
+train mostly at ``min_len``). The epoch reaches the samples through the keys of an
+``EpochSampler`` (``clvo.data.sampling``), never through dataset state a DataLoader worker could
+hold stale. Validation uses each held-out sequence cut into consecutive windows.
 """
 
 from dataclasses import dataclass, field
@@ -83,8 +87,15 @@ class SubTrajectories(Dataset):
         self.set_epoch(0)
 
     def set_epoch(self, epoch: int) -> None:
-        """Samples (sequence, start, length, stride, reversed, mirrored) drawn from (seed, epoch).
-        Without augmentation no extra numbers are drawn, so such runs draw what they always did."""
+        """Draw this epoch's samples into ``self.samples`` (for audits and tests)."""
+        self.samples = self.draw(epoch)
+
+    def draw(self, epoch: int) -> list[tuple]:
+        """Samples (sequence, start, length, stride, reversed, mirrored, window) drawn from
+        (seed, epoch): ``window`` poses are loaded from ``start``, of which the first ``length``
+        train when the sample leads its batch. Without augmentation no extra numbers are drawn."""
+        if getattr(self, "_drawn_epoch", None) == epoch:
+            return self._drawn
         rng = np.random.default_rng([self.seed, epoch])
         aug = self.augment
         samples = []
@@ -92,29 +103,33 @@ class SubTrajectories(Dataset):
             for _ in range(self.per_sequence):
                 stride = int(rng.choice(aug.strides)) if aug.active else 1
                 stride = min(stride, len(s.targets) // self.min_len)
-                n = len(s.targets) // stride
-                length = int(rng.integers(self.min_len, min(self.max_len, n) + 1))
-                start = int(rng.integers(0, len(s.targets) - length * stride + 1))
+                window = min(self.max_len, len(s.targets) // stride)
+                length = int(rng.integers(self.min_len, window + 1))
+                start = int(rng.integers(0, len(s.targets) - window * stride + 1))
                 flips = (bool(rng.random() < aug.reverse), bool(rng.random() < aug.mirror)) if aug.active else (False, False)
-                samples.append((si, start, length, stride, *flips))
+                samples.append((si, start, length, stride, *flips, window))
         order = rng.permutation(len(samples))
-        self.samples = [samples[i] for i in order]
+        self._drawn_epoch, self._drawn = epoch, [samples[i] for i in order]
+        return self._drawn
 
     def __len__(self) -> int:
-        return len(self.samples)
+        return len(self.sequences) * self.per_sequence
 
-    def __getitem__(self, i: int):
-        si, start, length, stride, backwards, mirrored = self.samples[i]
+    def __getitem__(self, key):
+        """``key``: (epoch, i) from an EpochSampler, or i for the epoch of the last ``set_epoch``.
+        Returns (images (W+1, 3, H, W), targets (W, 6), drawn length)."""
+        epoch, i = key if isinstance(key, tuple) else (self._drawn_epoch, key)
+        si, start, length, stride, backwards, mirrored, window = self.draw(epoch)[i]
         s = self.sequences[si]
         if stride == 1 and not backwards:
-            frames, targets = s.frames[start : start + length + 1], s.targets[start : start + length].copy()
+            frames, targets = s.frames[start : start + window + 1], s.targets[start : start + window].copy()
         else:
-            idx = start + stride * np.arange(length + 1)
+            idx = start + stride * np.arange(window + 1)
             idx = idx[::-1] if backwards else idx
             frames, targets = s.frames[idx], relative_targets(s.poses[idx])
         if mirrored:
             frames, targets = frames[:, :, ::-1], targets * MIRROR
-        return self.normalizer(frames), torch.from_numpy(targets)
+        return self.normalizer(frames), torch.from_numpy(targets), length
 
 
 class Windows(Dataset):
@@ -136,6 +151,10 @@ class Windows(Dataset):
 
 
 def crop_collate(batch):
-    """Stack samples of different lengths by cropping each to the batch's shortest."""
-    n = min(t.shape[0] for _, t in batch)
-    return torch.stack([im[: n + 1] for im, _ in batch]), torch.stack([t[:n] for _, t in batch])
+    """Stack samples cut to one length: the drawn length of the batch's first sample (training),
+    or the shortest member's (validation windows carry no drawn length); never longer than any
+    member holds."""
+    n = min(t.shape[0] for _, t, *_ in batch)
+    if len(batch[0]) == 3:
+        n = min(n, int(batch[0][2]))
+    return torch.stack([s[0][: n + 1] for s in batch]), torch.stack([s[1][:n] for s in batch])

@@ -135,7 +135,8 @@ def table_rows(result: dict) -> list[list[str]]:
         rows.append([name, _fmt(s["t_err_pct"]), _fmt(s["r_err_deg_per_100m"]), _fmt(s["r_err_deg_per_m"], 5), str(s["segments"]),
                      _fmt(s["path_length_m"], 1), _fmt(s["ate_rmse_m"], 3), _fmt(s[rpe_keys[0]], 4), _fmt(s[rpe_keys[1]], 4)])
     p, m = result["pooled"], result["mean_of_sequences"]
-    rows.append(["pooled (devkit stats.txt)", _fmt(p["t_err_pct"]), _fmt(p["r_err_deg_per_100m"]), _fmt(p["r_err_deg_per_m"], 5), str(p["segments"]), "", "", "", ""])
+    rows.append(["pooled (devkit stats.txt)", _fmt(p["t_err_pct"]), _fmt(p["r_err_deg_per_100m"]), _fmt(p["r_err_deg_per_m"], 5), str(p["segments"]), "",
+                 "", "", ""])
     rows.append(["mean of sequences (paper avg)", _fmt(m["t_err_pct"]), _fmt(m["r_err_deg_per_100m"]), _fmt(m["r_err_deg_per_m"], 5), "", "",
                  _fmt(m["ate_rmse_m"], 3), _fmt(m[rpe_keys[0]], 4), _fmt(m[rpe_keys[1]], 4)])
     return rows

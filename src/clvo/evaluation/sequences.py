@@ -17,7 +17,8 @@ class SequencePair:
     note: str | None = None
 
 
-def find_pairs(gt: str | Path, est: str | Path, seqs: list[str] | None = None, gt_format: str = "kitti", est_format: str = "kitti") -> list[tuple[str, Path, Path]]:
+def find_pairs(gt: str | Path, est: str | Path, seqs: list[str] | None = None, gt_format: str = "kitti",
+               est_format: str = "kitti") -> list[tuple[str, Path, Path]]:
     """(name, gt file, est file) for each sequence. GT and EST are each a file or a folder of ``NN.txt``.
 
     With folders and no ``seqs``, the sequences are the estimate's files. A sequence missing on
@@ -57,7 +58,9 @@ def load_pair(name: str, gt_path: Path, est_path: Path, gt_format: str, est_form
         return SequencePair(name, gt, est, note=f"associated {len(est)} of {n_est} estimated poses by time stamp (max diff {max_diff} s)")
     if est.frame_ids is not None and protocol == "devkit":
         if not np.array_equal(est.frame_ids, np.arange(len(gt))):
-            raise FormatError(est_path, None, f"frame indices have gaps or do not cover the {len(gt)} frames of {gt_path}: the devkit protocol compares frame by frame (use --protocol kitti-odom-eval)")
+            raise FormatError(est_path, None,
+                              f"frame indices have gaps or do not cover the {len(gt)} frames of {gt_path}: "
+                              "the devkit protocol compares frame by frame (use --protocol kitti-odom-eval)")
         est = Trajectory(est.poses, path=est.path)
     if protocol == "devkit" and len(gt) != len(est):
         raise FormatError(est_path, None, f"holds {len(est)} poses but the ground truth {gt_path} holds {len(gt)}")

@@ -1,4 +1,4 @@
-"""SE(3) geometry in torch: pose 6-vectors, 4x4 matrices, composition (paper Eq. 1 and 8).
+"""SE(3) geometry in torch: pose 6-vectors, 4x4 matrices, composition (paper Eq. 1 and 10).
 
 Every function is batched over any leading dimensions, differentiable, and works in float32 and
 float64. The torch modules are imported on first use so that ``clvo.geometry.np_se3`` (numpy only)

@@ -72,11 +72,13 @@ def compose_trajectory(rel: torch.Tensor, start: torch.Tensor | None = None) -> 
 
 
 def windowed_composition(rel: torch.Tensor, window: int) -> torch.Tensor:
-    """Paper Eq. 8: all window composites of relative poses.
+    """The windowed composition layer (paper Eq. 10): all window composites of relative poses.
 
     ``rel[..., k]`` is T_{k,k+1} for k = 0..T-1. Returns (..., T-w+1, 4, 4) whose entry j is
-    T_{j,j+w} = T_{j,j+1} @ ... @ T_{j+w-1,j+w}, i.e. the composite T_{t-w,t} for t = w..T. The loop
-    runs over the window, never over time.
+    T_{j,j+w} = T_{j,j+1} @ ... @ T_{j+w-1,j+w}, i.e. the relative composite T_{t-w,t} for
+    t = w..T that Eq. 5 compares with the ground truth's. Eq. 10 also multiplies by the absolute
+    pose of frame t-w, which only anchors the composite to the trajectory; it is left out here.
+    The loop runs over the window, never over time.
     """
     T = rel.shape[-3]
     if not 1 <= window <= T:

@@ -2,7 +2,7 @@
 
 L(p) = delta |t_hat - t|^2 + zeta |r_hat - r|^2 on pose 6-vectors (Eq. 6). L_rel is L of every
 relative pose T_{t-1,t} (Eq. 4). L_com is L of the windowed composite T_{t-w,t} of the
-predictions against the ground truth's (Eq. 8 via ``clvo.geometry``), counted at t only where it
+predictions against the ground truth's (Eq. 10 via ``clvo.geometry``), counted at t only where it
 grew from t-1 (Eq. 5; the comparison is made without gradient, and the first composite, t = w,
 has no predecessor and always counts). L_total = sum_t alpha L_rel + (1 - alpha) L_com (Eq. 3),
 averaged over the batch.
@@ -29,7 +29,8 @@ class LossTerms:
     com_mask: torch.Tensor  # (B, T - w + 1) bool: which composites counted
 
 
-def bounded_pose_loss_terms(pred: torch.Tensor, target: torch.Tensor, alpha: float, window: int, delta: float = 1.0, zeta: float = 100.0, rotation: str = "euler") -> LossTerms:
+def bounded_pose_loss_terms(pred: torch.Tensor, target: torch.Tensor, alpha: float, window: int, delta: float = 1.0, zeta: float = 100.0,
+                            rotation: str = "euler") -> LossTerms:
     """The loss and its terms for relative 6-vectors ``pred`` and ``target`` of shape (B, T, 6)."""
     if pred.shape != target.shape or pred.dim() != 3 or pred.shape[-1] != 6:
         raise ValueError(f"pred and target must both be (B, T, 6), got {tuple(pred.shape)} and {tuple(target.shape)}")

@@ -58,29 +58,76 @@ def _load_strict(module: torch.nn.Module, state: dict, what: str) -> None:
     module.load_state_dict(state, strict=True)
 
 
+def flownet2_geometry(state: dict, meta: dict | None = None) -> dict:
+    """Constructor settings (``width``, and for FlowNet2-C based classes ``max_displacement`` and
+    ``stride2``) of the network whose state dict this is: from clvo's ``meta`` where given, else
+    read off the shapes (NVIDIA's own checkpoints give width 1, displacement 20, stride 2)."""
+    cls = flownet2_class(state)
+    prefix = "flownetc." if cls in (FlowNet2CS, FlowNet2CSS) else ""
+    conv1 = state[f"{prefix}conv1.0.weight"]
+    width = 1.0 if conv1.shape[0] == 64 else conv1.shape[0] / 64
+    geo = {"width": width}
+    if cls is not FlowNet2S:
+        meta = meta or {}
+        stride2 = int(meta.get("stride2", 2))
+        n_corr = state[f"{prefix}conv3_1.0.weight"].shape[1] - state[f"{prefix}conv_redir.0.weight"].shape[0]
+        r = (round(n_corr**0.5) - 1) // 2
+        geo.update(max_displacement=int(meta.get("max_displacement", r * stride2)), stride2=stride2)
+    return geo
+
+
 def load_flownet2(path_or_state):
-    """NVIDIA's FlowNet2-C/-S/-CS/-CSS checkpoint as the matching clvo module, in eval mode.
+    """NVIDIA's FlowNet2-C/-S/-CS/-CSS checkpoint (or one ``clvo pretrain-flow`` wrote, of any
+    width) as the matching clvo module, in eval mode.
 
     Its forward takes NVIDIA's layout (B, 3, 2, H, W) in 0..255 and returns the flow (B, 2, H, W)
     in pixels.
     """
+    meta = _read_meta(path_or_state)
     state = read_state_dict(path_or_state)
     cls = flownet2_class(state)
-    model = cls()
-    _load_strict(model, state, f"{cls.__name__} checkpoint")
+    model = cls(**flownet2_geometry(state, meta))
+    _load_strict(model, {k: v.float() for k, v in state.items()}, f"{cls.__name__} checkpoint")
     return model.eval()
+
+
+def _read_meta(path_or_state) -> dict:
+    if isinstance(path_or_state, (str, Path)) and Path(path_or_state).is_file():
+        try:
+            obj = torch.load(path_or_state, map_location="cpu", weights_only=True)
+        except Exception:
+            return {}
+        return obj.get("clvo", {}) if isinstance(obj, dict) else {}
+    return path_or_state.get("clvo", {}) if isinstance(path_or_state, dict) and "state_dict" in path_or_state else {}
+
+
+def save_flownet2(model: torch.nn.Module, path: str | Path, epoch: int = 0, best_epe: float = float("nan"), half: bool = False,
+                  meta: dict | None = None) -> Path:
+    """A checkpoint in NVIDIA's layout (``{'arch', 'epoch', 'state_dict', 'best_EPE'}``, the keys
+    flownet2-pytorch writes and reads), plus a ``clvo`` entry with the constructor settings that
+    NVIDIA's loader ignores. ``half`` stores float16 weights (``load_flownet2`` returns float32)."""
+    from ..training.checkpoint import atomic_torch_save
+
+    state = {k: (v.detach().half() if half else v.detach().float()).cpu().contiguous() for k, v in model.state_dict().items()}
+    geo = flownet2_geometry(state)
+    corr = getattr(getattr(model, "flownetc", model), "corr", None)
+    if corr is not None:
+        geo.update(max_displacement=corr.max_displacement, stride2=corr.stride2)
+    obj = {"arch": type(model).__name__, "epoch": int(epoch), "state_dict": state, "best_EPE": float(best_epe), "clvo": dict(geo, **(meta or {}))}
+    return atomic_torch_save(obj, path)
 
 
 def copy_flownet2css_into_clvo(model: CLVO, path_or_state) -> list[str]:
     """Start CL-VO's flow cascade from FlowNet2-CSS weights (all of C and S1, S2's encoder).
 
-    Returns the keys copied. The model must have NVIDIA's widths (``size='full'``).
+    Returns the keys copied. The widths must agree: NVIDIA's for ``size='full'``, a tiny
+    ``clvo pretrain-flow`` checkpoint for ``size='tiny'``.
     """
     state = read_state_dict(path_or_state)
     if flownet2_class(state) is not FlowNet2CSS:
         raise ValueError("CL-VO's cascade starts from a FlowNet2-CSS checkpoint")
     own = {k: v for k, v in model.state_dict().items() if k.split(".")[0] in ("flownetc", "flownets_1", "flownets_2")}
-    subset = {k: state[k] for k in own if k in state}
+    subset = {k: state[k].float() for k in own if k in state}
     flow = torch.nn.ModuleDict({"flownetc": model.flownetc, "flownets_1": model.flownets_1, "flownets_2": model.flownets_2})
     _load_strict(flow, subset, "FlowNet2-CSS into CL-VO")
     return sorted(subset)

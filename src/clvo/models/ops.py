@@ -99,15 +99,17 @@ def warp(img: torch.Tensor, flow: torch.Tensor) -> torch.Tensor:
     kernel does; equal to ``grid_sample(border, align_corners=True)`` up to float rounding.
     """
     B, C, H, W = img.shape
-    ys = torch.arange(H, device=flow.device, dtype=flow.dtype).view(1, H, 1)
-    xs = torch.arange(W, device=flow.device, dtype=flow.dtype).view(1, 1, W)
-    xf, yf = xs + flow[:, 0], ys + flow[:, 1]
-    x0f, y0f = torch.floor(xf), torch.floor(yf)
-    a, b = (xf - x0f).unsqueeze(1), (yf - y0f).unsqueeze(1)
-    x0 = x0f.long().clamp(0, W - 1)
-    x1 = (x0f.long() + 1).clamp(0, W - 1)
-    y0 = y0f.long().clamp(0, H - 1)
-    y1 = (y0f.long() + 1).clamp(0, H - 1)
+    ys = torch.arange(H, device=flow.device).view(1, H, 1)
+    xs = torch.arange(W, device=flow.device).view(1, 1, W)
+    # floor(x + u) = x + floor(u) for integer x: the weights come from the flow's own fraction, not
+    # from x + u, whose float32 rounding (ulp(W) / 2, ~3e-5 px at W = 640) would reach the output.
+    u0, v0 = torch.floor(flow[:, 0]), torch.floor(flow[:, 1])
+    a, b = (flow[:, 0] - u0).unsqueeze(1), (flow[:, 1] - v0).unsqueeze(1)
+    x0i, y0i = xs + u0.long(), ys + v0.long()
+    x0 = x0i.clamp(0, W - 1)
+    x1 = (x0i + 1).clamp(0, W - 1)
+    y0 = y0i.clamp(0, H - 1)
+    y1 = (y0i + 1).clamp(0, H - 1)
     flat = img.reshape(B, C, H * W)
 
     def tap(yy, xx):
@@ -122,4 +124,7 @@ def warp(img: torch.Tensor, flow: torch.Tensor) -> torch.Tensor:
 def channel_norm(x: torch.Tensor) -> torch.Tensor:
     """Per-pixel L2 norm over channels, (B, C, H, W) -> (B, 1, H, W); finite gradient at 0."""
     sq = (x * x).sum(1, keepdim=True)
-    return torch.where(sq > 0, sq, torch.ones_like(sq)).sqrt() * (sq > 0).to(x.dtype)
+    s = torch.where(sq > 0, sq, torch.ones_like(sq))
+    # s * rsqrt(s), not s.sqrt(): on CPU torch.sqrt goes through MKL VML, whose first float32 call
+    # in a process was seen to return ~12-bit results on one thread's chunk (rel 3e-4)
+    return s * torch.rsqrt(s) * (sq > 0).to(x.dtype)

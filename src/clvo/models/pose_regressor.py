@@ -1,4 +1,4 @@
-"""The pose regressor of CL-VO and DeepVO: two LSTM layers (paper Eq. 7), dropout, and a fully
+"""The pose regressor of CL-VO and DeepVO: two LSTM layers (paper Eq. 7-9), dropout, and a fully
 connected layer to the 6-vector [tx, ty, tz, rx, ry, rz] of each relative pose."""
 
 import torch

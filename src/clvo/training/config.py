@@ -16,9 +16,18 @@ from ..models.config import SIZES, ModelConfig
 
 @dataclass
 class DataConfig:
+    """Train / validation / test split. Validation (stage switches, the stage-best restore,
+    ``best.ckpt``) uses the ``val`` sequences and, with ``val_from_train`` > 0, that last share of
+    every training sequence, which training then never draws from. The ``test`` sequences are
+    never loaded by training: only ``clvo eval`` and ``clvo reproduce`` read them. The paper's
+    KITTI split is the default: train 00 01 02 08 09, test 03-07 and 10, validation from the last
+    tenth of the training sequences."""
+
     root: str = "runs/synth-demo"
     train: list[str] = field(default_factory=lambda: ["00", "01", "02", "08", "09"])
-    val: list[str] = field(default_factory=lambda: ["03", "04", "05", "06", "07", "10"])
+    val: list[str] = field(default_factory=list)
+    val_from_train: float = 0.1
+    test: list[str] = field(default_factory=lambda: ["03", "04", "05", "06", "07", "10"])
     camera: str = "auto"
     per_sequence: int = 10
     min_len: int = 5
@@ -44,6 +53,7 @@ class CurriculumConfig:
     max_epochs: int = 200
     patience: int = 10
     ramp_epochs: int = 0
+    fresh_optimizer: bool = True  # each stage starts Adam and the decay schedule anew (a run of its own in the paper)
 
 
 @dataclass
@@ -101,6 +111,16 @@ def _load_config(path, overrides) -> TrainConfig:
     # YAML reads an unquoted 00 as the number 0: sequence names are KITTI's two digits.
     cfg.data.train = [n.zfill(2) if n.isdigit() else n for n in cfg.data.train]
     cfg.data.val = [n.zfill(2) if n.isdigit() else n for n in cfg.data.val]
+    cfg.data.test = [n.zfill(2) if n.isdigit() else n for n in cfg.data.test]
+    d = cfg.data
+    seen = sorted(set(d.test) & (set(d.train) | set(d.val)))
+    if seen:
+        raise ValueError(f"config{' ' + str(path) if path else ''}: test sequences {seen} are also training or validation sequences; "
+                         "a test sequence must never choose a model")
+    if not 0.0 <= d.val_from_train < 0.5:
+        raise ValueError(f"data.val_from_train must be in [0, 0.5), got {d.val_from_train}")
+    if not d.val and d.val_from_train == 0:
+        raise ValueError("no validation data: give data.val sequences or a data.val_from_train share")
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
     return cfg

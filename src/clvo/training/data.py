@@ -23,3 +23,19 @@ def fit_normalizer(train: list[SequenceData], use_std: bool) -> Normalizer:
 
 def mean_motion(train: list[SequenceData]) -> np.ndarray:
     return np.concatenate([s.targets for s in train]).mean(0)
+
+
+def split_tails(train: list[SequenceData], share: float, min_frames: int = 2) -> tuple[list[SequenceData], list[SequenceData]]:
+    """(heads, tails): the last ``share`` of each training sequence becomes a validation sequence
+    named ``NN-tail``; head and tail share no frame, so no validation frame is ever trained on."""
+    if share <= 0:
+        return train, []
+    heads, tails = [], []
+    for s in train:
+        n = len(s.frames)
+        cut = n - max(min_frames, int(round(n * share)))
+        if cut < min_frames:
+            raise ValueError(f"sequence {s.name}: {n} frames are too few to hold back a validation tail of {share:.0%}")
+        heads.append(SequenceData(s.name, s.frames[:cut], s.targets[: cut - 1], s.poses[:cut]))
+        tails.append(SequenceData(f"{s.name}-tail", s.frames[cut:], s.targets[cut:], s.poses[cut:]))
+    return heads, tails

@@ -26,6 +26,7 @@ class VOModule(L.LightningModule):
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
         self.stage_best_path = Path(cfg.out) / "stage_best.pt"
+        self.pending_restore = False  # a stage ended: restore its best at the next epoch's start
 
     # -- the loop ---------------------------------------------------------------------------
     def configure_optimizers(self):
@@ -40,13 +41,14 @@ class VOModule(L.LightningModule):
         torch.manual_seed((self.cfg.seed * 1_000_003 + self.current_epoch) * 100_003 + batch_idx)
 
     def on_train_epoch_start(self):
+        if self.pending_restore:
+            self.start_stage()
         loader = self.trainer.train_dataloader
-        loader.dataset.set_epoch(self.current_epoch)
         if self.cfg.audit:
             import json
 
             ds, rank = loader.dataset, self.trainer.global_rank
-            mine = [ds.samples[i] for i in iter(loader.sampler)]
+            mine = [ds.draw(epoch)[i] for epoch, i in iter(loader.sampler)]
             path = Path(self.cfg.out) / "audit" / f"rank{rank}_epoch{self.current_epoch}.json"
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(mine))
@@ -70,7 +72,8 @@ class VOModule(L.LightningModule):
 
     def training_step(self, batch, batch_idx):
         terms = self._loss(batch)
-        self.log_dict({"train/loss": terms.total, "train/rel": terms.rel, "train/com": terms.com}, prog_bar=False, on_epoch=True, on_step=False, batch_size=batch[0].shape[0])
+        self.log_dict({"train/loss": terms.total, "train/rel": terms.rel, "train/com": terms.com}, prog_bar=False, on_epoch=True, on_step=False,
+                      batch_size=batch[0].shape[0])
         return terms.total
 
     def validation_step(self, batch, batch_idx):
@@ -89,11 +92,22 @@ class VOModule(L.LightningModule):
         step = self.curriculum.update(val_loss)
         if self.trainer.is_global_zero and step["improved"]:
             atomic_torch_save(self.model.state_dict(), self.stage_best_path)
-        if step["advance"]:
-            self.trainer.strategy.barrier()
-            self.model.load_state_dict(torch.load(self.stage_best_path, map_location=self.device, weights_only=True))
+        # The weights stay those just validated until the checkpoint callbacks have saved them
+        # under this epoch's metrics; the next stage begins at the next epoch's start.
+        self.pending_restore = bool(step["restore"] or (step["advance"] and self.cfg.curriculum.fresh_optimizer))
+        self._restore_weights = bool(step["restore"])
         if step["finished"]:
             self.trainer.should_stop = True
+
+    def start_stage(self) -> None:
+        """Begin the stage the curriculum moved to: the best weights of the stage just ended, and
+        (``curriculum.fresh_optimizer``) a new Adam and learning-rate schedule."""
+        self.trainer.strategy.barrier()
+        if getattr(self, "_restore_weights", True):
+            self.model.load_state_dict(torch.load(self.stage_best_path, map_location=self.device, weights_only=True))
+        if self.cfg.curriculum.fresh_optimizer:
+            self.trainer.strategy.setup_optimizers(self.trainer)
+        self.pending_restore = False
 
     def trajectory_metrics(self) -> tuple[float, float]:
         """Pooled devkit t_err (%) and r_err (deg/100 m) of whole validation sequences."""
@@ -119,6 +133,8 @@ class VOModule(L.LightningModule):
 
         checkpoint["clvo"] = {
             "curriculum": self.curriculum.state_dict(),
+            "pending_restore": self.pending_restore,
+            "restore_weights": getattr(self, "_restore_weights", False),
             "normalizer": self.normalizer_state,
             "config": OmegaConf.to_container(OmegaConf.structured(self.cfg)),
         }
@@ -127,3 +143,5 @@ class VOModule(L.LightningModule):
         state = checkpoint["clvo"]
         self.curriculum = Curriculum.from_state(state["curriculum"])
         self.normalizer_state = state["normalizer"]
+        self.pending_restore = bool(state.get("pending_restore", False))
+        self._restore_weights = bool(state.get("restore_weights", self.pending_restore))

@@ -10,10 +10,11 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 from torch.utils.data import DataLoader
 
+from ..data.sampling import EpochSampler
 from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
 from .checkpoint import atomic_torch_save
 from .config import TrainConfig, save_config
-from .data import fit_normalizer, load_sequences
+from .data import fit_normalizer, load_sequences, split_tails
 from .module import VOModule
 
 
@@ -27,7 +28,8 @@ class AtomicCheckpointIO(TorchCheckpointIO):
 def build(cfg: TrainConfig):
     d, m = cfg.data, cfg.model
     train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
-    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
+    train, tails = split_tails(train, d.val_from_train)
+    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress) + tails
     normalizer = fit_normalizer(train, d.normalize_std)
     train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, d.augment)
     val_ds = Windows(val, normalizer, d.val_len)
@@ -37,7 +39,7 @@ def build(cfg: TrainConfig):
 
         copy_flownet2css_into_clvo(module.model, cfg.flownet2_css)
     loaders = (
-        DataLoader(train_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
+        DataLoader(train_ds, batch_size=d.batch_size, sampler=EpochSampler(len(train_ds)), num_workers=d.num_workers, collate_fn=crop_collate),
         DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
     )
     return module, loaders
@@ -53,8 +55,9 @@ def best_monitor(val_sequences) -> str:
     return "val/t_err_pct" if has_segments else "val/loss"
 
 
-def train(cfg: TrainConfig, resume: bool = False) -> Path:
-    """Train; returns the run folder. ``resume`` continues from ``<out>/checkpoints/last.ckpt``."""
+def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None) -> Path:
+    """Train; returns the run folder. ``resume`` continues from ``<out>/checkpoints/last.ckpt``;
+    ``callbacks`` are extra Lightning callbacks (they run before the checkpoint callbacks)."""
     out = Path(cfg.out)
     ckpt_dir = out / "checkpoints"
     last = ckpt_dir / "last.ckpt"
@@ -68,7 +71,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
     module, (train_dl, val_dl) = build(cfg)
     save_config(cfg, out / "config.yaml")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
-    callbacks = [
+    callbacks = list(callbacks or []) + [
         ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=best_monitor(module.val_sequences), mode="min", save_top_k=1, enable_version_counter=False),
         ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1, enable_version_counter=False),
     ]
@@ -88,6 +91,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         deterministic=True,
         log_every_n_steps=1,
         enable_model_summary=False,
+        use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
     )
     trainer.fit(module, train_dl, val_dl, ckpt_path=str(last) if resume else None)
     return out

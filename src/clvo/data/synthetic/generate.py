@@ -16,7 +16,7 @@ import numpy as np
 from ... import __version__
 from ...io import read_kitti_poses, write_kitti_poses, write_kitti_times
 from .camera import Camera, kitti_camera
-from .motion import CameraPath, car_path, replay_path, walk_path
+from .motion import CameraPath, car_path, jitter_path, replay_path, walk_path
 from .photometric import Photometric, vignette
 from .render import NEAR, Renderer
 from .world import BLOB, build_world
@@ -28,11 +28,11 @@ KITTI_LENGTHS = [4541, 1101, 4661, 801, 271, 2761, 1101, 1101, 4071, 1591, 1201]
 class SynthConfig:
     """What to render. ``frames`` is one count for every sequence or one per sequence."""
 
-    sequences: list[str] = field(default_factory=lambda: ["00", "01", "02", "03", "04", "05"])
+    sequences: list[str] = field(default_factory=lambda: ["00", "01", "02", "03", "04", "05", "06", "07"])
     frames: list[int] | int = 250
     height: int = 128
     width: int = 384
-    motion: str = "car"  # car | walk | replay:PATH
+    motion: str = "car"  # car | walk | car-jitter | walk-jitter | replay:PATH
     stereo: bool = False
     depth: bool = False
     flow: bool = False
@@ -53,6 +53,9 @@ PRESETS = {
     "demo": SynthConfig(),
     "kitti-like": SynthConfig(sequences=[f"{i:02d}" for i in range(11)], frames=KITTI_LENGTHS, height=192, width=640),
     "walk": SynthConfig(sequences=["00", "01", "02", "03"], frames=600, height=192, width=256, motion="walk"),
+    # Flow pretraining pairs (clvo pretrain-flow): random 6-DoF steps along streets and corridors.
+    "flow": SynthConfig(sequences=[f"{i:02d}" for i in range(8)], frames=400, motion="car-jitter", flow=True),
+    "flow-walk": SynthConfig(sequences=[f"{i:02d}" for i in range(4)], frames=400, motion="walk-jitter", flow=True),
 }
 
 
@@ -66,10 +69,12 @@ def make_path(config: SynthConfig, index: int, n_frames: int) -> CameraPath:
         return car_path(n_frames, seed=seed)
     if config.motion == "walk":
         return walk_path(n_frames, seed=seed)
+    if config.motion in ("car-jitter", "walk-jitter"):
+        return jitter_path(n_frames, seed=seed, base=config.motion.split("-")[0])
     if config.motion.startswith("replay:"):
         poses = read_kitti_poses(config.motion.split(":", 1)[1]).poses
         return replay_path(poses[:n_frames] if n_frames else poses)
-    raise ValueError(f"motion must be car, walk or replay:PATH, got {config.motion!r}")
+    raise ValueError(f"motion must be car, walk, car-jitter, walk-jitter or replay:PATH, got {config.motion!r}")
 
 
 def occluder_at(path: CameraPath, k: int):
@@ -80,20 +85,29 @@ def occluder_at(path: CameraPath, k: int):
     return (np.array([0.16 + wobble, 0.30, 0.55]), 0.13)
 
 
-def flow_to_next(camera: Camera, hits, T_next: np.ndarray, occluded: np.ndarray | None = None):
+def flow_to_next(camera: Camera, hits, T_next: np.ndarray, next_depth: np.ndarray | None = None, rel_tol: float = 0.03):
     """Forward optical flow (H, W, 2) from this frame's hit points seen from the next pose, and
-    its validity (a static surface in front of the next camera)."""
+    its validity, as KITTI's flow PNG marks it: a static surface in front of the next camera,
+    inside its view, and (given the next frame's z-depth ``next_depth``) not hidden there behind
+    something nearer than ``rel_tol`` of its depth at all four neighbours of where it lands."""
     R, o = T_next[:3, :3], T_next[:3, 3]
     hit = np.isfinite(hits.depth).reshape(-1, 1)
     pc = (np.where(hit, hits.points.reshape(-1, 3), o).astype(np.float64) - o) @ R
-    z = pc[:, 2]
+    z = pc[:, 2].reshape(hits.depth.shape)
     K = camera.K
     with np.errstate(divide="ignore", invalid="ignore"):
-        u2 = K[0, 0] * pc[:, 0] / z + K[0, 2]
-        v2 = K[1, 1] * pc[:, 1] / z + K[1, 2]
+        u2 = (K[0, 0] * pc[:, 0] / pc[:, 2] + K[0, 2]).reshape(z.shape)
+        v2 = (K[1, 1] * pc[:, 1] / pc[:, 2] + K[1, 2]).reshape(z.shape)
     v, u = np.mgrid[0 : camera.height, 0 : camera.width]
-    flow = np.stack([u2.reshape(u.shape) - u, v2.reshape(v.shape) - v], -1).astype(np.float32)
-    valid = np.isfinite(hits.depth) & (z.reshape(u.shape) > NEAR) & (hits.material != BLOB)
+    flow = np.stack([u2 - u, v2 - v], -1).astype(np.float32)
+    valid = np.isfinite(hits.depth) & (z > NEAR) & (hits.material != BLOB)
+    with np.errstate(invalid="ignore"):
+        valid &= (u2 >= 0) & (u2 <= camera.width - 1) & (v2 >= 0) & (v2 <= camera.height - 1)
+    if next_depth is not None:
+        x0 = np.clip(np.floor(np.where(valid, u2, 0)).astype(int), 0, camera.width - 2)
+        y0 = np.clip(np.floor(np.where(valid, v2, 0)).astype(int), 0, camera.height - 2)
+        far = np.maximum.reduce([next_depth[y0 + dy, x0 + dx] for dy in (0, 1) for dx in (0, 1)])
+        valid &= z <= far * (1 + rel_tol)
     flow[~valid] = 0
     return flow, valid
 
@@ -140,14 +154,17 @@ class SequenceRenderer:
         if cfg.depth:
             cv2.imwrite(str(self.dir / "depth" / f"{name}.png"), encode_depth_mm(hits.depth))
         if cfg.flow and k + 1 < len(self.path):
-            flow, valid = flow_to_next(self.camera, hits, self.path.poses[k + 1])
+            T_next = self.path.poses[k + 1]
+            next_depth = self.renderer.cast(T_next, occluder_at(self.path, k + 1)).depth
+            flow, valid = flow_to_next(self.camera, hits, T_next, next_depth)
             if cfg.flow_format == "npy":
                 np.save(self.dir / "flow" / f"{name}.npy", np.where(valid[..., None], flow, np.nan).astype(np.float32))
             else:
                 cv2.imwrite(str(self.dir / "flow" / f"{name}.png"), encode_kitti_flow(flow, valid))
 
     def write_metadata(self) -> None:
-        for sub in ["image_2"] + (["image_3"] if self.config.stereo else []) + (["depth"] if self.config.depth else []) + (["flow"] if self.config.flow else []):
+        c = self.config
+        for sub in ["image_2"] + ["image_3"] * c.stereo + ["depth"] * c.depth + ["flow"] * c.flow:
             (self.dir / sub).mkdir(parents=True, exist_ok=True)
         calib = self.camera.projection_matrices()
         (self.dir / "calib.txt").write_text("".join(f"{k}: " + " ".join(f"{v:.12e}" for v in P.ravel()) + "\n" for k, P in calib.items()))
@@ -222,7 +239,8 @@ def check_size(height: int, width: int) -> None:
     bad = [f"{name} {v}" for name, v in (("height", height), ("width", width)) if v % 64]
     if bad:
         rounded = f"{max(64, round(height / 64) * 64)}x{max(64, round(width / 64) * 64)}"
-        raise ValueError(f"size {height}x{width}: {' and '.join(bad)} not a multiple of 64, which the flow networks need; use --size {rounded} (or --round-size)")
+        raise ValueError(f"size {height}x{width}: {' and '.join(bad)} not a multiple of 64, which the flow networks need; "
+                         f"use --size {rounded} (or --round-size)")
 
 
 def render_sequence(config: SynthConfig, index: int = 0, n_frames: int | None = None):

@@ -214,3 +214,30 @@ def replay_path(poses: np.ndarray, fps: float = 10.0, camera_height: float = CAR
     centre[:, 1] += camera_height
     tangent = np.stack([np.sin(heading), np.zeros(len(s)), np.cos(heading)], 1)
     return CameraPath(poses, np.arange(len(poses)) / fps, centre, tangent, "replay")
+
+
+def jitter_path(n_frames: int, seed: int = 0, base: str = "car", rotation_deg: float = 2.0, lateral: float = 0.3, vertical: float = 0.1,
+                gaps: tuple[int, ...] = (1, 2, 3), gap_p: tuple[float, ...] = (0.5, 0.3, 0.2)) -> CameraPath:
+    """Flow training paths (FlowNet learnt flow from random motion of rendered scenes): a car or
+    walk path visited with random frame gaps, each frame moved by its own random 6-DoF offset
+    (rotations of ``rotation_deg`` standard deviation about every axis, ``lateral`` and
+    ``vertical`` metres of translation, each frame's scaled by its own factor u^2, u uniform in
+    [0, 1], so that small motions stay common), so that consecutive frames differ by flows of
+    every direction and length. The offsets are independent per frame and centred on the path, so the
+    camera stays in the street or corridor the world is built around."""
+    rng = np.random.default_rng([seed, 7])
+    steps = rng.choice(np.asarray(gaps), size=max(n_frames - 1, 0), p=np.asarray(gap_p))
+    idx = np.concatenate([[0], np.cumsum(steps)]).astype(int)
+    make = car_path if base == "car" else walk_path
+    path = make(int(idx[-1]) + 1, seed=seed)
+    if base == "walk":
+        path.occluder = path.occluder[idx]
+    scale = rng.uniform(0.0, 1.0, (n_frames, 1)) ** 2
+    rot = Rotation.from_euler("xyz", scale * rng.normal(0.0, np.radians(rotation_deg), (n_frames, 3))).as_matrix()
+    rot[0] = np.eye(3)
+    offset = scale * np.stack([rng.normal(0.0, lateral, n_frames), rng.normal(0.0, vertical, n_frames), np.zeros(n_frames)], 1)
+    offset[0] = 0.0
+    poses = path.poses[idx].copy()
+    poses[:, :3, 3] += np.einsum("nij,nj->ni", poses[:, :3, :3], offset)
+    poses[:, :3, :3] = poses[:, :3, :3] @ rot
+    return CameraPath(poses, path.stamps[idx], path.centre, path.tangent, f"{base}-jitter", path.occluder)

@@ -108,7 +108,8 @@ class Renderer:
             idx = np.flatnonzero(near)
             win, vis = self._windows(c[idx, None, :] + _CUBE[None] * r[idx, None, None], T_wc)
             for k, (v0, v1, u0, u1) in zip(idx[vis], win[vis]):
-                self._sphere(c[k] - o, r[k], d[v0:v1, u0:u1], depth[v0:v1, u0:u1], obj[v0:v1, u0:u1], material[v0:v1, u0:u1], n_box + k, world.sphere_material[k])
+                self._sphere(c[k] - o, r[k], d[v0:v1, u0:u1], depth[v0:v1, u0:u1], obj[v0:v1, u0:u1], material[v0:v1, u0:u1], n_box + k,
+                             world.sphere_material[k])
         if occluder is not None:
             center_c, radius = occluder
             self._sphere(np.asarray(center_c, np.float32), radius, self.rays, depth, obj, material, -2, BLOB)

@@ -195,7 +195,8 @@ def _street(world: World, rng: np.random.Generator):
             if rng.random() < 0.6:
                 trunk_h, r = rng.uniform(2.0, 3.0), rng.uniform(1.0, 1.9)
                 foot = world.centre[i] + side * world.normal[i] * (hw + pv - 0.7)
-                if _place(world, boxes, foot - np.array([0, trunk_h / 2, 0]), 0.0, (0.13, trunk_h / 2, 0.13), TRUNK, (0.35, 0.25, 0.16), (0, 0, 0, 0), hw + 0.5):
+                if _place(world, boxes, foot - np.array([0, trunk_h / 2, 0]), 0.0, (0.13, trunk_h / 2, 0.13), TRUNK, (0.35, 0.25, 0.16), (0, 0, 0, 0),
+                          hw + 0.5):
                     crown = foot - np.array([0, trunk_h + 0.7 * r, 0])
                     if world.clearance(np.array([crown[0]]), np.array([crown[2]]))[0] > r + 2.0:
                         spheres.append((crown, r, FOLIAGE, rng.uniform([0.15, 0.3, 0.08], [0.3, 0.55, 0.2])))
@@ -228,7 +229,7 @@ def _corridor(world: World, rng: np.random.Generator):
 
 def build_world(path: CameraPath, seed: int = 0, style: str | None = None) -> World:
     """The world around ``path``: ``street`` for car and replay paths, ``corridor`` for walks."""
-    style = style or ("corridor" if path.kind == "walk" else "street")
+    style = style or ("corridor" if path.kind.startswith("walk") else "street")
     rng = np.random.default_rng(seed)
     centre, tangent = path.centre, path.tangent
     normal = np.stack([tangent[:, 2], np.zeros(len(tangent)), -tangent[:, 0]], 1)

@@ -1,0 +1,77 @@
+"""``clvo flow-eval``: EPE and Fl-all of a FlowNet2 checkpoint per stage, beside zero flow,
+OpenCV DIS and Farneback on the same rendered pairs; flow_metrics.json and colour-wheel images."""
+
+import argparse
+
+HELP = "evaluate a FlowNet2 checkpoint's optical flow per stage against zero flow, OpenCV DIS and Farneback"
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("flow-eval", help=HELP, description=HELP + ". Pairs come from clvo synth --flow data (KITTI flow PNGs).")
+    p.add_argument("--checkpoint", help="FlowNet2-C/-S/-CS/-CSS .pth.tar (NVIDIA's layout); without it only the classical rows")
+    p.add_argument("--data", required=True, help="KITTI-layout root with sequences/NN/flow/")
+    p.add_argument("--sequences", nargs="+", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--size", help="HEIGHTxWIDTH to evaluate at, an integer division of the rendered size (default: the checkpoint's training size)")
+    p.add_argument("--max-pairs", type=int, default=0, help="at most this many pairs (0 = all)")
+    p.add_argument("--images", type=int, default=4, help="colour-wheel images of this many pairs")
+    return p
+
+
+def format_flow_table(results: dict, seconds: dict) -> str:
+    lines = ["| method | EPE (px) | Fl-all (%) | ms / pair |", "|---|---|---|---|"]
+    for name, m in results.items():
+        ms = f"{1000 * seconds[name]:.1f}" if name in seconds else "-"
+        lines.append(f"| {name} | {m['epe']:.3f} | {m['fl_all_pct']:.2f} | {ms} |")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    import json
+    from pathlib import Path
+
+    import cv2
+    import numpy as np
+
+    from ..data.flow import load_flow_pairs
+    from ..evaluation.flow import flow_to_color
+    from ..models.checkpoints import _read_meta, load_flownet2
+    from ..training.flow_eval import evaluate_flow
+    from .synth import parse_sequences, parse_size
+
+    model, size = None, None
+    if args.checkpoint:
+        model = load_flownet2(args.checkpoint)
+        size = _read_meta(args.checkpoint).get("input_size")
+    if args.size:
+        size = parse_size(args.size, False)
+    seqs = parse_sequences(args.sequences)
+    if size is None:
+        first = next((Path(args.data) / "sequences" / seqs[0] / "flow").glob("*.png"), None)
+        if first is None:
+            raise FileNotFoundError(f"{Path(args.data) / 'sequences' / seqs[0] / 'flow'}: no flow PNGs")
+        size = cv2.imread(str(first), cv2.IMREAD_UNCHANGED).shape[:2]
+    pairs = load_flow_pairs(args.data, seqs, int(size[0]), int(size[1]), None, True, args.max_pairs)
+    results, seconds, flows = evaluate_flow(model, pairs)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = format_flow_table(results, seconds)
+    meta = {"checkpoint": args.checkpoint, "data": args.data, "sequences": seqs, "size": [int(size[0]), int(size[1])], "pairs": len(pairs),
+            "mean_true_flow_px": float(np.linalg.norm(pairs.flow, axis=-1)[np.asarray(pairs.valid)].mean()),
+            "valid_share": float(np.asarray(pairs.valid).mean())}
+    (out / "flow_metrics.json").write_text(json.dumps(dict(meta, methods=results, seconds_per_pair=seconds), indent=2) + "\n")
+    (out / "flow_metrics.md").write_text(table + "\n")
+    ours = [n for n in results if n.startswith("FlowNet2")]
+    shown = [("ground truth", np.asarray(pairs.flow))] + ([(ours[-1], flows[ours[-1]])] if ours else []) + [("DIS (medium)", flows["DIS (medium)"])]
+    for k in np.linspace(0, len(pairs) - 1, min(args.images, len(pairs))).round().astype(int):
+        top = float(np.linalg.norm(pairs.flow[k], axis=-1).max())
+        tiles = [np.asarray(pairs.images[k, 0])] + [flow_to_color(f[k], top) for _, f in shown]
+        gt_valid = np.asarray(pairs.valid[k])[..., None]
+        tiles[1] = np.where(gt_valid, tiles[1], 0).astype(np.uint8)
+        strip = np.concatenate(tiles, 0)
+        name, frame = pairs.index[k]
+        cv2.imwrite(str(out / f"flow_{name}_{frame:06d}.png"), strip[..., ::-1])
+    print(f"{len(pairs)} pairs at {size[0]}x{size[1]}, mean true flow {meta['mean_true_flow_px']:.2f} px")
+    print(table)
+    print(f"written to {out}: flow_metrics.json, flow_metrics.md, flow_*.png (image | {' | '.join(n for n, _ in shown)})")
+    return 0

@@ -1,0 +1,58 @@
+"""Flow accuracy of a FlowNet2 checkpoint, stage by stage, beside zero flow, OpenCV DIS and
+Farneback on the same pairs at the same resolution (``clvo flow-eval``, benchmarks/bench_flow)."""
+
+import time
+
+import numpy as np
+import torch
+
+from ..baselines.optical_flow import CLASSICAL
+from ..data.flow import FlowPairSet
+from ..evaluation.flow import flow_errors
+from ..models.flownet import FlowNet2C, FlowNet2CS, FlowNet2S, nvidia_normalize
+
+STAGE_NAMES = {FlowNet2C: ["FlowNet2-C"], FlowNet2S: ["FlowNet2-S"]}
+
+
+def stage_names(model) -> list[str]:
+    if isinstance(model, FlowNet2CS):
+        return ["FlowNet2-C", "FlowNet2-CS", "FlowNet2-CSS"][: model.stages + 1]
+    return STAGE_NAMES[type(model)]
+
+
+@torch.no_grad()
+def network_flows(model, images: np.ndarray, batch: int = 16) -> dict[str, np.ndarray]:
+    """(N, 2, H, W, 3) uint8 pairs -> {stage name: (N, H, W, 2) flow}."""
+    names = stage_names(model)
+    out = {n: [] for n in names}
+    for s in range(0, len(images), batch):
+        x = torch.from_numpy(np.asarray(images[s : s + batch], np.float32)).permute(0, 4, 1, 2, 3)
+        if isinstance(model, FlowNet2CS):
+            flows = model.flows(nvidia_normalize(x))
+        else:
+            flows = [model(x)]
+        for n, f in zip(names, flows):
+            out[n].append(f.permute(0, 2, 3, 1).numpy())
+    return {n: np.concatenate(v) for n, v in out.items()}
+
+
+def evaluate_flow(model, pairs: FlowPairSet, classical: bool = True) -> tuple[dict, dict, dict]:
+    """({method: metrics}, {method: seconds per pair}, {method: flows}) over every pair."""
+    gt, valid = np.asarray(pairs.flow), np.asarray(pairs.valid)
+    results, seconds, flows = {}, {}, {}
+    results["zero flow"] = flow_errors(np.zeros_like(gt), gt, valid)
+    if model is not None:
+        t = time.perf_counter()
+        flows.update(network_flows(model, pairs.images))
+        per = (time.perf_counter() - t) / len(pairs)
+        for name in stage_names(model):
+            results[name] = flow_errors(flows[name], gt, valid)
+            seconds[name] = per
+    if classical:
+        for name, fn in CLASSICAL.items():
+            t = time.perf_counter()
+            est = np.stack([fn(pairs.images[i, 0], pairs.images[i, 1]) for i in range(len(pairs))])
+            seconds[name] = (time.perf_counter() - t) / len(pairs)
+            flows[name] = est
+            results[name] = flow_errors(est, gt, valid)
+    return results, seconds, flows
