@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PRIOR = "weights/flownet2css_tiny_synth.pth.tar"
 METHODS = {
     "DeepVO": ("configs/deepvo_demo.yaml", []),
-    "CL-VO from scratch": ("configs/clvo_demo.yaml", ["flownet2_css="]),
+    "CL-VO from scratch": ("configs/clvo_demo.yaml", ["flownet2_css=''"]),
     "CL-VO from the prior (fine-tuned)": ("configs/clvo_demo.yaml", [f"flownet2_css={PRIOR}"]),
     "CL-VO from the prior (frozen flow)": ("configs/clvo_demo.yaml", [f"flownet2_css={PRIOR}", "model.freeze_flow=true"]),
 }
@@ -68,8 +68,17 @@ def main() -> None:
     args = ap.parse_args()
     Path(args.out).mkdir(parents=True, exist_ok=True)
     tasks = [(m, s) for s in args.seeds for m in args.methods]
-    with ThreadPoolExecutor(args.jobs) as pool:
-        results = list(pool.map(lambda t: run_one(t[0], t[1], args), tasks))
+    with ThreadPoolExecutor(args.jobs) as pool:  # one failed run must not cancel the others
+        futures = [pool.submit(run_one, m, s, args) for m, s in tasks]
+    results, failed = [], []
+    for (m, s), f in zip(tasks, futures):
+        try:
+            results.append(f.result())
+        except subprocess.CalledProcessError as exc:
+            failed.append(f"{m} seed {s}: {exc}")
+    for line in failed:
+        print(f"failed (see its log in {args.out}): {line}")
+    args.methods = [m for m in args.methods if any(r["method"] == m for r in results)]
     (Path(args.out) / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     rows = []
     for m in args.methods:

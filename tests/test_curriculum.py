@@ -1,5 +1,7 @@
 """The curriculum on scripted validation losses, and the paper's presets."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -83,6 +85,9 @@ def test_run_config_defaults_overrides_and_errors(tmp_path):
         load_config(str(tmp_path / "missing.yaml"))
     kitti = load_config("configs/clvo_kitti.yaml")
     assert kitti.model.size == "full"
+    demo = load_config("configs/clvo_demo.yaml")
+    assert demo.flownet2_css == "weights/flownet2css_tiny_synth.pth.tar" and Path(demo.flownet2_css).is_file()
+    assert load_config("configs/clvo_demo.yaml", ["flownet2_css="]).flownet2_css == ""  # from scratch
 
 
 PAPER_TEST = {"03", "04", "05", "06", "07", "10"}

@@ -51,7 +51,8 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     # 3 stages x 2 epochs: stage switches restore best weights; the learning rate decays and the
     # samples are augmented, so the scheduler's and the sampler's states must resume too.
     # Two DataLoader workers: the epoch must reach them through the sampler, not a stale dataset.
-    ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5, "data.num_workers": 2}
+    ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5,
+          "data.num_workers": 2}
     a = clvo("train", *overrides(data, tmp_path / "a", **ov))
     out_a = a.communicate(timeout=600)[0]
     assert a.returncode == 0, out_a
@@ -183,11 +184,11 @@ def devkit_t_err(gt_list, est_list):
 
 def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     """``clvo synth --preset demo``, then ``clvo train --config configs/deepvo_demo.yaml`` (tiny
-    DeepVO, about three minutes here) and ``clvo eval`` on the held-out streets 04 and 05:
-    validation t_err is clearly below that of predicting no motion and of predicting the training
-    set's mean motion (two seeds here: 7.6 and 7.0 % against 22.7 and 100 %; the last ten epochs
-    7-12 %), and the frame-to-frame translation error is below both too (0.27-0.31 m against
-    0.39 and 0.93 m)."""
+    DeepVO, about three minutes here) and ``clvo eval`` of ``best.ckpt`` (chosen on the
+    validation streets 04 and 05) on the test streets 06 and 07, which nothing was chosen on:
+    t_err is clearly below that of predicting no motion and of predicting the training set's mean
+    motion (seed 0 with a fresh optimizer per stage: 11.1 % against 22.5 and 98.9 %), and the
+    frame-to-frame translation error is below both too."""
     from clvo.cli.main import main
     from clvo.data.kitti import find_sequence, relative_targets
     from clvo.evaluation import frame_pairs, rpe
@@ -198,7 +199,7 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2"]) == 0
     ov = [f"data.root={root}", f"out={out}", f"data.cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1"]
     assert main(["train", "--config", str(ROOT / "configs" / "deepvo_demo.yaml"), *ov]) == 0
-    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "last.ckpt"), "--data", str(root), "--sequences", "06", "07", "--out", str(ev),
+    assert main(["eval", "--checkpoint", str(out / "checkpoints" / "best.ckpt"), "--data", str(root), "--sequences", "06", "07", "--out", str(ev),
                  "--no-plots"]) == 0
     names = ["06", "07"]
     gt = [find_sequence(root, n).poses for n in names]

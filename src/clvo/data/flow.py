@@ -140,20 +140,18 @@ class FlowAugment:
 
 class FlowPairs(Dataset):
     """Samples of a FlowPairSet: (images (3, 2, H, W) float32 0..255, flow (2, H, W), valid (H, W))
-    in NVIDIA's layout; augmented from a generator seeded by (seed, epoch, index), so that a
-    resumed run draws the same samples."""
+    in NVIDIA's layout. ``sample(i, key)`` augments from a generator seeded by ``key`` (training
+    passes (seed, epoch, draw), so a resumed run draws the same samples); indexing gives pair i
+    as it is when there is no augmentation, else augmented with key (seed, i)."""
 
     def __init__(self, pairs: FlowPairSet, augment: FlowAugment | None = None, seed: int = 0):
-        self.pairs, self.augment, self.seed, self.epoch = pairs, augment, seed, 0
-
-    def set_epoch(self, epoch: int) -> None:
-        self.epoch = epoch
+        self.pairs, self.augment, self.seed = pairs, augment, seed
 
     def __len__(self) -> int:
         return len(self.pairs)
 
     def __getitem__(self, i: int):
-        return self.sample(i, (self.seed, self.epoch, i))
+        return self.sample(i, (self.seed, i))
 
     def sample(self, i: int, key: tuple[int, ...]):
         """Pair ``i``, augmented from a generator seeded by ``key``."""

@@ -1,7 +1,8 @@
-"""Samplers whose draws belong to the epoch: they run in the main process, where Lightning calls
-``set_epoch`` before it starts an epoch's iterator, and hand each index to the dataset as
-``(epoch, i)``. DataLoader workers therefore never read an epoch from a stale copy of the
-dataset, and a resumed run draws what the uninterrupted run drew, with or without workers."""
+"""Samplers whose draws belong to the epoch: they run in the main process and hand each index to
+the dataset as ``(epoch, i)``, so DataLoader workers never read an epoch from a stale copy of
+the dataset. The epoch is read when the iterator starts, from ``epoch_source`` where given (the fit loop's
+epoch in progress): Lightning starts a resumed run's first iterator before it calls
+``set_epoch``, and with workers that iterator has fetched its first samples by then."""
 
 import torch
 from torch.utils.data import Sampler
@@ -18,11 +19,14 @@ class EpochSampler(Sampler):
     r, r + w, ... (so ranks never share a sample; n is padded by repetition to a multiple of w).
     Use with ``Trainer(use_distributed_sampler=False)``."""
 
-    def __init__(self, n: int):
-        self.n, self.epoch = n, 0
+    def __init__(self, n: int, epoch_source=None):
+        self.n, self.epoch, self.epoch_source = n, 0, epoch_source
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
+
+    def current_epoch(self) -> int:
+        return int(self.epoch_source()) if self.epoch_source is not None else self.epoch
 
     def _indices(self) -> list[int]:
         rank, world = rank_and_world()
@@ -30,7 +34,8 @@ class EpochSampler(Sampler):
         return [i % self.n for i in range(rank, total, world)]
 
     def __iter__(self):
-        return iter([(self.epoch, i) for i in self._indices()])
+        epoch = self.current_epoch()
+        return iter([(epoch, i) for i in self._indices()])
 
     def __len__(self) -> int:
         return len(self._indices())

@@ -100,6 +100,8 @@ def _load_config(path, overrides) -> TrainConfig:
         if "=" not in o:
             raise ValueError(f"override {o!r} is not key=value")
         k, v = o.split("=", 1)
+        if v == "" and k in ("flownet2_css", "out", "data.root", "data.cache_dir"):
+            o = f"{k}=''"  # key= means the empty string (flownet2_css= trains the cascade from scratch)
         dotlist.append(f"curriculum.preset={v}" if k == "curriculum" else o)
     layers.append(OmegaConf.from_dotlist(dotlist))
     merged = OmegaConf.merge(base, *layers)
@@ -108,10 +110,7 @@ def _load_config(path, overrides) -> TrainConfig:
         raise ValueError(f"model.size must be one of {sorted(SIZES)}, got {size!r}")
     sized = OmegaConf.merge(base, {"model": SIZES[size]}, *layers)
     cfg: TrainConfig = OmegaConf.to_object(sized)
-    # YAML reads an unquoted 00 as the number 0: sequence names are KITTI's two digits.
-    cfg.data.train = [n.zfill(2) if n.isdigit() else n for n in cfg.data.train]
-    cfg.data.val = [n.zfill(2) if n.isdigit() else n for n in cfg.data.val]
-    cfg.data.test = [n.zfill(2) if n.isdigit() else n for n in cfg.data.test]
+    cfg.data.train, cfg.data.val, cfg.data.test = (sequence_names(x) for x in (cfg.data.train, cfg.data.val, cfg.data.test))
     d = cfg.data
     seen = sorted(set(d.test) & (set(d.train) | set(d.val)))
     if seen:
@@ -126,7 +125,13 @@ def _load_config(path, overrides) -> TrainConfig:
     return cfg
 
 
-def save_config(cfg: TrainConfig, path: str | Path) -> Path:
+def sequence_names(names: list) -> list[str]:
+    """YAML reads an unquoted 00 as the number 0: sequence names are KITTI's two digits."""
+    return [str(n).zfill(2) if str(n).isdigit() else str(n) for n in names]
+
+
+def save_config(cfg, path: str | Path) -> Path:
+    """Any run configuration dataclass as YAML (beside a run's outputs)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))

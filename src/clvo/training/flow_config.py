@@ -13,6 +13,8 @@ from omegaconf import OmegaConf
 
 from ..data.flow import FlowAugment
 from ..models.config import SIZES
+from .config import save_config as save_flow_config  # noqa: F401  (one YAML writer for every run config)
+from .config import sequence_names
 
 _MISSING = object()
 
@@ -89,16 +91,8 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
     if not names or names != ["C", "CS", "CSS"][: len(names)]:
         raise ValueError(f"stages must be C, then CS, then CSS (a prefix of them), got {names}")
     for fs in cfg.sets:
-        fs.train = [n.zfill(2) if n.isdigit() else n for n in fs.train]
-        fs.val = [n.zfill(2) if n.isdigit() else n for n in fs.val]
+        fs.train, fs.val = sequence_names(fs.train), sequence_names(fs.val)
     h, w = cfg.input_size()
     if h % 64 or w % 64:
         raise ValueError(f"input {h}x{w}: both sides must be multiples of 64")
     return cfg
-
-
-def save_flow_config(cfg: FlowPretrainConfig, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
-    return path

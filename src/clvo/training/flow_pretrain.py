@@ -159,6 +159,7 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS, tr
         logger=CSVLogger(str(d), name="csv", version=""), plugins=[AtomicCheckpointIO()], enable_progress_bar=cfg.progress,
         num_sanity_val_steps=0, deterministic=True, log_every_n_steps=10, enable_model_summary=False, use_distributed_sampler=False,
     )
+    loader.sampler.epoch_source = lambda: trainer.fit_loop.epoch_progress.current.processed
     trainer.fit(module, loader, _val_loader(val, cfg.batch_size), ckpt_path=str(last) if last.exists() else None)
 
 

@@ -93,5 +93,6 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
         enable_model_summary=False,
         use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
     )
+    train_dl.sampler.epoch_source = lambda: trainer.fit_loop.epoch_progress.current.processed
     trainer.fit(module, train_dl, val_dl, ckpt_path=str(last) if resume else None)
     return out
