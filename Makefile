@@ -23,6 +23,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_models.py
 	$(BIN)/python benchmarks/bench_train.py
 	$(BIN)/python benchmarks/bench_baselines.py
+	$(BIN)/python benchmarks/bench_flow.py
 
 # The main job on a laptop: render the demo data set, train tiny CL-VO through the curriculum, evaluate.
 demo: $(STAMP)
