@@ -35,14 +35,14 @@ def run(args) -> int:
 
     from ..data.flow import load_flow_pairs
     from ..evaluation.flow import flow_to_color
-    from ..models.checkpoints import _read_meta, load_flownet2
+    from ..models.checkpoints import flownet2_meta, load_flownet2
     from ..training.flow_eval import evaluate_flow
     from .synth import parse_sequences, parse_size
 
     model, size = None, None
     if args.checkpoint:
         model = load_flownet2(args.checkpoint)
-        size = _read_meta(args.checkpoint).get("input_size")
+        size = flownet2_meta(args.checkpoint).get("input_size")
     if args.size:
         size = parse_size(args.size, False)
     seqs = parse_sequences(args.sequences)

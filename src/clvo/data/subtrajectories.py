@@ -84,6 +84,7 @@ class SubTrajectories(Dataset):
         self.sequences, self.normalizer = usable, normalizer
         self.per_sequence, self.min_len, self.max_len, self.seed = per_sequence, min_len, max_len, seed
         self.augment = augment
+        self._drawn_epoch, self._drawn = None, []
         self.set_epoch(0)
 
     def set_epoch(self, epoch: int) -> None:
@@ -94,7 +95,7 @@ class SubTrajectories(Dataset):
         """Samples (sequence, start, length, stride, reversed, mirrored, window) drawn from
         (seed, epoch): ``window`` poses are loaded from ``start``, of which the first ``length``
         train when the sample leads its batch. Without augmentation no extra numbers are drawn."""
-        if getattr(self, "_drawn_epoch", None) == epoch:
+        if self._drawn_epoch == epoch:
             return self._drawn
         rng = np.random.default_rng([self.seed, epoch])
         aug = self.augment

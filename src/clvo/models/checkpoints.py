@@ -8,18 +8,22 @@ from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S
 from .vo import CLVO
 
 
+def _checkpoint_object(path_or_state):
+    """What a checkpoint file holds (loaded once), or the object itself if it is not a path."""
+    if not isinstance(path_or_state, (str, Path)):
+        return path_or_state
+    path = Path(path_or_state)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such checkpoint")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # unpickling errors carry the reason
+        raise ValueError(f"{path}: not a readable PyTorch checkpoint ({exc})") from None
+
+
 def read_state_dict(path_or_state) -> dict:
     """A state dict from a ``.pth.tar`` ({'state_dict': ...}) or a bare state dict (file or dict)."""
-    if isinstance(path_or_state, (str, Path)):
-        path = Path(path_or_state)
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such checkpoint")
-        try:
-            obj = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as exc:  # unpickling errors carry the reason
-            raise ValueError(f"{path}: not a readable PyTorch checkpoint ({exc})") from None
-    else:
-        obj = path_or_state
+    obj = _checkpoint_object(path_or_state)
     if isinstance(obj, dict) and "state_dict" in obj:
         obj = obj["state_dict"]
     if not isinstance(obj, dict) or not all(isinstance(v, torch.Tensor) for v in obj.values()):
@@ -83,22 +87,19 @@ def load_flownet2(path_or_state):
     Its forward takes NVIDIA's layout (B, 3, 2, H, W) in 0..255 and returns the flow (B, 2, H, W)
     in pixels.
     """
-    meta = _read_meta(path_or_state)
-    state = read_state_dict(path_or_state)
+    obj = _checkpoint_object(path_or_state)
+    state = read_state_dict(obj)
     cls = flownet2_class(state)
-    model = cls(**flownet2_geometry(state, meta))
+    model = cls(**flownet2_geometry(state, flownet2_meta(obj)))
     _load_strict(model, {k: v.float() for k, v in state.items()}, f"{cls.__name__} checkpoint")
     return model.eval()
 
 
-def _read_meta(path_or_state) -> dict:
-    if isinstance(path_or_state, (str, Path)) and Path(path_or_state).is_file():
-        try:
-            obj = torch.load(path_or_state, map_location="cpu", weights_only=True)
-        except Exception:
-            return {}
-        return obj.get("clvo", {}) if isinstance(obj, dict) else {}
-    return path_or_state.get("clvo", {}) if isinstance(path_or_state, dict) and "state_dict" in path_or_state else {}
+def flownet2_meta(path_or_state) -> dict:
+    """The ``clvo`` entry ``save_flownet2`` adds (constructor settings, training input size);
+    empty for NVIDIA's own checkpoints and bare state dicts."""
+    obj = _checkpoint_object(path_or_state)
+    return obj.get("clvo", {}) if isinstance(obj, dict) and "state_dict" in obj else {}
 
 
 def save_flownet2(model: torch.nn.Module, path: str | Path, epoch: int = 0, best_epe: float = float("nan"), half: bool = False,

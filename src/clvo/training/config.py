@@ -100,7 +100,7 @@ def _load_config(path, overrides) -> TrainConfig:
         if "=" not in o:
             raise ValueError(f"override {o!r} is not key=value")
         k, v = o.split("=", 1)
-        if v == "" and k in ("flownet2_css", "out", "data.root", "data.cache_dir"):
+        if v == "":
             o = f"{k}=''"  # key= means the empty string (flownet2_css= trains the cascade from scratch)
         dotlist.append(f"curriculum.preset={v}" if k == "curriculum" else o)
     layers.append(OmegaConf.from_dotlist(dotlist))

@@ -66,12 +66,11 @@ class _Draws(Dataset):
 
 
 class FlowStageModule(L.LightningModule):
-    def __init__(self, net: FlowNet2CSS, stage: FlowStage, val_pairs: FlowPairSet | None):
+    def __init__(self, net: FlowNet2CSS, stage: FlowStage):
         super().__init__()
         self.net, self.stage = net, stage
         net.requires_grad_(False)
         stage_network(net, stage.name).requires_grad_(True)
-        self.val_pairs = val_pairs
 
     def training_step(self, batch, batch_idx):
         images, flow, valid = batch
@@ -150,7 +149,7 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS, tr
     steps_per_epoch = min(cfg.val_every, stage.steps)
     draws = _Draws(FlowPairs(train, cfg.augment), steps_per_epoch * cfg.batch_size, cfg.seed * 7919 + len(stage.name))
     loader = DataLoader(draws, batch_size=cfg.batch_size, sampler=EpochSampler(len(draws)), num_workers=cfg.num_workers)
-    module = FlowStageModule(net, stage, val)
+    module = FlowStageModule(net, stage)
     last = d / "checkpoints" / "last.ckpt"
     trainer = L.Trainer(
         default_root_dir=str(d), max_steps=stage.steps, max_epochs=math.ceil(stage.steps / steps_per_epoch),

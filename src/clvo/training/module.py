@@ -26,7 +26,8 @@ class VOModule(L.LightningModule):
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
         self.stage_best_path = Path(cfg.out) / "stage_best.pt"
-        self.pending_restore = False  # a stage ended: restore its best at the next epoch's start
+        self.pending_restore = False  # a stage ended: start the next one at the next epoch's start
+        self.restore_weights = False  # ... from the stage-best weights (a stage that ended in its ramp has none)
 
     # -- the loop ---------------------------------------------------------------------------
     def configure_optimizers(self):
@@ -95,7 +96,7 @@ class VOModule(L.LightningModule):
         # The weights stay those just validated until the checkpoint callbacks have saved them
         # under this epoch's metrics; the next stage begins at the next epoch's start.
         self.pending_restore = bool(step["restore"] or (step["advance"] and self.cfg.curriculum.fresh_optimizer))
-        self._restore_weights = bool(step["restore"])
+        self.restore_weights = bool(step["restore"])
         if step["finished"]:
             self.trainer.should_stop = True
 
@@ -103,7 +104,7 @@ class VOModule(L.LightningModule):
         """Begin the stage the curriculum moved to: the best weights of the stage just ended, and
         (``curriculum.fresh_optimizer``) a new Adam and learning-rate schedule."""
         self.trainer.strategy.barrier()
-        if getattr(self, "_restore_weights", True):
+        if self.restore_weights:
             self.model.load_state_dict(torch.load(self.stage_best_path, map_location=self.device, weights_only=True))
         if self.cfg.curriculum.fresh_optimizer:
             self.trainer.strategy.setup_optimizers(self.trainer)
@@ -134,7 +135,7 @@ class VOModule(L.LightningModule):
         checkpoint["clvo"] = {
             "curriculum": self.curriculum.state_dict(),
             "pending_restore": self.pending_restore,
-            "restore_weights": getattr(self, "_restore_weights", False),
+            "restore_weights": self.restore_weights,
             "normalizer": self.normalizer_state,
             "config": OmegaConf.to_container(OmegaConf.structured(self.cfg)),
         }
@@ -144,4 +145,4 @@ class VOModule(L.LightningModule):
         self.curriculum = Curriculum.from_state(state["curriculum"])
         self.normalizer_state = state["normalizer"]
         self.pending_restore = bool(state.get("pending_restore", False))
-        self._restore_weights = bool(state.get("restore_weights", self.pending_restore))
+        self.restore_weights = bool(state.get("restore_weights", self.pending_restore))
