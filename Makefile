@@ -25,12 +25,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_baselines.py
 	$(BIN)/python benchmarks/bench_flow.py
 
-# The main job on a laptop: render the demo data set, train tiny CL-VO through the curriculum, evaluate.
+# The main job on a laptop: render the demo streets, train tiny CL-VO and DeepVO (with and without
+# the curriculum), run the classical baselines, evaluate on test streets no run trained or
+# validated on, and write runs/demo/report.md and report.html (clvo reproduce's demo plan).
 demo: $(STAMP)
-	test -f runs/synth-demo/manifest.json || $(BIN)/clvo synth --preset demo --out runs/synth-demo
-	out=runs/clvo_demo_$$(date +%Y%m%d_%H%M%S); \
-	$(BIN)/clvo train --config configs/clvo_demo.yaml out=$$out && \
-	$(BIN)/clvo eval --checkpoint $$out/checkpoints/best.ckpt --data runs/synth-demo --sequences 06 07 --out $$out/eval
+	$(BIN)/clvo reproduce --plan configs/reproduce/demo.yaml --out runs/demo
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

@@ -119,3 +119,38 @@ def test_orb_vocabulary_is_in_dbow2_text_layout(rendered, tmp_path):
             leaves += 1
             assert weight > 0
     assert leaves > 100 and len(lines) - 1 == len(nodes)
+
+
+def test_mono_scale_through_a_slow_start_in_a_turn(tmp_path):
+    """KITTI 07's first 70 poses: from 0.09 m a frame, turning up to 3.5 degrees a frame, to 0.85 m. A frame-to-frame
+    essential matrix there cannot separate translation from rotation, its ground fits seeded the gate with wrong scales
+    and the run's speed was off by 2-3x for tens of frames; the reference frame now waits for translation parallax."""
+    poses = tmp_path / "07.txt"
+    poses.write_text("".join(shared("kitti_poses", "07.txt").read_text().splitlines(keepends=True)[:70]))
+    cfg = SynthConfig(sequences=["00"], frames=70, height=192, width=640, seed=0, motion=f"replay:{poses}")
+    seq = SequenceRenderer(cfg, 0, 70, Path("unused"))
+    left = [cv2.cvtColor(seq.photo.apply(seq.renderer.render(T)[0], k), cv2.COLOR_RGB2GRAY) for k, T in enumerate(seq.path.poses)]
+    est, _ = MonoVO(seq.camera.K).run(left)
+    _, step_gt, step_est, _ = per_frame(seq.path.poses, est)
+    ratio = step_est[10:].sum() / step_gt[10:].sum()
+    assert 0.7 < ratio < 1.3, ratio
+    assert ate(seq.path.poses, est, "sim3")[0] < 1.0
+
+
+def test_ground_fit_takes_the_lowest_of_the_well_supported_planes():
+    """Kerbs, pavements and car sills are planes too, a few tenths of a metre above the road, and on
+    rendered streets they often hold more tracked points than the road: the most-supported plane then
+    puts the camera too low and the mono scale too high. The road is the lowest of the planes with
+    nearly the best support. (A tight tolerance here, so that no tilted plane mixes the two.)"""
+    from clvo.baselines.mono import fit_ground_height
+
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+
+        def plane(n, height, x0, x1):
+            return np.stack([rng.uniform(x0, x1, n), np.full(n, height) + rng.normal(0, 0.002, n), rng.uniform(5, 25, n)], axis=1)
+
+        X = np.concatenate([plane(100, 1.65, -3, 3), plane(106, 1.45, 3.5, 6)])  # road, and a pavement with 6 % more points
+        fit = lambda support: fit_ground_height(X, np.random.default_rng(seed), iters=400, tol=0.005, lowest_support=support)
+        assert fit(0.9) == pytest.approx(1.65, abs=0.01)
+        assert fit(1.0) == pytest.approx(1.45, abs=0.01)  # the most-supported plane alone: the pavement

@@ -2,6 +2,14 @@
 ``recoverPose``, and metric scale from the known camera height above a robustly fitted ground
 plane (Geiger et al. 2011, as VISO2-M does), smoothed and gated against the accepted history.
 
+Three things keep the scale through a slow start in a turn (as at the start of KITTI 07, where a
+frame-to-frame version was off by 2-3x for tens of frames): the reference frame waits (up to
+``max_key_gap`` frames) until the tracks' parallax left after undoing the rotation reaches
+``key_parallax_px``, VISO2's motion threshold; the gate allows the speed to change by
+``max_accel`` m/s^2, not only by a ratio of a history that may date from a stop; and the history
+starts, or restarts, only from three scales that agree. The ground is the lowest well-supported
+plane (kerbs and pavements are planes too).
+
 A bad frame (too few tracks or inliers, too little parallax, no ground plane) never stops the
 run: it gets a constant-velocity guess and a flag in the per-frame log.
 """
@@ -28,15 +36,22 @@ class MonoConfig:
     speed_gate: float = 1.6  # accept a scale within [1/g, g] x the median of recently accepted ones
     smooth: int = 3  # median over this many accepted scales
     max_step_m: float = 4.0  # a frame-to-frame motion above this is not plausible (40 m/s at 10 Hz)
-    regate_after: int = 8  # after this many rejections in a row the gate re-opens
+    regate_after: int = 8  # after this many rejections in a row the history restarts from the consistent ones among them
+    max_accel: float = 4.0  # m/s^2 the speed may change by between accepted scales, on top of the speed_gate ratio
+    frame_dt: float = 0.1  # seconds between frames (KITTI's 10 Hz)
+    key_parallax_px: float = 3.0  # rotation-free parallax needed before a motion is estimated; the reference frame waits
+    max_key_gap: int = 5  # frames a reference frame may wait for that parallax
+    ground_support: float = 0.9  # of the planes with this share of the best plane's inliers, the lowest is the road
 
 
-def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200, tol: float = 0.03) -> float | None:
+def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200, tol: float = 0.03, lowest_support: float = 0.9) -> float | None:
     """Height of the camera above a plane fitted in RANSAC to points below it (camera frame, y down),
-    with the plane's normal within 20 degrees of vertical. Points are in units of the baseline."""
+    with the plane's normal within 20 degrees of vertical. Points are in units of the baseline.
+    Kerbs, pavements and car sills are planes too, above the road: of the candidate planes with at
+    least ``lowest_support`` of the best one's inliers, the lowest (farthest) is taken."""
     if len(X) < 10:
         return None
-    best, best_n = None, 0
+    candidates = []
     scale = np.median(np.abs(X[:, 1])) + 1e-9
     for _ in range(iters):
         s = X[rng.choice(len(X), 3, replace=False)]
@@ -51,10 +66,11 @@ def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200,
             continue
         d = n @ s[0]
         inl = np.abs(X @ n - d) < tol * scale
-        if inl.sum() > best_n:
-            best_n, best = inl.sum(), inl
-    if best is None or best_n < 8:
+        candidates.append((int(inl.sum()), d, inl))
+    best_n = max((c[0] for c in candidates), default=0)
+    if best_n < 8:
         return None
+    _, _, best = max((c for c in candidates if c[0] >= lowest_support * best_n), key=lambda c: c[1])
     P = X[best]
     c = P.mean(0)
     _, _, vt = np.linalg.svd(P - c)
@@ -66,31 +82,43 @@ class MonoVO:
     def __init__(self, K: np.ndarray, config: MonoConfig | None = None, seed: int = 0):
         self.K, self.cfg = K.astype(np.float64), config or MonoConfig()
         self.rng = np.random.default_rng(seed)
-        self._rejected = 0
+        self._scales: list[float] = []  # accepted per-frame steps (m) and their frames; rejected ones since the last accepted
+        self._scale_k: list[int] = []
+        self._rejected: list[float] = []
+        self._rejected_k: list[int] = []
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False):
-        """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames."""
+        """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
+
+        Tracks are chained frame to frame but the motion is estimated from a reference frame that is kept until the
+        tracks' parallax left after removing the rotation reaches ``key_parallax_px`` (VISO2's motion threshold): at a
+        few cm per frame the essential matrix cannot tell translation from rotation and the ground fit is noise. The
+        motion found over the gap is spread evenly over its frames."""
         from tqdm import tqdm
 
         cfg = self.cfg
+        self._scales, self._scale_k, self._rejected, self._rejected_k = [], [], [], []
         poses, log = [np.eye(4)], []
-        prev, pts = None, None
+        prev, pts, ref_pts, ref_k = None, None, None, 0
         last_rel = np.eye(4)
-        scales: list[float] = []
         for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame")):
             t0 = time.perf_counter()
             if prev is None:
                 prev, pts = grey, detect_spread(grey, cfg.n_features, cfg.road_from)
+                ref_pts = pts
                 log.append({"frame": 0, "features": len(pts), "inliers": 0, "state": "init", "scale": float("nan"), "time_s": time.perf_counter() - t0})
                 continue
-            p0, p1 = track(prev, grey, pts)
-            rel, state, n_inl, scale = last_rel, "ok", 0, float("nan")
+            _, p1, kept = track(prev, grey, pts, return_mask=True)
+            p0, gap = ref_pts[kept], k - ref_k
+            rel_key, state, n_inl, scale = None, "ok", 0, float("nan")
             parallax = float(np.median(np.linalg.norm(p1 - p0, axis=1))) if len(p0) else 0.0
+            can_wait = gap < cfg.max_key_gap and len(p1) >= cfg.min_tracks
             if len(p0) < cfg.min_inliers:
                 state = "few_tracks"
             elif parallax < cfg.min_parallax_px:
-                state = "no_parallax"
-                rel = np.eye(4) if parallax < 0.1 else last_rel
+                state = "wait_parallax" if can_wait else "no_parallax"
+                if not can_wait and parallax < 0.1:
+                    rel_key = np.eye(4)
             else:
                 E, mask = cv2.findEssentialMat(p0, p1, self.K, cv2.USAC_ACCURATE, 0.999, cfg.ransac_threshold_px)
                 if E is None or E.shape != (3, 3):
@@ -101,52 +129,98 @@ class MonoVO:
                     n_inl, R, t, mask = cv2.recoverPose(E, p0, p1, self.K, mask=mask)
                     if n_inl < cfg.min_inliers:
                         state = "few_inliers"
+                    elif can_wait and self._translation_parallax(p0, p1, R) < cfg.key_parallax_px:
+                        state = "wait_parallax"
                     else:
-                        scale, state = self._scale(p0, p1, R, t, mask, scales, gt_poses, k)
+                        scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k)
+                        T = np.eye(4)
+                        T[:3, :3] = R
                         if np.isfinite(scale):
-                            T = np.eye(4)
-                            T[:3, :3], T[:3, 3] = R, t.ravel() * scale
-                            rel = np.linalg.inv(T)
+                            T[:3, 3] = t.ravel() * scale
+                            rel_key = np.linalg.inv(T)
                         else:
-                            T = np.eye(4)
-                            T[:3, :3] = R
-                            rel = np.linalg.inv(T)
-                            rel[:3, 3] = last_rel[:3, 3]
-            poses.append(poses[-1] @ rel)
-            last_rel = rel
-            if len(p1) < cfg.min_tracks:
-                p1 = np.concatenate([p1, detect_spread(grey, cfg.n_features, cfg.road_from)])
-            prev, pts = grey, p1.astype(np.float32)
-            log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale, "time_s": time.perf_counter() - t0})
+                            rel_key = np.linalg.inv(T)
+                            rel_key[:3, 3] = last_rel[:3, 3] * gap
+            if state == "wait_parallax":
+                poses.append(poses[-1] @ last_rel)
+                prev, pts = grey, p1.astype(np.float32)
+                ref_pts = p0
+            else:
+                if rel_key is None:
+                    poses.append(poses[-1] @ last_rel)
+                else:
+                    last_rel = _root(rel_key, gap)
+                    del poses[ref_k + 1 :]
+                    for _ in range(gap):
+                        poses.append(poses[-1] @ last_rel)
+                if len(p1) < cfg.min_tracks:
+                    p1 = np.concatenate([p1, detect_spread(grey, cfg.n_features, cfg.road_from)])
+                prev, pts = grey, p1.astype(np.float32)
+                ref_pts, ref_k = pts, k
+            log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale / gap, "time_s": time.perf_counter() - t0})
         return np.stack(poses), log
 
-    def _scale(self, p0, p1, R, t, mask, scales, gt_poses, k):
+    def _translation_parallax(self, p0, p1, R) -> float:
+        """Median image motion left once the rotation ``R`` is undone: what the translation alone moved the tracks."""
+        H = self.K @ R @ np.linalg.inv(self.K)
+        q = cv2.perspectiveTransform(p0.reshape(-1, 1, 2).astype(np.float64), H).reshape(-1, 2)
+        return float(np.median(np.linalg.norm(p1 - q, axis=1)))
+
+    def _scale(self, p0, p1, R, t, mask, gap, gt_poses, k):
+        """Metres of the unit translation from frame ``k - gap`` to ``k``, from the camera height over the ground,
+        gated per frame against the accepted history."""
         cfg = self.cfg
         if cfg.scale_mode == "gt":
             if gt_poses is None:
                 raise ValueError("--scale gt needs ground-truth poses")
-            return float(np.linalg.norm((np.linalg.inv(gt_poses[k - 1]) @ gt_poses[k])[:3, 3])), "ok_gt_scale"
+            return float(np.linalg.norm((np.linalg.inv(gt_poses[k - gap]) @ gt_poses[k])[:3, 3])), "ok_gt_scale"
         inl = mask.ravel() > 0
         P1 = self.K @ np.hstack([np.eye(3), np.zeros((3, 1))])
         P2 = self.K @ np.hstack([R, t])
         Xh = cv2.triangulatePoints(P1, P2, p0[inl].T.astype(np.float64), p1[inl].T.astype(np.float64))
         X = (Xh[:3] / Xh[3]).T
         below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
-        h = fit_ground_height(X[below], self.rng)
+        h = fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
         if h is None or h <= 0:
-            return self._fallback(scales), "no_ground"
-        s = cfg.camera_height / h
+            return self._fallback() * gap, "no_ground"
+        s = cfg.camera_height / h / gap
         if not s < cfg.max_step_m:
-            return self._fallback(scales), "scale_implausible"
-        if len(scales) >= 3 and self._rejected < cfg.regate_after:
-            ref = float(np.median(scales[-10:]))
-            if not (ref / cfg.speed_gate < s < ref * cfg.speed_gate):
-                self._rejected += 1
-                return self._fallback(scales), "scale_gated"
-        self._rejected = 0
-        scales.append(s)
-        return float(np.median(scales[-cfg.smooth:])), "ok"
+            return self._fallback() * gap, "scale_implausible"
+        if not self._plausible(s, k):
+            self._rejected.append(s)
+            self._rejected_k.append(k)
+            need = cfg.regate_after if len(self._scales) >= 3 else 3
+            recent = self._rejected[-need:]
+            ref = float(np.median(recent))
+            keep = [i for i, r in enumerate(recent) if ref / cfg.speed_gate < r < ref * cfg.speed_gate][-cfg.smooth :]
+            if len(recent) < need or len(keep) < 3:
+                return self._fallback() * gap, "scale_gated"
+            self._scales, self._scale_k = [recent[i] for i in keep[:-1]], [self._rejected_k[-need:][i] for i in keep[:-1]]
+            s, k = recent[keep[-1]], self._rejected_k[-need:][keep[-1]]
+        self._rejected, self._rejected_k = [], []
+        self._scales.append(s)
+        self._scale_k.append(k)
+        return float(np.median(self._scales[-cfg.smooth :])) * gap, "ok"
 
-    @staticmethod
-    def _fallback(scales):
-        return float(np.median(scales[-3:])) if scales else float("nan")
+    def _plausible(self, s: float, k: int) -> bool:
+        """Whether a per-frame step ``s`` is within ``speed_gate`` of the recent ones, widened by what ``max_accel``
+        can change the speed since the last accepted one: a ratio alone would lock the speed near zero after a stop.
+        Without three accepted ones nothing is plausible: the history starts, or restarts, from three that agree."""
+        cfg = self.cfg
+        if len(self._scales) < 3:
+            return False
+        ref = float(np.median(self._scales[-10:]))
+        dv = cfg.max_accel * cfg.frame_dt**2 * (k - float(np.median(self._scale_k[-10:])))
+        return min(ref / cfg.speed_gate, ref - dv) < s < max(ref * cfg.speed_gate, ref + dv)
+
+    def _fallback(self):
+        return float(np.median(self._scales[-3:])) if self._scales else float("nan")
+
+
+def _root(rel: np.ndarray, n: int) -> np.ndarray:
+    """The rigid motion that, repeated ``n`` times, gives ``rel``: one frame's share of a motion at constant velocity."""
+    if n == 1:
+        return rel
+    from scipy.linalg import expm, logm
+
+    return np.real(expm(np.real(logm(rel)) / n))

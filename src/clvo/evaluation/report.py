@@ -82,7 +82,7 @@ def evaluate_sequence(pair: SequencePair, protocol: str = "devkit", alignment: s
     notes = [n for n in (pair.note, NO_SEGMENT_NOTE if len(seg) == 0 else None) if n]
     if notes:
         out["note"] = "; ".join(notes)
-    arrays = {"gt": gt_used, "est": est_used, "ate_errors": errors}
+    arrays = {"gt": gt_used, "est": est_used, "ate_errors": errors, "segments": seg}
     return out, seg, arrays
 
 

@@ -15,6 +15,7 @@ from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
 from .checkpoint import atomic_torch_save
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences, split_tails
+from .logs import keep_earlier_log
 from .module import VOModule
 
 
@@ -67,6 +68,8 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
         raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another out=")
     # Lightning's own use of a torch API that torch 2.13 deprecates; nothing a user can act on.
     warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated")
+    if resume:
+        keep_earlier_log(out / "csv")
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     module, (train_dl, val_dl) = build(cfg)
     save_config(cfg, out / "config.yaml")

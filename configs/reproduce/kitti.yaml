@@ -1,0 +1,34 @@
+# The paper's KITTI experiment (Table I, Figs. 5, 6, 9) at full size, for machines with GPUs:
+#   clvo reproduce --plan configs/reproduce/kitti.yaml --data data/kitti_odometry --print-commands
+# prints one command per run (one GPU each, a Slurm array or GNU parallel); --collect then
+# writes the report, with the paper's own Table I in columns labelled as the paper's.
+name: kitti
+description: >
+  The paper's split: train on KITTI 00 01 02 08 09, choose checkpoints on the last tenth of each
+  training sequence (never trained on), test on 03-07 and 10. CL-VO's cascade starts from NVIDIA's
+  FlowNet2-CSS checkpoint (data/FlowNet2-CSS_checkpoint.pth.tar, see README). Up to 200 epochs
+  per curriculum stage, patience 10, Adam at 1e-3, as in Sec. IV-D.
+data:
+  root: data/kitti_odometry
+  real: true
+  train: ["00", "01", "02", "08", "09"]
+  val: []
+  val_from_train: 0.1
+  test: ["03", "04", "05", "06", "07", "10"]
+seeds: [0, 1, 2]
+budget:
+  epochs: 200
+methods:
+  - {name: CL-VO (GA-CL), config: configs/clvo_kitti.yaml, curve: GA-CL}
+  - {name: CL-VO (relative only), config: configs/clvo_kitti.yaml, overrides: [curriculum=relative], curve: relative only}
+  - {name: DeepVO, config: configs/deepvo_kitti.yaml, overrides: [curriculum=relative]}
+  - {name: DeepVO (GA-CL), config: configs/deepvo_kitti.yaml, overrides: [curriculum=ga-cl]}
+  - {name: CL-VO (anti-curriculum), config: configs/clvo_kitti.yaml, overrides: [curriculum=anti], group: ablation, curve: anti-curriculum}
+  - {name: CL-VO (bounded from the start), config: configs/clvo_kitti.yaml, overrides: [curriculum=bounded], group: ablation,
+     curve: "bounded (w=2, alpha=0.5)"}
+  - {name: VISO2-M-like, kind: mono, group: classical}
+  - {name: VISO2-S-like, kind: stereo, group: classical}
+  - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
+  - {name: mean motion, kind: mean-motion, group: reference}
+paper_table: true
+compare: [CL-VO (GA-CL), DeepVO]

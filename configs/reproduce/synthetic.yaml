@@ -1,0 +1,34 @@
+# The paper's experiment on rendered data at tiny size, CPU-sized (hours on two cores):
+#   clvo reproduce --plan configs/reproduce/synthetic.yaml
+# renders eleven streets of KITTI's lengths (kitti-like preset, 128x384, stereo) into
+# runs/synth-kitti-like and uses the paper's split, rows, seeds and curriculum.
+name: synthetic
+description: >
+  Rendered kitti-like streets with KITTI's sequence lengths and the paper's split (train 00 01 02
+  08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO (cascade started
+  from the committed tiny FlowNet2-CSS prior) and tiny DeepVO, 10 random sub-trajectories per
+  training sequence per epoch as in the paper, patience 10 per curriculum stage.
+data:
+  root: runs/synth-kitti-like
+  train: ["00", "01", "02", "08", "09"]
+  val: []
+  val_from_train: 0.1
+  test: ["03", "04", "05", "06", "07", "10"]
+  synth: {preset: kitti-like, seed: 0, stereo: true, size: 128x384}
+seeds: [0, 1, 2]
+budget:
+  epochs: 200
+  overrides: [data.per_sequence=10]
+methods:
+  - {name: CL-VO (GA-CL), config: configs/clvo_demo.yaml, curve: GA-CL}
+  - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [curriculum=relative], curve: relative only}
+  - {name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
+  - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
+  - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [curriculum=anti], group: ablation, curve: anti-curriculum}
+  - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [curriculum=bounded], group: ablation,
+     curve: "bounded (w=2, alpha=0.5)"}
+  - {name: VISO2-M-like, kind: mono, group: classical}
+  - {name: VISO2-S-like, kind: stereo, group: classical}
+  - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
+  - {name: mean motion, kind: mean-motion, group: reference}
+compare: [CL-VO (GA-CL), DeepVO]

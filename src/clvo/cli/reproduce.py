@@ -1,0 +1,143 @@
+"""``clvo reproduce``: a plan's runs (skipping finished ones, resuming interrupted ones), then
+``results.json`` and the report; or the commands to spread the runs elsewhere."""
+
+import argparse
+
+HELP = "run a reproduction plan (methods x seeds on one split) and write results.json and the report"
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("reproduce", help=HELP, description=HELP + ". Repeating the command skips finished runs and resumes "
+                       "interrupted ones.")
+    p.add_argument("--plan", required=True, help="a plan file (configs/reproduce/synthetic.yaml, kitti.yaml, demo.yaml)")
+    p.add_argument("--data", help="KITTI-layout root (default: the plan's; rendered first when the plan says how and it is missing)")
+    p.add_argument("--out", help="output folder (default runs/reproduce/PLAN)")
+    p.add_argument("--seeds", type=int, help="use this many seeds (the plan's first K, then the next integers)")
+    p.add_argument("--budget", type=float, default=1.0, help="scale the plan's epochs per stage by this factor (default 1)")
+    p.add_argument("--only", nargs="+", metavar="METHOD[/seedK]", help="run only these (method names or folder names); no report")
+    p.add_argument("--print-commands", action="store_true", help="print one self-contained command per run and exit")
+    p.add_argument("--collect", action="store_true", help="only build the report from the runs that have finished")
+    p.add_argument("--prepare", action="store_true", help="only render the plan's data (before running --print-commands' lines in parallel)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    return p
+
+
+def render_if_missing(plan, root: str) -> None:
+    import dataclasses
+    import os
+    from pathlib import Path
+
+    from ..data.synthetic.generate import PRESETS, generate_dataset
+    from .synth import parse_size
+
+    wanted = sorted(set(plan.data.train + plan.data.val + plan.data.test))
+    have = [n for n in wanted if (Path(root) / "poses" / f"{n}.txt").is_file()]
+    if len(have) == len(wanted):
+        return
+    spec = plan.data.synth
+    if spec is None:
+        missing = sorted(set(wanted) - set(have))
+        raise FileNotFoundError(f"{root}: sequences {' '.join(missing)} are missing and plan {plan.name} does not say how to render them; "
+                                "give --data ROOT (KITTI layout)")
+    if (Path(root) / "manifest.json").exists():
+        raise FileExistsError(f"{root} holds rendered data without sequences {' '.join(sorted(set(wanted) - set(have)))}; "
+                              "choose another --data or remove it")
+    cfg = PRESETS[spec.preset]
+    changes = {"seed": spec.seed, "stereo": spec.stereo}
+    if spec.sequences:
+        changes["sequences"] = spec.sequences
+        if isinstance(cfg.frames, list) and not spec.frames:
+            lengths = dict(zip(cfg.sequences, cfg.frames))
+            changes["frames"] = [lengths.get(s, cfg.frames[0]) for s in spec.sequences]
+    if spec.frames:
+        changes["frames"] = spec.frames
+    if spec.size:
+        changes["height"], changes["width"] = parse_size(spec.size, False)
+    print(f"clvo reproduce: rendering the plan's data into {root} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
+    generate_dataset(root, dataclasses.replace(cfg, **changes), workers=min(2, os.cpu_count() or 1))
+
+
+def quiet_lightning() -> None:
+    """Lightning's start-up lines (accelerators found, tips) once per run would bury the plan's own
+    progress; its warnings still show."""
+    import logging
+
+    import lightning  # noqa: F401  (it sets its loggers' level on import)
+
+    logging.getLogger("lightning.pytorch").setLevel(logging.WARNING)
+    logging.getLogger("lightning.fabric").setLevel(logging.WARNING)
+
+
+def run(args) -> int:
+    import shlex
+    import sys
+    import time
+    from pathlib import Path
+
+    from ..experiments.build import build
+    from ..experiments.plan import load_plan
+    from ..experiments.runs import execute, plan_runs
+
+    t0 = time.time()
+    plan_file = Path(args.plan)
+    plan = load_plan(plan_file)
+    if args.seeds is not None:
+        if args.seeds < 1:
+            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        extra = [max(plan.seeds) + 1 + i for i in range(max(0, args.seeds - len(plan.seeds)))]
+        plan.seeds = (plan.seeds + extra)[: args.seeds]
+    if args.budget <= 0:
+        raise ValueError(f"--budget must be a positive factor, got {args.budget}")
+    root = args.data or plan.data.root
+    out = Path(args.out or f"runs/reproduce/{plan.name}")
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"--out {out} is a file; give a folder")
+    runs = plan_runs(plan, out, args.only)
+    common = ["--plan", str(plan_file), "--data", root, "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
+    if args.print_commands:
+        print(f"# first, once: {shlex.join(['clvo', 'reproduce', *common, '--prepare'])}")
+        for r in runs:
+            print(shlex.join(["clvo", "reproduce", *common, "--only", r.key]))
+        print(f"# then: {shlex.join(['clvo', 'reproduce', *common, '--collect'])}")
+        return 0
+    command = shlex.join(["clvo", "reproduce", *(sys.argv[2:] if len(sys.argv) > 2 and sys.argv[1] == "reproduce" else common)])
+    if not args.collect:
+        render_if_missing(plan, root)
+        if args.prepare:
+            return 0
+        quiet_lightning()
+        for i, r in enumerate(runs, 1):
+            state = "finished already" if r.finished() else "running"
+            print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: {state}", flush=True)
+            t = time.time()
+            result = execute(plan, plan_file, r, root, args.budget, progress=not args.no_progress)
+            if result != "skipped":
+                print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: {result} in {(time.time() - t) / 60:.1f} min", flush=True)
+        if args.only:
+            return 0
+    results, md, html = build(plan, out, root, command, args.budget, time.time() - t0)
+    print(summary(results, plan))
+    print(f"wrote {out / 'results.json'}, {md} and {html}")
+    return 0
+
+
+def summary(results: dict, plan) -> str:
+    """A method per line: t_err per test sequence, the average t_err and r_err, mean ± sd over
+    seeds (the report holds Table I in the paper's layout)."""
+    from ..experiments.report import cell, status
+
+    test = results["data"]["test"]
+    head = ["method", *[f"{n} t_err %" for n in test], "avg t_err %", "avg r_err deg/m", "runs"]
+    rows = []
+    for m in plan.methods:
+        e = results["methods"][m.name]
+        if not e["seeds"]:
+            rows.append([m.name, *["-"] * (len(test) + 2), status(e)])
+            continue
+        mean, sd = e["mean"], e["std"]
+        per_seq = [cell(mean["sequences"][n]["t_err_pct"], sd["sequences"][n]["t_err_pct"], 2) for n in test]
+        avg = [cell(mean["avg"]["t_err_pct"], sd["avg"]["t_err_pct"], 2), cell(mean["avg"]["r_err_deg_per_m"], sd["avg"]["r_err_deg_per_m"], 4)]
+        rows.append([m.name, *per_seq, *avg, status(e)])
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
+    fmt = lambda r: "  ".join(c.ljust(w) if i in (0, len(r) - 1) else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
+    return "\n".join([fmt(head), "-" * len(fmt(head)), *map(fmt, rows)])

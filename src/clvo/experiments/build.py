@@ -1,0 +1,90 @@
+"""The whole report of a plan's output folder: ``results.json``, ``figures/*.png``, ``report.md``
+and ``report.html``, from whatever runs have finished (the missing ones marked)."""
+
+import json
+from pathlib import Path
+
+import yaml
+
+from . import figures
+from .plan import Plan
+from .report import reading, status, table_i, write_report
+from .results import collect
+from .runs import plan_runs
+
+
+def run_configs(plan: Plan, out: Path) -> list[dict]:
+    """The ``config.yaml`` every learned run saved (what it really trained with)."""
+    cfgs = []
+    for r in plan_runs(plan, out):
+        f = r.dir / "config.yaml"
+        if r.method.kind == "learned" and f.is_file():
+            cfgs.append({"method": r.method.name, "seed": r.seed, **yaml.safe_load(f.read_text())})
+    return cfgs
+
+
+def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: float, own_wall_s: float) -> list[str]:
+    d = results["data"]
+    synth = plan.data.synth
+    if d["real"]:
+        data = f"real recordings in {d['root']}"
+    elif synth is not None:
+        data = f"rendered by clvo synth (preset {synth.preset}, seed {synth.seed}) in {d['root']}"
+    else:
+        data = f"rendered data in {d['root']}"
+    val = " ".join(d["val"]) + (f" + the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else "")
+    sizes = sorted({f"{c['model']['name']} {c['model']['size']} at {c['model']['height']}x{c['model']['width']}" for c in cfgs})
+    epochs = sorted({c["curriculum"]["max_epochs"] for c in cfgs})
+    per_seq = sorted({c["data"]["per_sequence"] for c in cfgs})
+    walls = [s["wall_s"] for e in results["methods"].values() for s in e["seeds"].values() if s.get("wall_s") is not None]
+    return [
+        f"data: {data}; train {' '.join(d['train'])}, validation {val}, test {' '.join(d['test'])}",
+        f"models: {', '.join(sizes) or 'no learned run has started'}",
+        f"budget: up to {', '.join(map(str, epochs)) or plan.budget.scaled(factor)} epochs per curriculum stage "
+        f"(plan {plan.budget.epochs} x factor {factor:g}), "
+        f"{', '.join(map(str, per_seq)) or '-'} sub-trajectories per training sequence per epoch; plan overrides: {' '.join(plan.budget.overrides) or 'none'}",
+        f"seeds: {', '.join(map(str, plan.seeds))} (classical baselines are deterministic: one run each)",
+        f"wall time: {sum(walls) / 60:.1f} min over {len(walls)} finished runs; this command {own_wall_s / 60:.1f} min",
+        f"commit {results['commit']}; " + ", ".join(f"{k} {v}" for k, v in results["versions"].items()),
+        f"command: {command}",
+    ]
+
+
+def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
+    """Write everything; returns (results, report.md, report.html)."""
+    results, arrays = collect(plan, out, root)
+    cfgs = run_configs(plan, out)
+    results["budget"] = {"epochs_per_stage": plan.budget.scaled(factor), "factor": factor, "overrides": plan.budget.overrides}
+    results["command"] = command
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    figdir = out / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+    main = [m.name for m in plan.methods if m.group != "ablation"]
+    curves = {m.name: m.curve for m in plan.methods if m.curve}
+    blocks = [("ul", header(plan, results, cfgs, command, factor, own_wall_s))]
+    if plan.description:
+        blocks.append(("p", " ".join(plan.description.split())))
+    head, rows = table_i(results, main, plan.paper_table)
+    blocks += [("h", "Table I: t_err (%) and r_err (deg/m) on the test sequences"),
+               ("p", "KITTI devkit errors over segments of 100-800 m, without any alignment (ORB-SLAM3: kitti-odom-eval after Sim(3), its scale "
+                     "being arbitrary); mean ± sample standard deviation over seeds; avg is the mean of the sequences, as in the paper."),
+               ("table", head, rows),
+               ("ul", [f"{n}: {status(results['methods'][n])}" for n in main])]
+    if curves:
+        ahead, arows = table_i(results, list(curves), False)
+        blocks += [("h", "Curriculum ablation (Fig. 9's rows) on the test sequences"), ("table", ahead, arows),
+                   ("ul", [f"{n}: {status(results['methods'][n])}" for n in curves])]
+    budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
+                   "on a GPU, so a small budget measures early training, not convergence.")
+    blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note))]
+    figs = [
+        (figures.trajectories(arrays, plan.data.test, figdir / "fig5_trajectories.png"), "Fig. 5: top views of the test sequences against ground truth"),
+        (figures.errors_vs_length_and_speed(arrays, figdir / "fig6_errors.png"), "Fig. 6: errors against path length and speed"),
+        (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png"), "Fig. 9: validation errors against epoch for the curriculum ablation"),
+    ]
+    figs = [(p, c) for p, c in figs if p is not None]
+    if figs:
+        blocks.append(("h", "Figures"))
+        blocks += [("img", p, c) for p, c in figs]
+    md, html = write_report(blocks, out, f"clvo reproduce: plan {plan.name}")
+    return results, md, html

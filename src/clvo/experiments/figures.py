@@ -1,0 +1,129 @@
+"""The report's figures, from the arrays :func:`.results.collect` read back from the runs' files:
+Fig. 5 (top views against ground truth), Fig. 6 (errors against path length and speed) and
+Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked)."""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..evaluation.kitti_devkit import errors_by_length, errors_by_speed
+
+DEG = 180.0 / np.pi
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def colours(names: list[str]) -> dict[str, str]:
+    cycle = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
+    return {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
+
+
+def trajectories(arrays: dict, sequences: list[str], path: Path) -> Path | None:
+    """Fig. 5: one top-view panel (x right, z forward) per test sequence, every method's first
+    finished seed against ground truth, equal axes."""
+    methods = [m for m, a in arrays.items() if a["tracks"]]
+    if not methods:
+        return None
+    plt = _pyplot()
+    col = colours(list(arrays))
+    n = len(sequences)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 5.0 * rows), squeeze=False)
+    for ax, name in zip(axes.flat, sequences):
+        gt = next(arrays[m]["tracks"][name][0] for m in methods if name in arrays[m]["tracks"])
+        ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k-", lw=2.0, label="ground truth")
+        ax.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6)
+        for m in methods:
+            if name in arrays[m]["tracks"]:
+                est = arrays[m]["tracks"][name][1]
+                ax.plot(est[:, 0, 3], est[:, 2, 3], "-", color=col[m], lw=1.2, label=m)
+        ax.set_title(f"sequence {name}")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("z (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    axes.flat[0].legend(loc="best", fontsize=8)
+    fig.suptitle("Top views of the test sequences (first finished seed of each method)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def errors_vs_length_and_speed(arrays: dict, path: Path) -> Path | None:
+    """Fig. 6: t_err (%) and r_err (deg/m) against segment length and against speed, every
+    method's segments pooled over its seeds and test sequences (the devkit's plots)."""
+    methods = [m for m, a in arrays.items() if a["segments"] is not None and len(a["segments"])]
+    if not methods:
+        return None
+    plt = _pyplot()
+    col = colours(list(arrays))
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for m in methods:
+        seg = arrays[m]["segments"]
+        for row, (rows, x_key) in enumerate([(errors_by_length(seg), "length_m"), (errors_by_speed(seg), "speed_mps")]):
+            ok = [r for r in rows if r["t_err"] is not None]
+            if not ok:
+                continue
+            x = [r[x_key] * (3.6 if x_key == "speed_mps" else 1.0) for r in ok]
+            axes[row, 0].plot(x, [r["t_err"] * 100 for r in ok], "-o", ms=4, color=col[m], label=m)
+            axes[row, 1].plot(x, [r["r_err"] * DEG for r in ok], "-o", ms=4, color=col[m], label=m)
+    for row, xl in enumerate(["path length (m)", "speed (km/h)"]):
+        axes[row, 0].set_ylabel("translation error (%)")
+        axes[row, 1].set_ylabel("rotation error (deg/m)")
+        for ax in axes[row]:
+            ax.set_xlabel(xl)
+            ax.set_ylim(bottom=0)
+            ax.grid(alpha=0.3)
+    axes[0, 1].legend(loc="best", fontsize=8)
+    fig.suptitle("KITTI segment errors against path length and speed (test sequences, all seeds)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def ablation_curves(arrays: dict, labels: dict[str, str], path: Path) -> Path | None:
+    """Fig. 9: validation t_err and r_err against epoch for the curriculum rows (GA-CL,
+    anti-curriculum, relative only, bounded from the start); thin lines per seed, the mean over
+    the seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
+    rows = [(m, labels[m]) for m in labels if arrays.get(m, {}).get("curves")]
+    if not rows:
+        return None
+    plt = _pyplot()
+    col = colours(list(arrays))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for m, label in rows:
+        curves = [c for c in arrays[m]["curves"].values() if c]
+        for k, (ax, key) in enumerate(zip(axes, ("t_err_pct", "r_err_deg_per_100m"))):
+            for c in curves:
+                ax.plot([r["epoch"] + 1 for r in c], [r[key] if r[key] is not None else np.nan for r in c], "-", color=col[m], lw=0.6, alpha=0.45)
+            n = max(len(c) for c in curves)
+            mean = [np.nanmean([c[e][key] if e < len(c) and c[e][key] is not None else np.nan for c in curves]) for e in range(n)]
+            ax.plot(np.arange(1, n + 1), mean, "-", color=col[m], lw=2.0, label=label if k == 0 else None)
+            first = curves[0]
+            for a, b in zip(first, first[1:]):
+                if b["stage"] != a["stage"]:
+                    ax.axvline(a["epoch"] + 1.5, color=col[m], ls=":", lw=1.0)
+    axes[0].set_ylabel("validation translation error (%)")
+    axes[1].set_ylabel("validation rotation error (deg/100 m)")
+    for ax in axes:
+        ax.set_xlabel("epoch")
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    fig.suptitle("Curriculum ablation on the validation data (dotted: stage switches)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

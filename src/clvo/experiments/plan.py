@@ -1,0 +1,132 @@
+"""Typed reproduction plans, read from YAML (``configs/reproduce/*.yaml``).
+
+A plan is the whole protocol of one table: the data (rendered when a ``synth`` section says how
+and the root is missing), its train / validation / test split, the seeds, the budget common to
+every learned run, and the methods (rows). Learned methods are a training config plus
+overrides; classical ones name a baseline.
+"""
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from ..training.config import sequence_names
+
+KINDS = ("learned", "mono", "stereo", "orbslam3", "mean-motion")
+
+
+@dataclass
+class SynthSpec:
+    """How ``clvo synth`` renders the plan's data when its root has none."""
+
+    preset: str = "demo"
+    seed: int = 0
+    stereo: bool = True  # the VISO2-S-like row needs the right camera
+    frames: int = 0  # 0 = the preset's
+    size: str = ""  # HEIGHTxWIDTH, "" = the preset's
+    sequences: list[str] = field(default_factory=list)  # [] = the preset's
+
+
+@dataclass
+class PlanData:
+    root: str = "runs/synth-demo"
+    real: bool = False  # real recordings (KITTI) rather than rendered ones: said in the report's header
+    train: list[str] = field(default_factory=list)
+    val: list[str] = field(default_factory=list)
+    val_from_train: float = 0.0
+    test: list[str] = field(default_factory=list)
+    synth: SynthSpec | None = None
+
+
+@dataclass
+class Budget:
+    """What every learned run gets: ``epochs`` per curriculum stage (``--budget FACTOR`` scales
+    it) and overrides applied after each method's own."""
+
+    epochs: int = 200
+    overrides: list[str] = field(default_factory=list)
+
+    def scaled(self, factor: float) -> int:
+        return max(1, round(self.epochs * factor))
+
+
+@dataclass
+class Method:
+    name: str = ""
+    kind: str = "learned"  # learned | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
+    config: str = ""  # learned: a clvo train config
+    overrides: list[str] = field(default_factory=list)
+    group: str = "main"  # main, classical, reference (Table I) | ablation (its own table and Fig. 9)
+    curve: str = ""  # the Fig. 9 label of an ablation row (its curriculum)
+
+
+@dataclass
+class Plan:
+    name: str = ""
+    description: str = ""
+    data: PlanData = field(default_factory=PlanData)
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    budget: Budget = field(default_factory=Budget)
+    methods: list[Method] = field(default_factory=list)
+    paper_table: bool = False  # show the paper's Table I beside ours (the kitti plan only)
+    compare: list[str] = field(default_factory=list)  # [A, B]: the report says how A's average t_err compares with B's
+
+    def method(self, slug_or_name: str) -> Method:
+        for m in self.methods:
+            if slug_or_name in (m.name, slug(m.name)):
+                return m
+        raise ValueError(f"plan {self.name}: no method {slug_or_name!r}; it has {', '.join(slug(m.name) for m in self.methods)}")
+
+    def seeds_of(self, method: Method) -> list[int]:
+        """Classical baselines are deterministic: one run, whatever the seeds."""
+        return list(self.seeds) if method.kind == "learned" else self.seeds[:1]
+
+
+def slug(name: str) -> str:
+    """A method's folder name: ``CL-VO (GA-CL)`` -> ``cl-vo_ga-cl``."""
+    return re.sub(r"_+", "_", re.sub(r"[^a-z0-9-]+", "_", name.lower())).strip("_")
+
+
+def load_plan(path: str | Path) -> Plan:
+    """A plan file, checked: an unknown key, a wrong type, a method of unknown kind, repeated
+    names or a test sequence that also trains or validates is a ValueError naming the file."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such plan (the plans are configs/reproduce/*.yaml)")
+    try:
+        plan: Plan = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Plan), OmegaConf.load(path)))
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None)
+        raise ValueError(f"plan {path}{', key ' + str(key) if key else ''}: {str(exc).splitlines()[0]}") from None
+    d = plan.data
+    d.train, d.val, d.test = (sequence_names(x) for x in (d.train, d.val, d.test))
+    if d.synth is not None:
+        d.synth.sequences = sequence_names(d.synth.sequences)
+    plan.name = plan.name or path.stem
+    problems = []
+    if not d.test:
+        problems.append("data.test is empty")
+    if set(d.test) & set(d.train + d.val):
+        problems.append(f"test sequences {sorted(set(d.test) & set(d.train + d.val))} also train or validate")
+    names = [slug(m.name) for m in plan.methods]
+    if not names:
+        problems.append("no methods")
+    if len(set(names)) != len(names):
+        problems.append(f"method names repeat: {names}")
+    for m in plan.methods:
+        if m.kind not in KINDS:
+            problems.append(f"method {m.name!r}: kind must be one of {KINDS}, got {m.kind!r}")
+        if m.kind == "learned" and not m.config:
+            problems.append(f"method {m.name!r}: a learned method needs a config")
+    known = {m.name for m in plan.methods}
+    if [c for c in plan.compare if c not in known] or len(plan.compare) not in (0, 2):
+        problems.append(f"compare must name two of the methods, got {plan.compare}")
+    if not plan.seeds:
+        problems.append("no seeds")
+    if problems:
+        raise ValueError(f"plan {path}: " + "; ".join(problems))
+    return plan

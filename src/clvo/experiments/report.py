@@ -1,0 +1,136 @@
+"""``report.md`` and a self-contained ``report.html`` (figures embedded) from ``results.json``'s
+dict and the figures: a header saying what was run, the analogue of the paper's Table I, the
+ablation, the figures and a plain-words reading of what the numbers do and do not show."""
+
+import base64
+import html
+from pathlib import Path
+
+# The paper's Table I (KITTI, trained on 00 01 02 08 09): t_err %, r_err deg/m. Shown only beside
+# the kitti plan, in columns labelled as the paper's.
+PAPER_TABLE_I = {
+    "VISO2-M": {"03": (28.14, 0.0230), "04": (33.92, 0.0177), "05": (14.65, 0.0397), "06": (19.54, 0.0249), "07": (12.69, 0.0647), "10": (30.39, 0.0306),
+                "avg": (23.22, 0.0334)},
+    "DeepVO": {"03": (10.71, 0.0479), "04": (9.95, 0.0407), "05": (8.02, 0.0265), "06": (7.10, 0.0186), "07": (16.20, 0.0380), "10": (9.04, 0.0391),
+               "avg": (10.17, 0.0351)},
+    "DeepVO+GA-CL": {"03": (8.36, 0.0353), "04": (8.66, 0.0308), "05": (5.81, 0.0210), "06": (7.39, 0.0183), "07": (9.79, 0.0413), "10": (8.30, 0.0303),
+                     "avg": (8.05, 0.0294)},
+    "CL-VO": {"03": (8.12, 0.0347), "04": (7.57, 0.0261), "05": (5.77, 0.0200), "06": (7.66, 0.0166), "07": (6.79, 0.0300), "10": (8.29, 0.0294),
+              "avg": (7.37, 0.0267)},
+    "VISO2-S": {"03": (3.21, 0.0325), "04": (2.12, 0.0212), "05": (1.53, 0.0160), "06": (1.48, 0.0158), "07": (1.85, 0.0191), "10": (1.17, 0.0130),
+                "avg": (1.89, 0.0196)},
+}
+
+
+def cell(mean: float | None, std: float | None, digits: int) -> str:
+    if mean is None:
+        return "-"
+    return f"{mean:.{digits}f}" + (f" ± {std:.{digits}f}" if std is not None else "")
+
+
+def status(entry: dict) -> str:
+    if entry["not_run"]:
+        return f"not run: {entry['not_run']}"
+    done = len(entry["seeds"])
+    missing = entry["missing"]
+    return f"{done} seed{'s' if done != 1 else ''}" + (f"; missing seeds {', '.join(map(str, missing))}" if missing else "")
+
+
+def table_i(results: dict, names: list[str], paper: bool) -> tuple[list[str], list[list[str]]]:
+    """Rows: test sequences and their average; a (t_err %, r_err deg/m) column pair per method,
+    mean ± sample sd over seeds."""
+    test = results["data"]["test"]
+    head = ["seq"]
+    for n in names:
+        head += [f"{n} t_err (%)", f"{n} r_err (deg/m)"]
+    paper_cols = [p for p in PAPER_TABLE_I] if paper else []
+    for p in paper_cols:
+        head += [f"paper {p} t_err (%)", f"paper {p} r_err (deg/m)"]
+    rows = []
+    for seq in [*test, "avg"]:
+        row = [seq]
+        for n in names:
+            e = results["methods"][n]
+            if e["not_run"] or not e["seeds"]:
+                row += ["not run" if e["not_run"] else "missing", ""]
+                continue
+            mean, std = (e["mean"]["avg"], e["std"]["avg"]) if seq == "avg" else (e["mean"]["sequences"][seq], e["std"]["sequences"][seq])
+            row += [cell(mean["t_err_pct"], std["t_err_pct"], 2), cell(mean["r_err_deg_per_m"], std["r_err_deg_per_m"], 4)]
+        for p in paper_cols:
+            v = PAPER_TABLE_I[p].get(seq)
+            row += [f"{v[0]:.2f}", f"{v[1]:.4f}"] if v else ["", ""]
+        rows.append(row)
+    return head, rows
+
+
+def reading(results: dict, compare: list[str], budget_note: str) -> str:
+    """A plain-words paragraph: the headline comparison with its seed spread, and the limits."""
+    m = results["methods"]
+    parts = []
+    if len(compare) == 2 and all(c in m and m[c]["seeds"] for c in compare):
+        a, b = compare
+        ta, tb = m[a]["mean"]["avg"]["t_err_pct"], m[b]["mean"]["avg"]["t_err_pct"]
+        sa, sb = m[a]["std"]["avg"]["t_err_pct"], m[b]["std"]["avg"]["t_err_pct"]
+        if ta is not None and tb is not None:
+            rel = (tb - ta) / tb * 100.0
+            word = "lower" if rel > 0 else "higher"
+            spread = ""
+            if sa is not None and sb is not None:
+                separated = abs(ta - tb) > sa + sb
+                spread = (f" The seeds' spreads ({sa:.2f} and {sb:.2f} points) {'do not overlap' if separated else 'overlap'}: "
+                          f"{'the difference is larger than the seed-to-seed variation' if separated else 'this many seeds cannot tell the two apart'}.")
+            else:
+                spread = " With one seed the spread is unknown, so this says nothing about which method is better."
+            parts.append(f"{a} has an average t_err of {ta:.2f} % against {tb:.2f} % for {b}, {abs(rel):.0f} % {word} "
+                         f"(the paper reports CL-VO 27.5 % lower than DeepVO on KITTI).{spread}")
+    if not results["data"]["real"]:
+        parts.append("The data are rendered, not KITTI: these numbers test the protocol and the relative ordering of the methods on "
+                     "synthetic streets, and are not comparable with the paper's values.")
+    parts.append(budget_note)
+    parts.append("Every number is computed from the trajectory files listed in results.json, on test sequences that no run trained on or "
+                 "used to choose a checkpoint (best.ckpt is chosen on the validation data).")
+    return " ".join(p for p in parts if p)
+
+
+def _md_table(head, rows) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def _html_table(head, rows) -> str:
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
+
+
+def write_report(blocks: list[tuple], out: Path, title: str) -> tuple[Path, Path]:
+    """Blocks ``("h", text)``, ``("p", text)``, ``("ul", [items])``, ``("table", head, rows)``,
+    ``("img", path, caption)`` -> ``report.md`` (figures linked) and ``report.html`` (embedded)."""
+    md, body = [f"# {title}", ""], [f"<h1>{html.escape(title)}</h1>"]
+    for b in blocks:
+        kind = b[0]
+        if kind == "h":
+            md += [f"## {b[1]}", ""]
+            body.append(f"<h2>{html.escape(b[1])}</h2>")
+        elif kind == "p":
+            md += [b[1], ""]
+            body.append(f"<p>{html.escape(b[1])}</p>")
+        elif kind == "ul":
+            md += [f"- {i}" for i in b[1]] + [""]
+            body.append("<ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in b[1]) + "</ul>")
+        elif kind == "table":
+            md += _md_table(b[1], b[2]) + [""]
+            body.append(_html_table(b[1], b[2]))
+        elif kind == "img":
+            path, caption = Path(b[1]), b[2]
+            md += [f"![{caption}]({path.relative_to(out).as_posix()})", "", f"*{caption}*", ""]
+            data = base64.b64encode(path.read_bytes()).decode()
+            cap = html.escape(caption)
+            body.append(f'<figure><img src="data:image/png;base64,{data}" alt="{cap}"><figcaption>{cap}</figcaption></figure>')
+    style = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+             "table{border-collapse:collapse;font-size:13px;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}"
+             "td:first-child,th:first-child{text-align:left}th{background:#eee}img{max-width:100%}figcaption{font-style:italic;color:#555}")
+    md_path, html_path = out / "report.md", out / "report.html"
+    md_path.write_text("\n".join(md) + "\n")
+    html_path.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title><style>{style}</style></head>"
+                         f"<body>{''.join(body)}</body></html>\n")
+    return md_path, html_path

@@ -1,0 +1,206 @@
+"""One run of a plan: ``DIR/runs/METHOD/seedK/``.
+
+A learned run trains (``clvo train``'s code, resumed from ``checkpoints/last.ckpt`` when a
+previous attempt was interrupted), then predicts every test sequence with ``best.ckpt`` (chosen
+on validation data only) into ``test/NN.txt``. A classical run writes ``test/NN.txt`` and the
+per-frame logs. ``done.json``, written last, marks a finished run; a repeat skips it.
+"""
+
+import importlib.util
+import json
+import shlex
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .plan import Method, Plan, slug
+
+PEER_SCRIPT = Path(__file__).resolve().parents[3] / "benchmarks" / "peers" / "run_orbslam3.py"
+
+
+@dataclass
+class Run:
+    method: Method
+    seed: int
+    dir: Path
+
+    @property
+    def label(self) -> str:
+        return f"{self.method.name} seed {self.seed}"
+
+    @property
+    def key(self) -> str:
+        return f"{slug(self.method.name)}/seed{self.seed}"
+
+    @property
+    def done_file(self) -> Path:
+        return self.dir / "done.json"
+
+    @property
+    def not_run_file(self) -> Path:
+        return self.dir / "not_run.json"
+
+    def finished(self) -> bool:
+        return self.done_file.is_file()
+
+
+def plan_runs(plan: Plan, out: str | Path, only: list[str] | None = None) -> list[Run]:
+    """Every run of the plan, method by method; ``only`` keeps those named ``METHOD`` or
+    ``METHOD/seedK`` (method names or their folder slugs)."""
+    runs = [Run(m, s, Path(out) / "runs" / slug(m.name) / f"seed{s}") for m in plan.methods for s in plan.seeds_of(m)]
+    if not only:
+        return runs
+    keep = []
+    for sel in only:
+        name, _, seed = sel.partition("/")
+        m = plan.method(name)
+        chosen = [r for r in runs if r.method is m and (not seed or f"seed{r.seed}" == seed or str(r.seed) == seed)]
+        if not chosen:
+            raise ValueError(f"--only {sel}: no such run in plan {plan.name} (seeds {plan.seeds_of(m)})")
+        keep += [r for r in chosen if r not in keep]
+    return keep
+
+
+def resolve(path: str, plan_file: Path) -> str:
+    """A config or weights path as given (from the working folder), else beside the plan's
+    repository (``configs/reproduce/x.yaml`` -> the folder holding ``configs/``)."""
+    if not path or Path(path).exists():
+        return path
+    for base in (plan_file.parent, plan_file.parent.parent.parent):
+        if (base / path).exists():
+            return str(base / path)
+    return path
+
+
+def train_overrides(plan: Plan, run: Run, root: str, factor: float, progress: bool) -> list[str]:
+    d = plan.data
+    seqs = lambda names: "[" + ",".join(f'"{n}"' for n in names) + "]"
+    return [*run.method.overrides, f"data.root={root}", f"data.train={seqs(d.train)}", f"data.val={seqs(d.val)}",
+            f"data.val_from_train={d.val_from_train}", f"data.test={seqs(d.test)}", *plan.budget.overrides,
+            f"curriculum.max_epochs={plan.budget.scaled(factor)}", f"seed={run.seed}", f"out={run.dir}", f"progress={str(progress).lower()}"]
+
+
+def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True) -> str:
+    """Run (or finish) one run; returns ``done``, ``skipped`` or ``not run: REASON``."""
+    if run.finished():
+        return "skipped"
+    run.dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    kind, wall = run.method.kind, None
+    if kind == "orbslam3":
+        reason = orbslam3_missing()
+        if reason:
+            run.not_run_file.write_text(json.dumps({"reason": reason}) + "\n")
+            return f"not run: {reason}"
+        files = _orbslam3(plan, run, root)
+    elif kind == "learned":
+        files, wall = _learned(plan, plan_file, run, root, factor, progress)
+    elif kind == "mean-motion":
+        files = _mean_motion(plan, run, root)
+    else:
+        files = _classical(plan, run, root, progress)
+    run.not_run_file.unlink(missing_ok=True)
+    protocol, alignment = ("kitti-odom-eval", "7dof") if kind == "orbslam3" else ("devkit", "none")
+    done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
+            "wall_s": round(time.time() - t0 if wall is None else wall, 1),
+            "trajectories": {n: str(p) for n, p in files.items()}, "ground_truth": {n: str(Path(root) / "poses" / f"{n}.txt") for n in files}}
+    tmp = run.done_file.with_suffix(".tmp")
+    tmp.write_text(json.dumps(done, indent=2) + "\n")
+    tmp.replace(run.done_file)
+    return "done"
+
+
+def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool) -> tuple[dict[str, Path], float]:
+    """Train (or resume), then predict the test sequences; also the seconds both took (training
+    timed by the attempt that finished it)."""
+    from ..training.config import load_config
+    from ..training.run import train
+
+    trained = run.dir / "trained.json"
+    if not trained.is_file():
+        cfg = load_config(resolve(run.method.config, plan_file), train_overrides(plan, run, root, factor, progress))
+        cfg.flownet2_css = resolve(cfg.flownet2_css, plan_file)
+        t0 = time.time()
+        train(cfg, resume=(run.dir / "checkpoints" / "last.ckpt").is_file())
+        trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1)}) + "\n")
+    t0 = time.time()
+    files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", root, plan.data.test, run.dir / "test", progress=progress)
+    return files, json.loads(trained.read_text())["train_wall_s"] + time.time() - t0
+
+
+def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, camera: str = "auto", cache_dir: str | None = None,
+                      progress: bool = False) -> dict[str, Path]:
+    """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``; decoded
+    frames are cached where the run cached its training frames unless ``cache_dir`` says."""
+    from ..data.cache import cached_frames
+    from ..data.kitti import find_sequence
+    from ..io import write_kitti_poses
+    from ..training.checkpoint import load_trained
+    from ..training.predict import predict_relative, trajectory_from_relative
+
+    model, norm, cfg = load_trained(checkpoint)
+    H, W = cfg["model"]["height"], cfg["model"]["width"]
+    files = {}
+    for name in names:
+        seq = find_sequence(root, name, camera)
+        frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
+        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm)))
+    return files
+
+
+def _classical(plan: Plan, run: Run, root: str, progress: bool) -> dict[str, Path]:
+    from ..baselines.sequence import run_baseline, write_log
+    from ..io import write_kitti_poses
+
+    files = {}
+    for name in plan.data.test:
+        poses, log = run_baseline(run.method.kind, root, name, progress=progress)
+        files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", poses)
+        write_log(run.dir / "test" / f"{name}_log.csv", log)
+    return files
+
+
+def _mean_motion(plan: Plan, run: Run, root: str) -> dict[str, Path]:
+    """The trivial predictor a learned row must beat: every frame moves by the mean relative pose
+    of the training frames (validation tails excluded), from the poses alone."""
+    import numpy as np
+
+    from ..data.kitti import find_sequence, relative_targets
+    from ..io import read_kitti_poses, write_kitti_poses
+    from ..training.predict import trajectory_from_relative
+
+    rel = []
+    for name in plan.data.train:
+        poses = read_kitti_poses(Path(root) / "poses" / f"{name}.txt").poses
+        share = plan.data.val_from_train
+        cut = len(poses) - max(2, int(round(len(poses) * share))) if share > 0 else len(poses)
+        rel.append(relative_targets(poses[:cut]))
+    mean = np.concatenate(rel).astype(np.float64).mean(0)
+    files = {}
+    for name in plan.data.test:
+        n = len(find_sequence(root, name).images)
+        files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(np.tile(mean, (n - 1, 1))))
+    (run.dir / "mean_motion.txt").write_text(" ".join(f"{v:.9g}" for v in mean) + "  # tx ty tz rx ry rz per frame\n")
+    return files
+
+
+def orbslam3_missing() -> str:
+    """Why the ORB-SLAM3 row cannot run here, or "" (it runs as a separate program: GPL code is
+    never imported by clvo)."""
+    if importlib.util.find_spec("pyorbslam3") is None:
+        return "pyorbslam3 is not installed (pip install '.[peers]')"
+    if not PEER_SCRIPT.is_file():
+        return f"{PEER_SCRIPT} is missing (it ships with the repository, not the wheel)"
+    return ""
+
+
+def _orbslam3(plan: Plan, run: Run, root: str) -> dict[str, Path]:
+    out = run.dir / "test"
+    cmd = [sys.executable, str(PEER_SCRIPT), "--data", root, "--sequences", *plan.data.test, "--out", str(out)]
+    with open(run.dir / "orbslam3.log", "w") as log:
+        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
+    if rc:
+        raise RuntimeError(f"{shlex.join(cmd)} failed with exit {rc}; see {run.dir / 'orbslam3.log'}")
+    return {n: out / f"{n}.txt" for n in plan.data.test}

@@ -1,0 +1,178 @@
+"""``clvo reproduce`` end to end on a tiny plan (a learned row and a classical row, one seed, a
+few steps): results.json against ``clvo metrics`` on the files it names, repeats that run nothing,
+``--collect`` with a run deleted, the commands for a cluster, and the report's pieces."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from clvo.cli.main import main
+from clvo.experiments.plan import load_plan, slug
+from clvo.experiments.report import reading, table_i
+from clvo.experiments.results import _stats, validation_curve
+
+PLAN = """
+name: tiny
+data:
+  root: {root}
+  train: ["00", "01"]
+  val: ["02"]
+  test: ["03", "04"]
+  synth: {{preset: demo, seed: 5, stereo: false, frames: 150, size: 64x192, sequences: ["00", "01", "02", "03", "04"]}}
+seeds: [0]
+budget:
+  epochs: 1
+  overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
+              max_batches_per_epoch=2, accelerator=cpu, devices=1]
+methods:
+  - {{name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml, curve: GA-CL}}
+  - {{name: VISO2-M-like, kind: mono, group: classical}}
+  - {{name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}}
+compare: [DeepVO (GA-CL), VISO2-M-like]
+"""
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    d = tmp_path_factory.mktemp("reproduce")
+    plan = d / "tiny.yaml"
+    plan.write_text(PLAN.format(root=d / "data", cache=d / "cache"))
+    out = d / "out"
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
+    return plan, out, json.loads((out / "results.json").read_text())
+
+
+def test_every_number_equals_clvo_metrics_on_the_file_it_names(reproduced, tmp_path):
+    _, _, results = reproduced
+    checked = 0
+    for name in ("DeepVO (GA-CL)", "VISO2-M-like"):
+        for seed in results["methods"][name]["seeds"].values():
+            for seq, s in seed["sequences"].items():
+                out = tmp_path / f"{slug(name)}_{seq}"
+                assert main(["metrics", "--gt", s["ground_truth"], "--est", s["trajectory"], "--out", str(out), "--no-plots"]) == 0
+                ref = json.loads((out / "metrics.json").read_text())["sequences"][seq]
+                assert s["t_err_pct"] is not None and s["t_err_pct"] == ref["t_err_pct"]
+                assert s["r_err_deg_per_100m"] == ref["r_err_deg_per_100m"]
+                checked += 1
+            assert seed["avg"]["t_err_pct"] == pytest.approx(np.mean([s["t_err_pct"] for s in seed["sequences"].values()]), rel=1e-12)
+    assert checked == 4
+    m = results["methods"]["DeepVO (GA-CL)"]
+    assert m["mean"]["avg"]["t_err_pct"] == m["seeds"]["0"]["avg"]["t_err_pct"] and m["std"]["avg"]["t_err_pct"] is None
+    assert results["methods"]["ORB-SLAM3 (mono)"]["not_run"] or results["methods"]["ORB-SLAM3 (mono)"]["seeds"]
+    assert results["commit"] and results["versions"]["torch"].startswith("2.")
+
+
+def test_a_repeat_runs_nothing_and_collect_marks_a_deleted_run(reproduced, capsys):
+    plan, out, _ = reproduced
+    run = out / "runs" / "deepvo_ga-cl" / "seed0"
+    stamps = {p: p.stat().st_mtime_ns for p in [run / "done.json", run / "checkpoints" / "last.ckpt", run / "test" / "03.txt"]}
+    capsys.readouterr()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
+    said = capsys.readouterr().out
+    assert said.count("finished already") == 2 and "done in" not in said
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    copy = out.parent / "copy"
+    shutil.copytree(out, copy)
+    shutil.rmtree(copy / "runs" / "viso2-m-like")
+    assert main(["reproduce", "--plan", str(plan), "--out", str(copy), "--collect"]) == 0
+    res = json.loads((copy / "results.json").read_text())
+    assert res["methods"]["VISO2-M-like"]["missing"] == [0] and not res["methods"]["VISO2-M-like"]["seeds"]
+    assert res["methods"]["DeepVO (GA-CL)"]["seeds"]
+    assert "missing seeds 0" in (copy / "report.md").read_text()
+    assert not (copy / "runs" / "viso2-m-like").exists()  # --collect ran nothing
+
+
+def test_an_interrupted_run_resumes(reproduced, capsys):
+    plan, out, _ = reproduced
+    run = out / "runs" / "deepvo_ga-cl" / "seed0"
+    before = (run / "test" / "03.txt").read_text()
+    (run / "done.json").unlink()
+    (run / "trained.json").unlink()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress", "--only", "deepvo_ga-cl/seed0"]) == 0
+    assert "done in" in capsys.readouterr().out
+    assert (run / "done.json").is_file() and (run / "test" / "03.txt").read_text() == before
+    assert len(validation_curve(run)) == 3  # Lightning's CSV logger deletes the log it resumes; the earlier one is kept
+
+
+def test_print_commands_gives_one_self_contained_line_per_run(reproduced, capsys):
+    plan, out, _ = reproduced
+    capsys.readouterr()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--seeds", "2", "--print-commands"]) == 0
+    lines = [x for x in capsys.readouterr().out.splitlines() if not x.startswith("#")]
+    assert len(lines) == 4  # two learned seeds, one run per deterministic baseline
+    assert {x.split("--only ")[1] for x in lines} == {"deepvo_ga-cl/seed0", "deepvo_ga-cl/seed1", "viso2-m-like/seed0", "orb-slam3_mono/seed0"}
+    for x in lines:
+        assert f"--plan {plan}" in x and f"--out {out}" in x and "--data " in x and "--seeds 2" in x
+
+
+def test_report_holds_table_figures_and_header(reproduced):
+    _, out, _ = reproduced
+    md, page = (out / "report.md").read_text(), (out / "report.html").read_text()
+    for text in ("## Table I", "DeepVO (GA-CL) t_err (%)", "| 03 |", "| avg |", "not run", "commit ", "command: clvo reproduce", "## What this shows"):
+        assert text in md
+    for fig in ("fig5_trajectories.png", "fig6_errors.png", "fig9_ablation.png"):
+        assert (out / "figures" / fig).read_bytes()[:4] == b"\x89PNG"
+        assert f"figures/{fig}" in md
+    assert page.count("data:image/png;base64,") == 3 and "<table>" in page
+
+
+def test_validation_curve_follows_the_curriculum(reproduced):
+    _, out, _ = reproduced
+    curve = validation_curve(out / "runs" / "deepvo_ga-cl" / "seed0")
+    assert [r["stage"] for r in curve] == [0, 1, 2]  # one epoch per stage
+    assert [r["alpha"] for r in curve] == [1.0, 0.5, pytest.approx(0.1)]
+    assert all(r["t_err_pct"] > 0 for r in curve)
+
+
+def test_mean_and_spread_are_over_seeds():
+    mean, sd = _stats([10.0, 12.0, 17.0])
+    assert mean == pytest.approx(13.0) and sd == pytest.approx(np.sqrt(((3**2) + 1 + 4**2) / 2))
+    assert _stats([5.0]) == (5.0, None) and _stats([None]) == (None, None)
+    seq = {"t_err_pct": 13.0, "r_err_deg_per_m": 0.02, "r_err_deg_per_100m": 2.0}
+    sd_ = {"t_err_pct": 3.6, "r_err_deg_per_m": 0.001, "r_err_deg_per_100m": 0.1}
+    entry = {"not_run": None, "seeds": {"0": {}, "1": {}}, "mean": {"sequences": {"06": seq}, "avg": seq}, "std": {"sequences": {"06": sd_}, "avg": sd_}}
+    results = {"data": {"test": ["06"], "real": False}, "methods": {"A": entry, "B": {**entry, "not_run": "no peer"}}}
+    head, rows = table_i(results, ["A", "B"], False)
+    assert head[:3] == ["seq", "A t_err (%)", "A r_err (deg/m)"]
+    assert rows[0][:3] == ["06", "13.00 ± 3.60", "0.0200 ± 0.0010"] and rows[0][3] == "not run"
+    head, _ = table_i(results, ["A"], True)
+    assert "paper CL-VO t_err (%)" in head
+
+
+def test_reading_says_when_seeds_cannot_separate_two_methods():
+    def entry(t, sd):
+        v = {"t_err_pct": t, "r_err_deg_per_m": 0.02, "r_err_deg_per_100m": 2.0}
+        return {"seeds": {"0": {}, "1": {}}, "mean": {"avg": v}, "std": {"avg": {**v, "t_err_pct": sd}}}
+
+    close = {"data": {"real": False}, "methods": {"A": entry(10.0, 2.0), "B": entry(11.0, 2.0)}}
+    apart = {"data": {"real": False}, "methods": {"A": entry(5.0, 0.5), "B": entry(11.0, 0.5)}}
+    assert "cannot tell the two apart" in reading(close, ["A", "B"], "")
+    text = reading(apart, ["A", "B"], "")
+    assert "55 % lower" in text and "larger than the seed-to-seed variation" in text
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda p: p.replace('test: ["03", "04"]', 'test: ["02", "03"]'), "also train or validate"),
+    (lambda p: p.replace("kind: mono", "kind: viso3"), "kind must be one of"),
+    (lambda p: p.replace("seeds: [0]", "seeds: [0]\nsedes: [1]"), "sedes"),
+    (lambda p: p.replace("compare: [DeepVO (GA-CL), VISO2-M-like]", "compare: [DeepVO]"), "compare must name two"),
+])
+def test_bad_plans_are_refused_naming_the_file(tmp_path, edit, message):
+    plan = tmp_path / "bad.yaml"
+    plan.write_text(edit(PLAN.format(root=tmp_path, cache=tmp_path)))
+    with pytest.raises(ValueError, match=message) as exc:
+        load_plan(plan)
+    assert str(plan) in str(exc.value)
+
+
+def test_the_shipped_plans_load():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    for f in sorted((root / "configs" / "reproduce").glob("*.yaml")):
+        plan = load_plan(f)
+        assert plan.methods and plan.data.test
+        for m in plan.methods:
+            assert m.kind != "learned" or (root / m.config).is_file(), f"{f}: {m.config}"
