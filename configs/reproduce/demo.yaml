@@ -18,10 +18,10 @@ budget:
   epochs: 3
   overrides: [data.per_sequence=80]
 methods:
-  - {name: CL-VO (GA-CL, frozen flow prior), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true], curve: GA-CL}
+  - {name: "CL-VO (GA-CL, frozen flow prior)", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true], curve: GA-CL}
   - {name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
   - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: VISO2-S-like, kind: stereo, group: classical}
   - {name: mean motion, kind: mean-motion, group: reference}
-compare: [CL-VO (GA-CL, frozen flow prior), DeepVO]
+compare: ["CL-VO (GA-CL, frozen flow prior)", DeepVO]
