@@ -176,3 +176,49 @@ def test_the_shipped_plans_load():
         assert plan.methods and plan.data.test
         for m in plan.methods:
             assert m.kind != "learned" or (root / m.config).is_file(), f"{f}: {m.config}"
+
+
+def test_mean_motion_row_moves_every_frame_by_the_training_frames_mean_step(tmp_path):
+    """Training streets at 1 m and 3 m a frame (9 steps each, straight ahead): every test frame
+    moves 2 m forward; validation tails (val_from_train) are left out of the mean."""
+    from clvo.experiments.plan import Method, Plan, PlanData
+    from clvo.experiments.runs import Run, execute
+    from clvo.io import read_kitti_poses, write_kitti_poses
+
+    root = tmp_path / "root"
+
+    def street(name, n, step):
+        poses = np.tile(np.eye(4), (n, 1, 1))
+        poses[:, 2, 3] = step * np.arange(n)
+        write_kitti_poses(root / "poses" / f"{name}.txt", poses)
+        (root / "sequences" / name / "image_2").mkdir(parents=True)
+        for k in range(n):
+            (root / "sequences" / name / "image_2" / f"{k:06d}.png").write_bytes(b"")
+
+    street("00", 10, 1.0)
+    street("01", 10, 3.0)
+    street("02", 6, 0.5)
+    plan = Plan(name="t", data=PlanData(root=str(root), train=["00", "01"], test=["02"]), seeds=[0], methods=[Method("mean motion", "mean-motion")])
+    run = Run(plan.methods[0], 0, tmp_path / "run")
+    assert execute(plan, tmp_path / "plan.yaml", run, str(root)) == "done"
+    est = read_kitti_poses(run.dir / "test" / "02.txt").poses
+    assert np.allclose(est[:, 2, 3], 2.0 * np.arange(6), atol=1e-9) and np.allclose(est[:, :2, 3], 0, atol=1e-9)
+    plan.data.val_from_train = 0.3  # the last 3 frames of each street validate: 6 steps each remain, still 1 and 3 m
+    street("03", 10, 1.0)
+    plan.data.train = ["00", "03", "01"]  # now 12 steps of 1 m and 6 of 3 m: 1.667 m a frame
+    run = Run(plan.methods[0], 1, tmp_path / "run1")
+    execute(plan, tmp_path / "plan.yaml", run, str(root))
+    est = read_kitti_poses(run.dir / "test" / "02.txt").poses
+    assert np.allclose(np.diff(est[:, 2, 3]), (12 * 1.0 + 6 * 3.0) / 18, atol=1e-9)
+
+
+def test_reading_compares_learned_rows_with_the_mean_motion_row():
+    def entry(t, kind, group):
+        v = {"t_err_pct": t, "r_err_deg_per_m": 0.02, "r_err_deg_per_100m": 2.0}
+        return {"kind": kind, "group": group, "seeds": {"0": {}}, "mean": {"avg": v}, "std": {"avg": {**v, "t_err_pct": None}}}
+
+    res = {"data": {"real": True}, "methods": {"A": entry(12.0, "learned", "main"), "B": entry(30.0, "learned", "main"),
+                                               "mean motion": entry(22.4, "mean-motion", "reference")}}
+    assert "of the learned rows, A is below it" in reading(res, [], "")
+    res["methods"]["A"] = entry(25.0, "learned", "main")
+    assert "no learned row is below it" in reading(res, [], "")

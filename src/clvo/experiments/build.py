@@ -70,7 +70,7 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
                      "being arbitrary); mean ± sample standard deviation over seeds; avg is the mean of the sequences, as in the paper."),
                ("table", head, rows),
                ("ul", [f"{n}: {status(results['methods'][n])}" for n in main])]
-    if curves:
+    if any(m.group == "ablation" for m in plan.methods):
         ahead, arows = table_i(results, list(curves), False)
         blocks += [("h", "Curriculum ablation (Fig. 9's rows) on the test sequences"), ("table", ahead, arows),
                    ("ul", [f"{n}: {status(results['methods'][n])}" for n in curves])]

@@ -83,6 +83,13 @@ def reading(results: dict, compare: list[str], budget_note: str) -> str:
                 spread = " With one seed the spread is unknown, so this says nothing about which method is better."
             parts.append(f"{a} has an average t_err of {ta:.2f} % against {tb:.2f} % for {b}, {abs(rel):.0f} % {word} "
                          f"(the paper reports CL-VO 27.5 % lower than DeepVO on KITTI).{spread}")
+    refs = [(n, e) for n, e in m.items() if e.get("group") == "reference" and e["seeds"] and e["mean"]["avg"]["t_err_pct"] is not None]
+    learned = [(n, e) for n, e in m.items() if e.get("kind") == "learned" and e["seeds"] and e["mean"]["avg"]["t_err_pct"] is not None]
+    for ref, r in refs:
+        below = [n for n, e in learned if e["mean"]["avg"]["t_err_pct"] < r["mean"]["avg"]["t_err_pct"]]
+        parts.append(f"Predicting the {ref} for every frame gives {r['mean']['avg']['t_err_pct']:.2f} %; "
+                     + (f"of the learned rows, {', '.join(below)} {'is' if len(below) == 1 else 'are'} below it on average."
+                        if below else "no learned row is below it on average: at this budget they have not learnt more than that."))
     if not results["data"]["real"]:
         parts.append("The data are rendered, not KITTI: these numbers test the protocol and the relative ordering of the methods on "
                      "synthetic streets, and are not comparable with the paper's values.")
