@@ -130,3 +130,13 @@ def test_validation_tails_are_never_trained_on():
     assert not set(h.frames[:, 0, 0, 0]) & set(t.frames[:, 0, 0, 0])
     assert len(h.targets) == len(h.frames) - 1 and len(t.targets) == len(t.frames) - 1
     np.testing.assert_array_equal(t.poses, poses[90:])
+
+
+def test_alphas_replace_the_preset_stages():
+    from clvo.curriculum.schedule import preset
+
+    stages = preset("ga-cl", window=3, max_epochs=7, patience=2, alphas=[0.25])
+    assert [(s.alpha, s.window, s.max_epochs, s.patience) for s in stages] == [(0.25, 3, 7, 2)]
+    assert [s.alpha for s in preset("ga-cl", alphas=[])] == [1.0, 0.5, 0.1]
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        preset("ga-cl", alphas=[1.5])

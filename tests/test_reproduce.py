@@ -30,6 +30,8 @@ methods:
   - {{name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml, curve: GA-CL}}
   - {{name: VISO2-M-like, kind: mono, group: classical}}
   - {{name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}}
+  - {{name: "alpha=0", config: configs/deepvo_demo.yaml, overrides: ["curriculum.alphas=[0.0]"], group: alpha-sweep}}
+  - {{name: "alpha=1", config: configs/deepvo_demo.yaml, overrides: ["curriculum.alphas=[1.0]"], group: alpha-sweep}}
 compare: [DeepVO (GA-CL), VISO2-M-like]
 """
 
@@ -71,7 +73,7 @@ def test_a_repeat_runs_nothing_and_collect_marks_a_deleted_run(reproduced, capsy
     capsys.readouterr()
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
     said = capsys.readouterr().out
-    assert said.count("finished already") == 2 and "done in" not in said
+    assert said.count("finished already") == 4 and "done in" not in said
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     copy = out.parent / "copy"
     shutil.copytree(out, copy)
@@ -101,8 +103,9 @@ def test_print_commands_gives_one_self_contained_line_per_run(reproduced, capsys
     capsys.readouterr()
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--seeds", "2", "--print-commands"]) == 0
     lines = [x for x in capsys.readouterr().out.splitlines() if not x.startswith("#")]
-    assert len(lines) == 4  # two learned seeds, one run per deterministic baseline
-    assert {x.split("--only ")[1] for x in lines} == {"deepvo_ga-cl/seed0", "deepvo_ga-cl/seed1", "viso2-m-like/seed0", "orb-slam3_mono/seed0"}
+    assert len(lines) == 8  # two seeds of each learned row, one run per deterministic baseline
+    assert {x.split("--only ")[1] for x in lines} == {"deepvo_ga-cl/seed0", "deepvo_ga-cl/seed1", "viso2-m-like/seed0", "orb-slam3_mono/seed0",
+                                                      "alpha_0/seed0", "alpha_0/seed1", "alpha_1/seed0", "alpha_1/seed1"}
     for x in lines:
         assert f"--plan {plan}" in x and f"--out {out}" in x and "--data " in x and "--seeds 2" in x
 
@@ -112,10 +115,24 @@ def test_report_holds_table_figures_and_header(reproduced):
     md, page = (out / "report.md").read_text(), (out / "report.html").read_text()
     for text in ("## Table I", "DeepVO (GA-CL) t_err (%)", "| 03 |", "| avg |", "not run", "commit ", "command: clvo reproduce", "## What this shows"):
         assert text in md
-    for fig in ("fig5_trajectories.png", "fig6_errors.png", "fig9_ablation.png"):
+    for fig in ("fig5_trajectories.png", "fig6_errors.png", "fig9_ablation.png", "fig2_alpha.png"):
         assert (out / "figures" / fig).read_bytes()[:4] == b"\x89PNG"
         assert f"figures/{fig}" in md
-    assert page.count("data:image/png;base64,") == 3 and "<table>" in page
+    assert page.count("data:image/png;base64,") == 4 and "<table>" in page
+    assert "alpha=0 t_err" not in md  # the sweep is Fig. 2's, not a row of Table I
+
+
+def test_alpha_sweep_rows_train_one_stage_at_their_alpha(reproduced):
+    from clvo.experiments.build import sweep_points
+    from clvo.experiments.plan import load_plan
+
+    plan_file, out, results = reproduced
+    for name, alpha in (("alpha_0", 0.0), ("alpha_1", 1.0)):
+        curve = validation_curve(out / "runs" / name / "seed0")
+        assert [r["stage"] for r in curve] == [0] and curve[0]["alpha"] == alpha
+    points = sweep_points(load_plan(plan_file), out, results)
+    assert sorted(p[0] for p in points) == [0.0, 1.0]
+    assert all(p[1] == results["methods"][n]["mean"]["avg"]["t_err_pct"] for p, n in zip(sorted(points), ["alpha=0", "alpha=1"]))
 
 
 def test_validation_curve_follows_the_curriculum(reproduced):

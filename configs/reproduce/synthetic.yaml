@@ -27,6 +27,11 @@ methods:
   - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [curriculum=anti], group: ablation, curve: anti-curriculum}
   - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [curriculum=bounded], group: ablation,
      curve: "bounded (w=2, alpha=0.5)"}
+  - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.0]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.25", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.25]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.5", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.5]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.75", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.75]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=1.0", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[1.0]"], group: alpha-sweep}
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: VISO2-S-like, kind: stereo, group: classical}
   - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}

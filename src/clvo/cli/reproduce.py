@@ -140,4 +140,4 @@ def summary(results: dict, plan) -> str:
         rows.append([m.name, *per_seq, *avg, status(e)])
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     fmt = lambda r: "  ".join(c.ljust(w) if i in (0, len(r) - 1) else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
-    return "\n".join([fmt(head), "-" * len(fmt(head)), *map(fmt, rows)])
+    return "\n".join([fmt(head).rstrip(), "-" * len(fmt(head).rstrip()), *(fmt(r).rstrip() for r in rows)])

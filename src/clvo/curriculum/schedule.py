@@ -19,15 +19,20 @@ class Stage:
     patience: int = 10
 
 
-def preset(name: str, window: int = 2, max_epochs: int = 200, patience: int = 10) -> list[Stage]:
+def preset(name: str, window: int = 2, max_epochs: int = 200, patience: int = 10, alphas: list[float] | None = None) -> list[Stage]:
     """The paper's schedules: ``ga-cl`` alpha 1 -> 0.5 -> 0.1 (KITTI, w = 2), ``anti`` the same
     stages reversed, ``relative`` alpha = 1 throughout, ``bounded`` w = 2 and alpha = 0.5
-    throughout (the ablation of the paper's GA-CL figure)."""
-    alphas = {"ga-cl": (1.0, 0.5, 0.1), "anti": (0.1, 0.5, 1.0), "relative": (1.0, 1.0, 1.0), "bounded": (0.5, 0.5, 0.5)}
-    if name not in alphas:
-        raise ValueError(f"curriculum must be one of {sorted(alphas)}, got {name!r}")
+    throughout (the ablation of the paper's GA-CL figure). ``alphas`` replaces the preset's
+    stages with one stage per value (``[0.0]`` .. ``[1.0]``: the first-stage sweep of Fig. 2)."""
+    table = {"ga-cl": (1.0, 0.5, 0.1), "anti": (0.1, 0.5, 1.0), "relative": (1.0, 1.0, 1.0), "bounded": (0.5, 0.5, 0.5)}
+    if name not in table:
+        raise ValueError(f"curriculum must be one of {sorted(table)}, got {name!r}")
+    if alphas:
+        if not all(0.0 <= a <= 1.0 for a in alphas):
+            raise ValueError(f"curriculum.alphas must lie in [0, 1], got {list(alphas)}")
+        return [Stage(float(a), window, max_epochs, patience) for a in alphas]
     w = 2 if name == "bounded" else window
-    return [Stage(a, w, max_epochs, patience) for a in alphas[name]]
+    return [Stage(a, w, max_epochs, patience) for a in table[name]]
 
 
 PRESETS = ("ga-cl", "anti", "relative", "bounded")

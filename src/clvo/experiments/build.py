@@ -50,6 +50,20 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
     ]
 
 
+def sweep_points(plan: Plan, out: Path, results: dict) -> list[tuple[float, float, float]]:
+    """(alpha, avg test t_err, avg test r_err) of each finished ``alpha-sweep`` row, its alpha read
+    from the config its first run trained with."""
+    points = []
+    for r in plan_runs(plan, out):
+        e = results["methods"][r.method.name]
+        f = r.dir / "config.yaml"
+        if r.method.group == "alpha-sweep" and e["seeds"] and f.is_file() and r.seed == int(next(iter(e["seeds"]))):
+            alphas = yaml.safe_load(f.read_text())["curriculum"]["alphas"]
+            if len(alphas) == 1:
+                points.append((float(alphas[0]), e["mean"]["avg"]["t_err_pct"], e["mean"]["avg"]["r_err_deg_per_m"]))
+    return points
+
+
 def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
     """Write everything; returns (results, report.md, report.html)."""
     results, arrays = collect(plan, out, root)
@@ -59,7 +73,7 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
-    main = [m.name for m in plan.methods if m.group != "ablation"]
+    main = [m.name for m in plan.methods if m.group not in ("ablation", "alpha-sweep")]
     curves = {m.name: m.curve for m in plan.methods if m.curve}
     blocks = [("ul", header(plan, results, cfgs, command, factor, own_wall_s))]
     if plan.description:
@@ -81,6 +95,7 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
         (figures.trajectories(arrays, plan.data.test, figdir / "fig5_trajectories.png"), "Fig. 5: top views of the test sequences against ground truth"),
         (figures.errors_vs_length_and_speed(arrays, figdir / "fig6_errors.png"), "Fig. 6: errors against path length and speed"),
         (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png"), "Fig. 9: validation errors against epoch for the curriculum ablation"),
+        (figures.alpha_sweep(sweep_points(plan, out, results), figdir / "fig2_alpha.png"), "Fig. 2: normalised first-stage errors against alpha"),
     ]
     figs = [(p, c) for p, c in figs if p is not None]
     if figs:

@@ -127,3 +127,26 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path) -> Path | 
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | None:
+    """Fig. 2: test t_err and r_err after a first stage trained at each alpha, each normalised by
+    its largest value over the sweep (alpha = 0 is the composite loss alone, 1 the relative)."""
+    points = sorted(p for p in points if p[1] is not None and p[2] is not None)
+    if len(points) < 2:
+        return None
+    plt = _pyplot()
+    a, t, r = (np.array(x, dtype=float) for x in zip(*points))
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    ax.plot(a, t / t.max(), "-o", color="tab:red", label="translation error")
+    ax.plot(a, r / r.max(), "-s", color="tab:blue", label="rotation error")
+    ax.set_xlabel("alpha (first stage)")
+    ax.set_ylabel("normalised error")
+    ax.set_ylim(0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    ax.set_title("First-stage errors against alpha")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -58,7 +58,7 @@ class Method:
     kind: str = "learned"  # learned | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
     config: str = ""  # learned: a clvo train config
     overrides: list[str] = field(default_factory=list)
-    group: str = "main"  # main, classical, reference (Table I) | ablation (its own table and Fig. 9)
+    group: str = "main"  # main, classical, reference (Table I) | ablation (its own table, Fig. 9) | alpha-sweep (Fig. 2: curriculum.alphas=[a])
     curve: str = ""  # the Fig. 9 label of an ablation row (its curriculum)
 
 

@@ -3,7 +3,8 @@
 A learned run trains (``clvo train``'s code, resumed from ``checkpoints/last.ckpt`` when a
 previous attempt was interrupted), then predicts every test sequence with ``best.ckpt`` (chosen
 on validation data only) into ``test/NN.txt``. A classical run writes ``test/NN.txt`` and the
-per-frame logs. ``done.json``, written last, marks a finished run; a repeat skips it.
+per-frame logs. ``done.json``, written last, marks a finished run (with the absolute paths of the
+trajectory and ground-truth files); a repeat skips it.
 """
 
 import importlib.util
@@ -105,7 +106,8 @@ def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.
     protocol, alignment = ("kitti-odom-eval", "7dof") if kind == "orbslam3" else ("devkit", "none")
     done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
             "wall_s": round(time.time() - t0 if wall is None else wall, 1),
-            "trajectories": {n: str(p) for n, p in files.items()}, "ground_truth": {n: str(Path(root) / "poses" / f"{n}.txt") for n in files}}
+            "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()},
+            "ground_truth": {n: str((Path(root) / "poses" / f"{n}.txt").resolve()) for n in files}}
     tmp = run.done_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(done, indent=2) + "\n")
     tmp.replace(run.done_file)

@@ -54,6 +54,7 @@ class CurriculumConfig:
     patience: int = 10
     ramp_epochs: int = 0
     fresh_optimizer: bool = True  # each stage starts Adam and the decay schedule anew (a run of its own in the paper)
+    alphas: list[float] = field(default_factory=list)  # one stage per value instead of the preset's (Fig. 2's sweep: [0.0] .. [1.0])
 
 
 @dataclass

@@ -22,7 +22,7 @@ class VOModule(L.LightningModule):
         self.cfg = cfg
         self.model = build_model(cfg.model)
         c = cfg.curriculum
-        self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience), ramp_epochs=c.ramp_epochs)
+        self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience, c.alphas), ramp_epochs=c.ramp_epochs)
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
         self.stage_best_path = Path(cfg.out) / "stage_best.pt"
