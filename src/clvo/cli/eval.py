@@ -20,25 +20,15 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..data.cache import cached_frames
     from ..data.kitti import find_sequence
     from ..evaluation.plots import write_plots
     from ..evaluation.report import evaluate_sequences, format_table, write_report
-    from ..evaluation.sequences import SequencePair
-    from ..io import Trajectory, write_kitti_poses
-    from ..training.checkpoint import load_trained
-    from ..training.predict import predict_relative, trajectory_from_relative
+    from ..evaluation.sequences import load_pair
+    from ..experiments.runs import predict_sequences
 
-    model, norm, cfg = load_trained(args.checkpoint)
-    H, W = cfg["model"]["height"], cfg["model"]["width"]
     out = Path(args.out)
-    pairs = []
-    for name in args.sequences:
-        files = find_sequence(args.data, name, args.camera)
-        frames = cached_frames(files.images, H, W, args.cache_dir, name)
-        est = trajectory_from_relative(predict_relative(model, frames, norm, progress=True))
-        write_kitti_poses(out / f"{name}.txt", est)
-        pairs.append(SequencePair(name, Trajectory(files.poses), Trajectory(est)))
+    files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir, progress=True)
+    pairs = [load_pair(n, find_sequence(args.data, n, args.camera).poses_path, f, "kitti", "kitti", "devkit") for n, f in files.items()]
     result, arrays = evaluate_sequences(pairs)
     print(format_table(result))
     write_report(result, out)

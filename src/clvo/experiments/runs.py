@@ -148,7 +148,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     for name in names:
         seq = find_sequence(root, name, camera)
         frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
-        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm)))
+        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
     return files
 
 
