@@ -1,4 +1,4 @@
-# Tiny CL-VO on `clvo synth --preset demo` data: about 20 minutes on two CPU cores.
+# Tiny CL-VO on `clvo synth --preset demo` data: about 25 minutes on two CPU cores (10 with model.freeze_flow=true).
 # Frame strides and mirroring as in deepvo_demo.yaml: four short training streets are few
 # enough to memorise otherwise.
 model:

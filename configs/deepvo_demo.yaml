@@ -1,4 +1,4 @@
-# Tiny DeepVO on `clvo synth --preset demo` data: trains on two CPU cores in a few minutes.
+# Tiny DeepVO on `clvo synth --preset demo` data: about 5 minutes on two CPU cores.
 # Four short training streets are few enough to memorise; frame strides and mirroring make the
 # same street pass at other speeds and the other way round, so the model must read motion from
 # the images (without them, validation speed is not learnt at all).
