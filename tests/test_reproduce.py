@@ -98,6 +98,26 @@ def test_an_interrupted_run_resumes(reproduced, capsys):
     assert len(validation_curve(run)) == 3  # Lightning's CSV logger deletes the log it resumes; the earlier one is kept
 
 
+def test_a_run_held_by_another_process_is_refused(reproduced, capsys):
+    from clvo.experiments.plan import load_plan
+    from clvo.experiments.runs import plan_runs, run_lock
+
+    plan, out, _ = reproduced
+    run = next(r for r in plan_runs(load_plan(plan), out) if r.key == "viso2-m-like/seed0")
+    (run.dir / "done.json").rename(run.dir / "done.json.kept")
+    try:
+        with run_lock(run):  # as another process running it would hold it
+            capsys.readouterr()
+            assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--only", "viso2-m-like/seed0"]) == 2
+            assert "another process" in capsys.readouterr().err
+            assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
+            said = capsys.readouterr().out
+            assert "VISO2-M-like seed 0: left alone" in said and not (run.dir / "done.json").exists()
+    finally:
+        (run.dir / "done.json.kept").rename(run.dir / "done.json")
+        assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--collect"]) == 0
+
+
 def test_print_commands_gives_one_self_contained_line_per_run(reproduced, capsys):
     plan, out, _ = reproduced
     capsys.readouterr()

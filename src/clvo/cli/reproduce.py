@@ -76,7 +76,7 @@ def run(args) -> int:
 
     from ..experiments.build import build
     from ..experiments.plan import load_plan
-    from ..experiments.runs import execute, plan_runs
+    from ..experiments.runs import RunningElsewhere, execute, plan_runs
 
     t0 = time.time()
     plan_file = Path(args.plan)
@@ -110,7 +110,13 @@ def run(args) -> int:
             state = "finished already" if r.finished() else "running"
             print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: {state}", flush=True)
             t = time.time()
-            result = execute(plan, plan_file, r, root, args.budget, progress=not args.no_progress)
+            try:
+                result = execute(plan, plan_file, r, root, args.budget, progress=not args.no_progress)
+            except RunningElsewhere as exc:
+                if args.only:
+                    raise
+                print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: left alone, {exc}", flush=True)
+                continue
             if result != "skipped":
                 print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: {result} in {(time.time() - t) / 60:.1f} min", flush=True)
         if args.only:

@@ -13,6 +13,7 @@ import shlex
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -84,10 +85,42 @@ def train_overrides(plan: Plan, run: Run, root: str, factor: float, progress: bo
 
 
 def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True) -> str:
-    """Run (or finish) one run; returns ``done``, ``skipped`` or ``not run: REASON``."""
+    """Run (or finish) one run; returns ``done``, ``skipped`` or ``not run: REASON``. A run that
+    another process is executing (``--print-commands`` lines started twice) is refused."""
     if run.finished():
         return "skipped"
     run.dir.mkdir(parents=True, exist_ok=True)
+    with run_lock(run):
+        return _execute(plan, plan_file, run, root, factor, progress)
+
+
+@contextmanager
+def run_lock(run: Run):
+    """An exclusive advisory lock on ``DIR/runs/METHOD/seedK/lock``, released when the process ends
+    however it ends (a kill leaves nothing to clean up)."""
+    import fcntl
+    import os
+
+    with open(run.dir / "lock", "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            raise RunningElsewhere(f"{run.dir}: another process (pid {fh.read().strip() or '?'}) is running {run.label}; "
+                                   "wait for it, or stop it first") from None
+        fh.truncate(0)
+        fh.write(str(os.getpid()))
+        fh.flush()
+        yield
+
+
+class RunningElsewhere(FileExistsError):
+    pass
+
+
+def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool) -> str:
+    if run.finished():
+        return "skipped"
     t0 = time.time()
     kind, wall = run.method.kind, None
     if kind == "orbslam3":
