@@ -204,14 +204,13 @@ def _mean_motion(plan: Plan, run: Run, root: str) -> dict[str, Path]:
 
     from ..data.kitti import find_sequence, relative_targets
     from ..io import read_kitti_poses, write_kitti_poses
+    from ..training.data import tail_cut
     from ..training.predict import trajectory_from_relative
 
     rel = []
     for name in plan.data.train:
         poses = read_kitti_poses(Path(root) / "poses" / f"{name}.txt").poses
-        share = plan.data.val_from_train
-        cut = len(poses) - max(2, int(round(len(poses) * share))) if share > 0 else len(poses)
-        rel.append(relative_targets(poses[:cut]))
+        rel.append(relative_targets(poses[: tail_cut(len(poses), plan.data.val_from_train)]))
     mean = np.concatenate(rel).astype(np.float64).mean(0)
     files = {}
     for name in plan.data.test:

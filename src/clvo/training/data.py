@@ -25,6 +25,12 @@ def mean_motion(train: list[SequenceData]) -> np.ndarray:
     return np.concatenate([s.targets for s in train]).mean(0)
 
 
+def tail_cut(n: int, share: float, min_frames: int = 2) -> int:
+    """Frames of an ``n``-frame training sequence that stay for training when its last ``share``
+    (at least ``min_frames``) validates; all ``n`` when ``share`` is 0."""
+    return n - max(min_frames, int(round(n * share))) if share > 0 else n
+
+
 def split_tails(train: list[SequenceData], share: float, min_frames: int = 2) -> tuple[list[SequenceData], list[SequenceData]]:
     """(heads, tails): the last ``share`` of each training sequence becomes a validation sequence
     named ``NN-tail``; head and tail share no frame, so no validation frame is ever trained on."""
@@ -33,7 +39,7 @@ def split_tails(train: list[SequenceData], share: float, min_frames: int = 2) ->
     heads, tails = [], []
     for s in train:
         n = len(s.frames)
-        cut = n - max(min_frames, int(round(n * share)))
+        cut = tail_cut(n, share, min_frames)
         if cut < min_frames:
             raise ValueError(f"sequence {s.name}: {n} frames are too few to hold back a validation tail of {share:.0%}")
         heads.append(SequenceData(s.name, s.frames[:cut], s.targets[: cut - 1], s.poses[:cut]))
