@@ -259,3 +259,48 @@ def test_reading_compares_learned_rows_with_the_mean_motion_row():
     assert "of the learned rows, A is below it" in reading(res, [], "")
     res["methods"]["A"] = entry(25.0, "learned", "main")
     assert "no learned row is below it" in reading(res, [], "")
+
+
+HUMAN_PLAN = """
+name: tiny-human
+data:
+  root: {root}
+  train: ["00", "01"]
+  val: ["02"]
+  test: ["03"]
+  synth: {{preset: walk, seed: 3, stereo: false, frames: 90, size: 64x128, every: 3, sequences: ["00", "01", "02", "03"]}}
+table: path
+seeds: [0]
+budget:
+  epochs: 1
+  overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
+              max_batches_per_epoch=2, accelerator=cpu, devices=1, data.root={root}]
+methods:
+  - {{name: DeepVO, config: configs/deepvo_human_tiny.yaml, overrides: [curriculum=relative]}}
+  - {{name: mean motion, kind: mean-motion, group: reference}}
+compare: [DeepVO, mean motion]
+"""
+
+
+def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
+    """Every 3rd of 90 rendered frames is kept (as the paper keeps every 6th); the table gives ATE and
+    RPE, which equal clvo metrics on the trajectory files, and Fig. 8 is drawn."""
+    plan = tmp_path / "human.yaml"
+    plan.write_text(HUMAN_PLAN.format(root=tmp_path / "data", cache=tmp_path / "cache"))
+    out = tmp_path / "out"
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
+    rendered = np.loadtxt(tmp_path / "data" / "rendered" / "poses" / "03.txt")
+    kept = np.loadtxt(tmp_path / "data" / "poses" / "03.txt")
+    assert len(rendered) == 90 and len(kept) == 30
+    T = np.tile(np.eye(4), (90, 1, 1))
+    T[:, :3, :] = rendered.reshape(-1, 3, 4)
+    np.testing.assert_allclose(kept.reshape(-1, 3, 4), (np.linalg.inv(T[0]) @ T[::3])[:, :3, :], atol=1e-12)
+    results = json.loads((out / "results.json").read_text())
+    s = results["methods"]["DeepVO"]["seeds"]["0"]["sequences"]["03"]
+    assert s["t_err_pct"] is None  # a few metres of walking: no 100 m segment
+    assert main(["metrics", "--gt", s["ground_truth"], "--est", s["trajectory"], "--out", str(tmp_path / "m"), "--no-plots"]) == 0
+    ref = json.loads((tmp_path / "m" / "metrics.json").read_text())["sequences"]["03"]
+    assert s["ate_rmse_m"] == ref["ate_rmse_m"] and s["rpe_rot_rmse_deg"] == ref["rpe_rot_rmse_deg"]
+    report = (out / "report.md").read_text()
+    assert "ATE (m)" in report and "average ATE" in report and "t_err (%)" not in report
+    assert (out / "figures" / "fig8_human.png").read_bytes()[:4] == b"\x89PNG"

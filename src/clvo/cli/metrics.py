@@ -7,7 +7,7 @@ HELP = "evaluate estimated trajectories against ground truth (KITTI devkit t_err
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("metrics", help=HELP, description=HELP)
-    p.add_argument("--gt", required=True, help="ground-truth file, or a folder of NN.txt")
+    p.add_argument("--gt", help="ground-truth file, or a folder of NN.txt")
     p.add_argument("--est", required=True, help="estimated file, or a folder of NN.txt")
     p.add_argument("--seqs", nargs="+", metavar="NN", help="sequences to evaluate (default: every file of --est)")
     p.add_argument("--format", default="kitti", choices=["kitti", "tum", "euroc"], help="file format of both sides (default kitti)")
@@ -21,10 +21,18 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--max-diff", type=float, default=0.01, help="time-stamp association tolerance in s (TUM/EuRoC)")
     p.add_argument("--out", help="write metrics.json, metrics.md and PNG plots into this folder")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--gps", help="compare with a GPS track instead of ground truth: 't east north up' rows (clvo convert's gps/NN.txt) "
+                   "or a Malaga *_GPS.txt; --align 7dof (default) or 6dof")
+    p.add_argument("--times", help="with --gps and a KITTI estimate: the sequence's times.txt (frame time stamps)")
+    p.add_argument("--gps-max-gap", type=float, default=2.0, help="longest gap between GPS fixes (s) an estimate may be interpolated across")
     return p
 
 
 def run(args) -> int:
+    if args.gps:
+        return run_gps(args)
+    if not args.gt:
+        raise ValueError("give the ground truth (--gt) or, for data without it, a GPS track (--gps)")
     from ..evaluation.report import evaluate_sequences, format_table, write_report
     from ..evaluation.sequences import find_pairs, load_pair
 
@@ -43,4 +51,66 @@ def run(args) -> int:
 
             written += write_plots(result, arrays, args.out)
         print(f"wrote {len(written)} files to {args.out}")
+    return 0
+
+
+def read_gps_track(path):
+    """(M, 4) ``t east north up``: a Malaga GPS file (its '%' header) or plain rows of four numbers."""
+    from pathlib import Path
+
+    from ..io.errors import read_text
+
+    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
+    if first.lstrip().startswith("%"):
+        from ..data.readers.malaga import read_gps
+
+        return read_gps(Path(path))
+    from ..io._table import parse_table
+
+    values, lines = parse_table(path, (4,))
+    import numpy as np
+
+    back = np.flatnonzero(np.diff(values[:, 0]) <= 0)
+    if back.size:
+        from ..io import FormatError
+
+        raise FormatError(path, int(lines[back[0] + 1]), "time stamps must increase")
+    return values
+
+
+def run_gps(args) -> int:
+    import json
+    from pathlib import Path
+
+    from ..evaluation.gps import compare_with_gps, plot_over_gps
+    from ..io import read_kitti_times, read_trajectory
+
+    est = read_trajectory(args.est, args.format)
+    stamps = est.stamps
+    if stamps is None:
+        if not args.times:
+            raise ValueError(f"{args.est}: KITTI poses carry no time stamps; give the sequence's times.txt with --times")
+        stamps = read_kitti_times(args.times)
+        if len(stamps) != len(est):
+            from ..io import FormatError
+
+            raise FormatError(args.times, None, f"holds {len(stamps)} time stamps for the {len(est)} poses of {args.est}")
+    alignment = "7dof" if args.align == "none" else args.align
+    cmp = compare_with_gps(est.positions, stamps, read_gps_track(args.gps), alignment, args.gps_max_gap)
+    s = cmp.summary()
+    name = Path(args.est).stem
+    print(f"sequence {name}: compared with GPS ({args.gps}), not ground truth; {s['alignment']} alignment, scale {s['scale']:.4f}")
+    print("positions  duration s  rmse m  mean m  median m  max m")
+    print(f"{s['positions']:>9d}  {s['duration_s']:>10.1f}  {s['rmse_m']:>6.2f}  {s['mean_m']:>6.2f}  {s['median_m']:>8.2f}  {s['max_m']:>5.2f}")
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise FileExistsError(f"{out} is a file; --out must be a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "gps_metrics.json").write_text(json.dumps({name: s}, indent=2) + "\n")
+        written = 1
+        if not args.no_plots:
+            plot_over_gps(name, cmp, out / f"gps_{name}.png")
+            written += 1
+        print(f"wrote {written} files to {out}")
     return 0

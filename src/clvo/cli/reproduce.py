@@ -23,11 +23,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def render_if_missing(plan, root: str) -> None:
-    import dataclasses
+    """Render the plan's data where its root lacks sequences; with ``synth.every`` > 1 the frames are
+    rendered into ``ROOT/rendered`` and every k-th is converted into ROOT (as ``clvo convert --every``)."""
     import os
     from pathlib import Path
 
-    from ..data.synthetic.generate import PRESETS, generate_dataset
+    from ..data.synthetic.generate import generate_dataset, preset_config
     from .synth import parse_size
 
     wanted = sorted(set(plan.data.train + plan.data.val + plan.data.test))
@@ -39,22 +40,23 @@ def render_if_missing(plan, root: str) -> None:
         missing = sorted(set(wanted) - set(have))
         raise FileNotFoundError(f"{root}: sequences {' '.join(missing)} are missing and plan {plan.name} does not say how to render them; "
                                 "give --data ROOT (KITTI layout)")
-    if (Path(root) / "manifest.json").exists():
-        raise FileExistsError(f"{root} holds rendered data without sequences {' '.join(sorted(set(wanted) - set(have)))}; "
+    target = Path(root) / "rendered" if spec.every > 1 else Path(root)
+    if (target / "manifest.json").exists():
+        raise FileExistsError(f"{target} holds rendered data without sequences {' '.join(sorted(set(wanted) - set(have)))}; "
                               "choose another --data or remove it")
-    cfg = PRESETS[spec.preset]
     changes = {"seed": spec.seed, "stereo": spec.stereo}
-    if spec.sequences:
-        changes["sequences"] = spec.sequences
-        if isinstance(cfg.frames, list) and not spec.frames:
-            lengths = dict(zip(cfg.sequences, cfg.frames))
-            changes["frames"] = [lengths.get(s, cfg.frames[0]) for s in spec.sequences]
-    if spec.frames:
-        changes["frames"] = spec.frames
     if spec.size:
         changes["height"], changes["width"] = parse_size(spec.size, False)
-    print(f"clvo reproduce: rendering the plan's data into {root} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
-    generate_dataset(root, dataclasses.replace(cfg, **changes), workers=min(2, os.cpu_count() or 1))
+    cfg = preset_config(spec.preset, spec.sequences or None, spec.frames or None, **changes)
+    print(f"clvo reproduce: rendering the plan's data into {target} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
+    generate_dataset(target, cfg, workers=min(2, os.cpu_count() or 1))
+    if spec.every > 1:
+        from ..data.convert import write_kitti_sequence
+        from ..data.readers import read_kitti
+
+        print(f"clvo reproduce: keeping every {spec.every}th frame in {root} (clvo convert --from kitti --every {spec.every})", flush=True)
+        for name in cfg.sequences:
+            write_kitti_sequence(read_kitti(target, name).every(spec.every), root, name, progress=False)
 
 
 def quiet_lightning() -> None:
@@ -128,21 +130,24 @@ def run(args) -> int:
 
 
 def summary(results: dict, plan) -> str:
-    """A method per line: t_err per test sequence, the average t_err and r_err, mean ± sd over
-    seeds (the report holds Table I in the paper's layout)."""
-    from ..experiments.report import cell, status
+    """A method per line: the headline error per test sequence (t_err, or ATE for short paths), the
+    averages of the table's columns, mean ± sd over seeds (the report holds the paper's layout)."""
+    from ..experiments.report import COLUMNS, cell, status
 
     test = results["data"]["test"]
-    head = ["method", *[f"{n} t_err %" for n in test], "avg t_err %", "avg r_err deg/m", "runs"]
+    cols = COLUMNS[plan.table]
+    (key, label, digits), units = cols[0], {"t_err (%)": "t_err %", "r_err (deg/m)": "r_err deg/m"}
+    short = lambda lab: units.get(lab, lab)
+    head = ["method", *[f"{n} {short(label)}" for n in test], *[f"avg {short(lab)}" for _, lab, _ in cols], "runs"]
     rows = []
     for m in plan.methods:
         e = results["methods"][m.name]
         if not e["seeds"]:
-            rows.append([m.name, *["-"] * (len(test) + 2), status(e)])
+            rows.append([m.name, *["-"] * (len(test) + len(cols)), status(e)])
             continue
         mean, sd = e["mean"], e["std"]
-        per_seq = [cell(mean["sequences"][n]["t_err_pct"], sd["sequences"][n]["t_err_pct"], 2) for n in test]
-        avg = [cell(mean["avg"]["t_err_pct"], sd["avg"]["t_err_pct"], 2), cell(mean["avg"]["r_err_deg_per_m"], sd["avg"]["r_err_deg_per_m"], 4)]
+        per_seq = [cell(mean["sequences"][n][key], sd["sequences"][n][key], digits) for n in test]
+        avg = [cell(mean["avg"][k], sd["avg"][k], d) for k, _, d in cols]
         rows.append([m.name, *per_seq, *avg, status(e)])
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     fmt = lambda r: "  ".join(c.ljust(w) if i in (0, len(r) - 1) else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))

@@ -53,29 +53,19 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    import copy
-    import dataclasses
+    from ..data.synthetic.generate import PRESETS, generate_dataset, preset_config
 
-    from ..data.synthetic.generate import PRESETS, generate_dataset
-
-    cfg = copy.deepcopy(PRESETS[args.preset])
     changes = {}
-    if args.sequences:
-        changes["sequences"] = parse_sequences(args.sequences)
-        if isinstance(cfg.frames, list) and not args.frames:
-            lengths = dict(zip(PRESETS[args.preset].sequences, cfg.frames))
-            changes["frames"] = [lengths.get(s, cfg.frames[0]) for s in changes["sequences"]]
-    if args.frames:
-        changes["frames"] = args.frames
     if args.size:
         changes["height"], changes["width"] = parse_size(args.size, args.round_size)
+    frames = args.frames or None
     if args.motion:
         changes["motion"] = args.motion
         if args.motion.startswith("replay:") and not args.frames:
-            changes["frames"] = 0
-    changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or cfg.flow, flow_format=args.flow_format,
+            frames = 0
+    changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or PRESETS[args.preset].flow, flow_format=args.flow_format,
                    photometric=not args.no_photometric, vignetting=args.vignetting, seed=args.seed)
-    cfg = dataclasses.replace(cfg, **changes)
+    cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite)
     total = sum(s["frames"] for s in manifest["sequences"].values())
     print(f"wrote {len(manifest['sequences'])} sequences, {total} frames at {cfg.height}x{cfg.width} to {args.out}")

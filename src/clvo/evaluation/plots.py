@@ -16,16 +16,17 @@ def _pyplot():
     return plt
 
 
-def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label: str = "estimate") -> Path:
-    """Bird's-eye view in the camera's x-z plane (KITTI: x right, z forward), equal axes."""
+def top_view(title: str, ref: np.ndarray, est: np.ndarray, path: Path, ref_style: tuple[str, str, str], label: str, axes=("x (m)", "z (m)")) -> Path:
+    """An equal-axes top view of (N, 2) ``est`` over (M, 2) ``ref``; ``ref_style`` = (format, colour, label)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 6))
-    ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k-", lw=1.5, label="ground truth")
-    ax.plot(est[:, 0, 3], est[:, 2, 3], "-", color="tab:red", lw=1.2, label=label)
-    ax.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6, label="start")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)")
-    ax.set_title(f"Sequence {name}: top view")
+    fmt, colour, ref_label = ref_style
+    ax.plot(ref[:, 0], ref[:, 1], fmt, color=colour, lw=1.5, ms=3, label=ref_label)
+    ax.plot(est[:, 0], est[:, 1], "-", color="tab:red", lw=1.2, label=label)
+    ax.plot(ref[0, 0], ref[0, 1], "ks", ms=6, label="start")
+    ax.set_xlabel(axes[0])
+    ax.set_ylabel(axes[1])
+    ax.set_title(title)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
@@ -33,6 +34,11 @@ def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label: str = "estimate") -> Path:
+    """Bird's-eye view in the camera's x-z plane (KITTI: x right, z forward), equal axes."""
+    return top_view(f"Sequence {name}: top view", gt[:, [0, 2], 3], est[:, [0, 2], 3], path, ("-", "k", "ground truth"), label)
 
 
 def plot_errors_vs_length(result: dict, path: Path) -> Path:

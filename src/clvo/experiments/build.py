@@ -78,25 +78,34 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     blocks = [("ul", header(plan, results, cfgs, command, factor, own_wall_s))]
     if plan.description:
         blocks.append(("p", " ".join(plan.description.split())))
-    head, rows = table_i(results, main, plan.paper_table)
-    blocks += [("h", "Table I: t_err (%) and r_err (deg/m) on the test sequences"),
-               ("p", "KITTI devkit errors over segments of 100-800 m, without any alignment (ORB-SLAM3: kitti-odom-eval after Sim(3), its scale "
-                     "being arbitrary); mean ± sample standard deviation over seeds; avg is the mean of the sequences, as in the paper."),
-               ("table", head, rows),
+    head, rows = table_i(results, main, plan.paper_table, plan.table)
+    if plan.table == "kitti":
+        blocks += [("h", "Table I: t_err (%) and r_err (deg/m) on the test sequences"),
+                   ("p", "KITTI devkit errors over segments of 100-800 m, without any alignment (ORB-SLAM3: kitti-odom-eval after Sim(3), its "
+                         "scale being arbitrary); mean ± sample standard deviation over seeds; avg is the mean of the sequences, as in the paper.")]
+    else:
+        blocks += [("h", "Absolute and relative errors on the test sequences"),
+                   ("p", "The paths are too short for the devkit's 100-800 m segments, so: ATE, the RMSE of the positions without any alignment "
+                         "(every estimate starts at the true first pose), and the RMSE of the frame-to-frame relative pose error; mean ± sample "
+                         "standard deviation over seeds; avg is the mean of the sequences.")]
+    blocks += [("table", head, rows),
                ("ul", [f"{n}: {status(results['methods'][n])}" for n in main])]
     if any(m.group == "ablation" for m in plan.methods):
-        ahead, arows = table_i(results, list(curves), False)
+        ahead, arows = table_i(results, list(curves), False, plan.table)
         blocks += [("h", "Curriculum ablation (Fig. 9's rows) on the test sequences"), ("table", ahead, arows),
                    ("ul", [f"{n}: {status(results['methods'][n])}" for n in curves])]
     budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
                    "on a GPU, so a small budget measures early training, not convergence.")
-    blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note))]
+    blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note, plan.table))]
     figs = [
         (figures.trajectories(arrays, plan.data.test, figdir / "fig5_trajectories.png"), "Fig. 5: top views of the test sequences against ground truth"),
         (figures.errors_vs_length_and_speed(arrays, figdir / "fig6_errors.png"), "Fig. 6: errors against path length and speed"),
         (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png"), "Fig. 9: validation errors against epoch for the curriculum ablation"),
         (figures.alpha_sweep(sweep_points(plan, out, results), figdir / "fig2_alpha.png"), "Fig. 2: normalised first-stage errors against alpha"),
     ]
+    if plan.table == "path":
+        figs.insert(0, (figures.pose_components(arrays, plan.data.test[0], figdir / "fig8_human.png"),
+                        f"Fig. 8: sequence {plan.data.test[0]}: (a) top view, (b) the six pose components against frame, (c) CDF of the absolute error"))
     figs = [(p, c) for p, c in figs if p is not None]
     if figs:
         blocks.append(("h", "Figures"))

@@ -1,6 +1,7 @@
 """The report's figures, from the arrays :func:`.results.collect` read back from the runs' files:
-Fig. 5 (top views against ground truth), Fig. 6 (errors against path length and speed) and
-Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked)."""
+Fig. 5 (top views against ground truth), Fig. 6 (errors against path length and speed),
+Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked) and
+Fig. 8 (one human-motion sequence: top view, pose components, CDF of the absolute error)."""
 
 from pathlib import Path
 
@@ -146,6 +147,62 @@ def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | 
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
     ax.set_title("First-stage errors against alpha")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def pose_components(arrays: dict, sequence: str, path: Path) -> Path | None:
+    """Fig. 8: for one test sequence, (a) the top view, (b) x, y, z, roll, pitch and yaw against
+    frame, and (c) the CDF of the absolute position error, every method's first finished seed
+    against ground truth. Angles are the camera's: yaw about y (down), pitch about x, roll about z."""
+    from scipy.spatial.transform import Rotation
+
+    from ..evaluation.absolute import cdf
+
+    methods = [m for m, a in arrays.items() if sequence in a["tracks"]]
+    if not methods:
+        return None
+    plt = _pyplot()
+    col = colours(list(arrays))
+    gt = arrays[methods[0]]["tracks"][sequence][0]
+    tracks = [("ground truth", gt, "k")] + [(m, arrays[m]["tracks"][sequence][1], col[m]) for m in methods]
+    fig = plt.figure(figsize=(15, 7.5))
+    grid = fig.add_gridspec(3, 4)
+    top = fig.add_subplot(grid[:, 0])
+    for label, T, c in tracks:
+        top.plot(T[:, 0, 3], T[:, 2, 3], "-", color=c, lw=2.0 if c == "k" else 1.2, label=label)
+    top.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6)
+    top.set(title="(a) top view", xlabel="x (m)", ylabel="z (m)")
+    top.set_aspect("equal", adjustable="datalim")
+    top.grid(alpha=0.3)
+    top.legend(loc="best", fontsize=8)
+    names = ["x (m)", "y (m)", "z (m)", "roll (deg)", "pitch (deg)", "yaw (deg)"]
+    for k, name in enumerate(names):
+        ax = fig.add_subplot(grid[k % 3, 1 + k // 3])
+        for _label, T, c in tracks:
+            if k < 3:
+                v = T[:, k, 3]
+            else:
+                yaw, pitch, roll = np.unwrap(Rotation.from_matrix(T[:, :3, :3]).as_euler("YXZ"), axis=0).T * DEG
+                v = (roll, pitch, yaw)[k - 3]
+            ax.plot(v, "-", color=c, lw=1.6 if c == "k" else 1.0)
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+        if k % 3 == 2:
+            ax.set_xlabel("frame")
+        if k == 0:
+            ax.set_title("(b) pose components")
+    ax = fig.add_subplot(grid[:, 3])
+    for m in methods:
+        e = arrays[m]["ate_errors"].get(sequence)
+        if e is not None:
+            x, y = cdf(e)
+            ax.plot(x, 100 * y, "-", color=col[m], label=m)
+    ax.set(title="(c) CDF of the absolute error", xlabel="position error (m)", ylabel="frames (%)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -27,6 +27,7 @@ class SynthSpec:
     frames: int = 0  # 0 = the preset's
     size: str = ""  # HEIGHTxWIDTH, "" = the preset's
     sequences: list[str] = field(default_factory=list)  # [] = the preset's
+    every: int = 1  # keep every k-th rendered frame (the paper takes every 6th of its 30 Hz walking data)
 
 
 @dataclass
@@ -70,6 +71,7 @@ class Plan:
     seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     budget: Budget = field(default_factory=Budget)
     methods: list[Method] = field(default_factory=list)
+    table: str = "kitti"  # kitti: t_err / r_err per test sequence (Table I); path: ATE and RPE, for paths too short for 100 m segments
     paper_table: bool = False  # show the paper's Table I beside ours (the kitti plan only)
     compare: list[str] = field(default_factory=list)  # [A, B]: the report says how A's average t_err compares with B's
 
@@ -112,6 +114,8 @@ def load_plan(path: str | Path) -> Plan:
         problems.append("data.test is empty")
     if set(d.test) & set(d.train + d.val):
         problems.append(f"test sequences {sorted(set(d.test) & set(d.train + d.val))} also train or validate")
+    if plan.table not in ("kitti", "path"):
+        problems.append(f"table must be kitti or path, got {plan.table!r}")
     names = [slug(m.name) for m in plan.methods]
     if not names:
         problems.append("no methods")

@@ -22,6 +22,15 @@ PAPER_TABLE_I = {
 }
 
 
+# The columns of each table kind: (results key, label, digits).
+COLUMNS = {
+    "kitti": [("t_err_pct", "t_err (%)", 2), ("r_err_deg_per_m", "r_err (deg/m)", 4)],
+    "path": [("ate_rmse_m", "ATE (m)", 3), ("rpe_trans_rmse_m", "RPE (m/frame)", 4), ("rpe_rot_rmse_deg", "RPE (deg/frame)", 3)],
+}
+HEADLINE = {"kitti": ("t_err_pct", "average t_err", " %", "the paper reports CL-VO 27.5 % lower than DeepVO on KITTI"),
+            "path": ("ate_rmse_m", "average ATE", " m", "the paper's Fig. 8 shows CL-VO within 2 m of the truth all the time and DeepVO drifting further")}
+
+
 def cell(mean: float | None, std: float | None, digits: int) -> str:
     if mean is None:
         return "-"
@@ -36,13 +45,14 @@ def status(entry: dict) -> str:
     return f"{done} seed{'s' if done != 1 else ''}" + (f"; missing seeds {', '.join(map(str, missing))}" if missing else "")
 
 
-def table_i(results: dict, names: list[str], paper: bool) -> tuple[list[str], list[list[str]]]:
-    """Rows: test sequences and their average; a (t_err %, r_err deg/m) column pair per method,
-    mean ± sample sd over seeds."""
+def table_i(results: dict, names: list[str], paper: bool, table: str = "kitti") -> tuple[list[str], list[list[str]]]:
+    """Rows: test sequences and their average; the ``table`` kind's columns per method (Table I:
+    t_err %, r_err deg/m), mean ± sample sd over seeds."""
     test = results["data"]["test"]
+    cols = COLUMNS[table]
     head = ["seq"]
     for n in names:
-        head += [f"{n} t_err (%)", f"{n} r_err (deg/m)"]
+        head += [f"{n} {label}" for _, label, _ in cols]
     paper_cols = [p for p in PAPER_TABLE_I] if paper else []
     for p in paper_cols:
         head += [f"paper {p} t_err (%)", f"paper {p} r_err (deg/m)"]
@@ -52,10 +62,10 @@ def table_i(results: dict, names: list[str], paper: bool) -> tuple[list[str], li
         for n in names:
             e = results["methods"][n]
             if e["not_run"] or not e["seeds"]:
-                row += ["not run" if e["not_run"] else "missing", ""]
+                row += ["not run" if e["not_run"] else "missing"] + [""] * (len(cols) - 1)
                 continue
             mean, std = (e["mean"]["avg"], e["std"]["avg"]) if seq == "avg" else (e["mean"]["sequences"][seq], e["std"]["sequences"][seq])
-            row += [cell(mean["t_err_pct"], std["t_err_pct"], 2), cell(mean["r_err_deg_per_m"], std["r_err_deg_per_m"], 4)]
+            row += [cell(mean.get(k), std.get(k), digits) for k, _, digits in cols]
         for p in paper_cols:
             v = PAPER_TABLE_I[p].get(seq)
             row += [f"{v[0]:.2f}", f"{v[1]:.4f}"] if v else ["", ""]
@@ -63,31 +73,32 @@ def table_i(results: dict, names: list[str], paper: bool) -> tuple[list[str], li
     return head, rows
 
 
-def reading(results: dict, compare: list[str], budget_note: str) -> str:
+def reading(results: dict, compare: list[str], budget_note: str, table: str = "kitti") -> str:
     """A plain-words paragraph: the headline comparison with its seed spread, and the limits."""
     m = results["methods"]
+    key, what, unit, paper = HEADLINE[table]
     parts = []
     if len(compare) == 2 and all(c in m and m[c]["seeds"] for c in compare):
         a, b = compare
-        ta, tb = m[a]["mean"]["avg"]["t_err_pct"], m[b]["mean"]["avg"]["t_err_pct"]
-        sa, sb = m[a]["std"]["avg"]["t_err_pct"], m[b]["std"]["avg"]["t_err_pct"]
+        ta, tb = m[a]["mean"]["avg"].get(key), m[b]["mean"]["avg"].get(key)
+        sa, sb = m[a]["std"]["avg"].get(key), m[b]["std"]["avg"].get(key)
         if ta is not None and tb is not None:
             rel = (tb - ta) / tb * 100.0
             word = "lower" if rel > 0 else "higher"
             spread = ""
             if sa is not None and sb is not None:
                 separated = abs(ta - tb) > sa + sb
-                spread = (f" The seeds' spreads ({sa:.2f} and {sb:.2f} points) {'do not overlap' if separated else 'overlap'}: "
+                spread = (f" The seeds' spreads ({sa:.2f} and {sb:.2f}{unit}) {'do not overlap' if separated else 'overlap'}: "
                           f"{'the difference is larger than the seed-to-seed variation' if separated else 'this many seeds cannot tell the two apart'}.")
             else:
                 spread = " With one seed the spread is unknown, so this says nothing about which method is better."
-            parts.append(f"{a} has an average t_err of {ta:.2f} % against {tb:.2f} % for {b}, {abs(rel):.0f} % {word} "
-                         f"(the paper reports CL-VO 27.5 % lower than DeepVO on KITTI).{spread}")
-    refs = [(n, e) for n, e in m.items() if e.get("group") == "reference" and e["seeds"] and e["mean"]["avg"]["t_err_pct"] is not None]
-    learned = [(n, e) for n, e in m.items() if e.get("kind") == "learned" and e["seeds"] and e["mean"]["avg"]["t_err_pct"] is not None]
+            parts.append(f"{a} has an {what} of {ta:.2f}{unit} against {tb:.2f}{unit} for {b}, {abs(rel):.0f} % {word} "
+                         f"({paper}).{spread}")
+    refs = [(n, e) for n, e in m.items() if e.get("group") == "reference" and e["seeds"] and e["mean"]["avg"].get(key) is not None]
+    learned = [(n, e) for n, e in m.items() if e.get("kind") == "learned" and e["seeds"] and e["mean"]["avg"].get(key) is not None]
     for ref, r in refs:
-        below = [n for n, e in learned if e["mean"]["avg"]["t_err_pct"] < r["mean"]["avg"]["t_err_pct"]]
-        parts.append(f"Predicting the {ref} for every frame gives {r['mean']['avg']['t_err_pct']:.2f} %; "
+        below = [n for n, e in learned if e["mean"]["avg"][key] < r["mean"]["avg"][key]]
+        parts.append(f"Predicting the {ref} for every frame gives {r['mean']['avg'][key]:.2f}{unit}; "
                      + (f"of the learned rows, {', '.join(below)} {'is' if len(below) == 1 else 'are'} below it on average."
                         if below else "no learned row is below it on average: at this budget they have not learnt more than that."))
     if not results["data"]["real"]:

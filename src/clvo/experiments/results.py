@@ -19,6 +19,7 @@ from .plan import Plan
 from .runs import plan_runs
 
 KEYS = ("t_err_pct", "r_err_deg_per_100m", "r_err_deg_per_m")
+PATH_KEYS = ("ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg")  # for paths too short for the devkit (human motion)
 
 
 def git_commit() -> str:
@@ -55,9 +56,9 @@ def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
     seqs = {}
     for n in test:
         s = result["sequences"][n]
-        seqs[n] = {**{k: s[k] for k in KEYS}, "ate_rmse_m": s["ate_rmse_m"], "segments": s["segments"], "path_length_m": s["path_length_m"],
+        seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, "segments": s["segments"], "path_length_m": s["path_length_m"],
                    "trajectory": done["trajectories"][n], "ground_truth": done["ground_truth"][n]}
-    avg = {k: result["mean_of_sequences"][k] for k in KEYS}
+    avg = {k: result["mean_of_sequences"][k] for k in KEYS + PATH_KEYS}
     return {"sequences": seqs, "avg": avg, "pooled": {k: result["pooled"][k] for k in KEYS}, "protocol": protocol, "alignment": alignment,
             "wall_s": done.get("wall_s")}, arrays
 
@@ -92,7 +93,7 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
     methods, arrays = {}, {}
     for m in plan.methods:
         entry = {"kind": m.kind, "group": m.group, "curve": m.curve, "seeds": {}, "missing": [], "not_run": None}
-        fig = {"tracks": {}, "segments": [], "curves": {}}
+        fig = {"tracks": {}, "segments": [], "curves": {}, "ate_errors": {}}
         for r in (r for r in runs if r.method is m):
             if not r.finished():
                 if r.not_run_file.is_file():
@@ -105,15 +106,16 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
             fig["segments"] += [a["segments"] for a in arr.values()]
             if not fig["tracks"]:
                 fig["tracks"] = {n: (a["gt"], a["est"]) for n, a in arr.items()}
+                fig["ate_errors"] = {n: a["ate_errors"] for n, a in arr.items()}
             if m.kind == "learned":
                 fig["curves"][r.seed] = validation_curve(r.dir)
         seeds = list(entry["seeds"].values())
         mean, std = {"sequences": {}, "avg": {}}, {"sequences": {}, "avg": {}}
         for n in plan.data.test:
             mean["sequences"][n], std["sequences"][n] = {}, {}
-            for k in KEYS:
+            for k in KEYS + PATH_KEYS:
                 mean["sequences"][n][k], std["sequences"][n][k] = _stats([s["sequences"][n][k] for s in seeds])
-        for k in KEYS:
+        for k in KEYS + PATH_KEYS:
             mean["avg"][k], std["avg"][k] = _stats([s["avg"][k] for s in seeds])
         entry["mean"], entry["std"] = mean, std
         methods[m.name] = entry

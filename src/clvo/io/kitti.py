@@ -95,10 +95,11 @@ def read_kitti_times(path) -> np.ndarray:
     return t
 
 
-def write_kitti_times(path, stamps: np.ndarray) -> Path:
+def write_kitti_times(path, stamps: np.ndarray, fmt: str = "%.6e") -> Path:
+    """KITTI's own ``%e`` by default; ``fmt="%.9e"`` keeps sub-millisecond stamps of long recordings."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("".join(f"{t:.6e}\n" for t in stamps))
+    path.write_text("".join(fmt % t + "\n" for t in stamps))
     return path
 
 

@@ -71,6 +71,7 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
     if resume:
         keep_earlier_log(out / "csv")
         warnings.filterwarnings("ignore", message=r"Experiment logs directory .* exists and is not empty")  # the earlier log is kept aside
+        warnings.filterwarnings("ignore", message=r"Checkpoint directory .* exists and is not empty")  # resuming writes into it
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     module, (train_dl, val_dl) = build(cfg)
     save_config(cfg, out / "config.yaml")

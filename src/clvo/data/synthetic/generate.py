@@ -8,7 +8,7 @@
 
 import json
 import shutil
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -57,6 +57,22 @@ PRESETS = {
     "flow": SynthConfig(sequences=[f"{i:02d}" for i in range(8)], frames=400, motion="car-jitter", flow=True),
     "flow-walk": SynthConfig(sequences=[f"{i:02d}" for i in range(4)], frames=400, motion="walk-jitter", flow=True),
 }
+
+
+def preset_config(preset: str, sequences: list[str] | None = None, frames: int | None = None, **changes) -> SynthConfig:
+    """A preset with its sequences, frame counts and other fields changed. Named sequences of a
+    preset with per-sequence lengths (kitti-like) keep their own lengths unless ``frames`` is given."""
+    if preset not in PRESETS:
+        raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {preset!r}")
+    cfg = PRESETS[preset]
+    if sequences:
+        changes["sequences"] = list(sequences)
+        if isinstance(cfg.frames, list) and frames is None:
+            lengths = dict(zip(cfg.sequences, cfg.frames))
+            changes["frames"] = [lengths.get(s, cfg.frames[0]) for s in sequences]
+    if frames is not None:
+        changes["frames"] = frames  # 0: a replayed path's whole length
+    return replace(cfg, **changes)
 
 
 def sequence_seed(seed: int, index: int) -> int:
