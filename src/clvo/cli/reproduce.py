@@ -11,6 +11,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                        "interrupted ones.")
     p.add_argument("--plan", required=True, help="a plan file (configs/reproduce/synthetic.yaml, kitti.yaml, demo.yaml)")
     p.add_argument("--data", help="KITTI-layout root (default: the plan's; rendered first when the plan says how and it is missing)")
+    p.add_argument("--test-data", help="KITTI-layout root of the test sequences when they are another recording (the malaga plan: "
+                   "clvo convert --from malaga ...); default: the plan's data.test_root, else --data")
     p.add_argument("--out", help="output folder (default runs/reproduce/PLAN)")
     p.add_argument("--seeds", type=int, help="use this many seeds (the plan's first K, then the next integers)")
     p.add_argument("--budget", type=float, default=1.0, help="scale the plan's epochs per stage by this factor (default 1)")
@@ -31,7 +33,13 @@ def render_if_missing(plan, root: str) -> None:
     from ..data.synthetic.generate import generate_dataset, preset_config
     from .synth import parse_size
 
-    wanted = sorted(set(plan.data.train + plan.data.val + plan.data.test))
+    d = plan.data
+    if d.test_root:
+        absent = [n for n in d.test if not (Path(d.test_root) / "sequences" / n).is_dir()]
+        if absent:
+            raise FileNotFoundError(f"{d.test_root}: test sequences {' '.join(absent)} are missing; convert the recordings first "
+                                    f"(clvo convert --from malaga SRC --out {d.test_root} --sequence NN) or give --test-data")
+    wanted = sorted(set(d.train + d.val + ([] if d.test_root else d.test)))
     have = [n for n in wanted if (Path(root) / "poses" / f"{n}.txt").is_file()]
     if len(have) == len(wanted):
         return
@@ -91,11 +99,14 @@ def run(args) -> int:
     if args.budget <= 0:
         raise ValueError(f"--budget must be a positive factor, got {args.budget}")
     root = args.data or plan.data.root
+    if args.test_data:
+        plan.data.test_root = args.test_data
     out = Path(args.out or f"runs/reproduce/{plan.name}")
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"--out {out} is a file; give a folder")
     runs = plan_runs(plan, out, args.only)
-    common = ["--plan", str(plan_file), "--data", root, "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
+    common = ["--plan", str(plan_file), "--data", root, *(["--test-data", plan.data.test_root] if plan.data.test_root else []),
+              "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
     if args.print_commands:
         print(f"# first, once: {shlex.join(['clvo', 'reproduce', *common, '--prepare'])}")
         for r in runs:

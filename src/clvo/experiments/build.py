@@ -32,6 +32,8 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
         data = f"rendered by clvo synth (preset {synth.preset}, seed {synth.seed}) in {d['root']}"
     else:
         data = f"rendered data in {d['root']}"
+    if d.get("test_root"):
+        data += f"; the test sequences are another recording, {d['test_root']}, that no run trained or validated on"
     val = " ".join(d["val"]) + (f" + the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else "")
     sizes = sorted({f"{c['model']['name']} {c['model']['size']} at {c['model']['height']}x{c['model']['width']}" for c in cfgs})
     epochs = sorted({c["curriculum"]["max_epochs"] for c in cfgs})
@@ -83,6 +85,11 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
         blocks += [("h", "Table I: t_err (%) and r_err (deg/m) on the test sequences"),
                    ("p", "KITTI devkit errors over segments of 100-800 m, without any alignment (ORB-SLAM3: kitti-odom-eval after Sim(3), its "
                          "scale being arbitrary); mean ± sample standard deviation over seeds; avg is the mean of the sequences, as in the paper.")]
+    elif plan.table == "gps":
+        blocks += [("h", "Distances to GPS on the test sequences (no ground truth)"),
+                   ("p", "The test data have no ground truth: each estimate is aligned onto the GPS track (Sim(3), Umeyama on the positions "
+                         "associated by time, as clvo metrics --gps) and its distance to the GPS positions measured. GPS itself errs by metres, "
+                         "so these are distances to GPS, not errors; mean ± sample standard deviation over seeds.")]
     else:
         blocks += [("h", "Absolute and relative errors on the test sequences"),
                    ("p", "The paths are too short for the devkit's 100-800 m segments, so: ATE, the RMSE of the positions without any alignment "
@@ -103,6 +110,9 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
         (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png"), "Fig. 9: validation errors against epoch for the curriculum ablation"),
         (figures.alpha_sweep(sweep_points(plan, out, results), figdir / "fig2_alpha.png"), "Fig. 2: normalised first-stage errors against alpha"),
     ]
+    if plan.table == "gps":
+        figs.insert(0, (figures.over_gps(arrays, plan.data.test, figdir / "fig7_gps.png"),
+                        "Fig. 7: top views of every method (Sim(3) onto GPS) over the GPS track of each test sequence"))
     if plan.table == "path":
         figs.insert(0, (figures.pose_components(arrays, plan.data.test[0], figdir / "fig8_human.png"),
                         f"Fig. 8: sequence {plan.data.test[0]}: (a) top view, (b) the six pose components against frame, (c) CDF of the absolute error"))

@@ -1,7 +1,8 @@
 """The report's figures, from the arrays :func:`.results.collect` read back from the runs' files:
 Fig. 5 (top views against ground truth), Fig. 6 (errors against path length and speed),
-Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked) and
-Fig. 8 (one human-motion sequence: top view, pose components, CDF of the absolute error)."""
+Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked),
+Fig. 8 (one human-motion sequence: top view, pose components, CDF of the absolute error) and
+Fig. 7 (estimates over the GPS track, for data without ground truth)."""
 
 from pathlib import Path
 
@@ -203,6 +204,39 @@ def pose_components(arrays: dict, sequence: str, path: Path) -> Path | None:
     ax.set(title="(c) CDF of the absolute error", xlabel="position error (m)", ylabel="frames (%)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def over_gps(arrays: dict, sequences: list[str], path: Path) -> Path | None:
+    """Fig. 7 without the map: one panel per test sequence, every method's first finished seed
+    aligned (Sim(3)) onto the GPS track, east against north."""
+    methods = [m for m, a in arrays.items() if a.get("gps_tracks")]
+    if not methods:
+        return None
+    plt = _pyplot()
+    col = colours(list(arrays))
+    n = len(sequences)
+    cols = min(n, 3)
+    fig, axes = plt.subplots(-(-n // cols), cols, figsize=(max(5.2 * cols, 7.0), 5.0 * -(-n // cols)), squeeze=False)
+    for ax, name in zip(axes.flat, sequences):
+        have = [m for m in methods if name in arrays[m]["gps_tracks"]]
+        if have:
+            gps = arrays[have[0]]["gps_tracks"][name][0]
+            ax.plot(gps[:, 0], gps[:, 1], ".", color="0.35", ms=3, label="GPS (at the frame times)")
+            ax.plot(gps[0, 0], gps[0, 1], "ks", ms=6)
+        for m in have:
+            est = arrays[m]["gps_tracks"][name][1]
+            ax.plot(est[:, 0], est[:, 1], "-", color=col[m], lw=1.2, label=m)
+        ax.set(title=f"sequence {name}", xlabel="east (m)", ylabel="north (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    axes.flat[0].legend(loc="best", fontsize=8)
+    fig.suptitle("Estimates aligned onto GPS (compared with GPS, not ground truth)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -38,6 +38,10 @@ class PlanData:
     val: list[str] = field(default_factory=list)
     val_from_train: float = 0.0
     test: list[str] = field(default_factory=list)
+    # The test sequences' KITTI root when they are another recording (the paper's Malaga test: trained
+    # on KITTI, run without fine-tuning on Malaga converted by clvo convert); "" = root. Sequences
+    # there without poses/NN.txt are compared with their gps/NN.txt track instead.
+    test_root: str = ""
     synth: SynthSpec | None = None
 
 
@@ -71,7 +75,9 @@ class Plan:
     seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     budget: Budget = field(default_factory=Budget)
     methods: list[Method] = field(default_factory=list)
-    table: str = "kitti"  # kitti: t_err / r_err per test sequence (Table I); path: ATE and RPE, for paths too short for 100 m segments
+    # kitti: t_err / r_err per test sequence (Table I); path: ATE and RPE, for paths too short for
+    # 100 m segments (human motion); gps: distances to a GPS track, for data without ground truth (Malaga)
+    table: str = "kitti"
     paper_table: bool = False  # show the paper's Table I beside ours (the kitti plan only)
     compare: list[str] = field(default_factory=list)  # [A, B]: the report says how A's average t_err compares with B's
 
@@ -112,10 +118,10 @@ def load_plan(path: str | Path) -> Plan:
     problems = []
     if not d.test:
         problems.append("data.test is empty")
-    if set(d.test) & set(d.train + d.val):
+    if not d.test_root and set(d.test) & set(d.train + d.val):
         problems.append(f"test sequences {sorted(set(d.test) & set(d.train + d.val))} also train or validate")
-    if plan.table not in ("kitti", "path"):
-        problems.append(f"table must be kitti or path, got {plan.table!r}")
+    if plan.table not in ("kitti", "path", "gps"):
+        problems.append(f"table must be kitti, path or gps, got {plan.table!r}")
     names = [slug(m.name) for m in plan.methods]
     if not names:
         problems.append("no methods")

@@ -26,9 +26,12 @@ PAPER_TABLE_I = {
 COLUMNS = {
     "kitti": [("t_err_pct", "t_err (%)", 2), ("r_err_deg_per_m", "r_err (deg/m)", 4)],
     "path": [("ate_rmse_m", "ATE (m)", 3), ("rpe_trans_rmse_m", "RPE (m/frame)", 4), ("rpe_rot_rmse_deg", "RPE (deg/frame)", 3)],
+    "gps": [("gps_rmse_m", "RMSE to GPS (m)", 2), ("gps_median_m", "median to GPS (m)", 2), ("gps_scale", "Sim(3) scale", 3)],
 }
 HEADLINE = {"kitti": ("t_err_pct", "average t_err", " %", "the paper reports CL-VO 27.5 % lower than DeepVO on KITTI"),
-            "path": ("ate_rmse_m", "average ATE", " m", "the paper's Fig. 8 shows CL-VO within 2 m of the truth all the time and DeepVO drifting further")}
+            "path": ("ate_rmse_m", "average ATE", " m", "the paper's Fig. 8 shows CL-VO within 2 m of the truth all the time and DeepVO drifting further"),
+            "gps": ("gps_rmse_m", "average RMSE to GPS", " m",
+                    "the paper's Fig. 7 shows CL-VO near GPS and VISO2-S, and DeepVO and VISO2-M drifting further, without numbers")}
 
 
 def cell(mean: float | None, std: float | None, digits: int) -> str:

@@ -20,6 +20,7 @@ from .runs import plan_runs
 
 KEYS = ("t_err_pct", "r_err_deg_per_100m", "r_err_deg_per_m")
 PATH_KEYS = ("ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg")  # for paths too short for the devkit (human motion)
+GPS_KEYS = ("gps_rmse_m", "gps_median_m", "gps_max_m", "gps_scale")  # for data without ground truth (Malaga)
 
 
 def git_commit() -> str:
@@ -49,18 +50,43 @@ def versions() -> dict:
 
 
 def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
-    """({"sequences": {NN: metrics + file paths}, "avg": ...}, arrays for figures) of one run."""
+    """({"sequences": {NN: metrics + file paths}, "avg": ...}, arrays for figures) of one run.
+    Sequences without ground truth are compared with their GPS track (as ``clvo metrics --gps``)."""
     protocol, alignment = done.get("protocol", "devkit"), done.get("alignment", "none")
-    pairs = [load_pair(n, Path(done["ground_truth"][n]), Path(done["trajectories"][n]), "kitti", "kitti", protocol) for n in test]
-    result, arrays = evaluate_sequences(pairs, protocol, alignment)
-    seqs = {}
-    for n in test:
-        s = result["sequences"][n]
-        seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, "segments": s["segments"], "path_length_m": s["path_length_m"],
-                   "trajectory": done["trajectories"][n], "ground_truth": done["ground_truth"][n]}
-    avg = {k: result["mean_of_sequences"][k] for k in KEYS + PATH_KEYS}
-    return {"sequences": seqs, "avg": avg, "pooled": {k: result["pooled"][k] for k in KEYS}, "protocol": protocol, "alignment": alignment,
-            "wall_s": done.get("wall_s")}, arrays
+    gps = done.get("gps", {})
+    with_gt = [n for n in test if n not in gps]
+    seqs, arrays = {}, {}
+    avg = {k: None for k in KEYS + PATH_KEYS}
+    pooled = {k: None for k in KEYS}
+    if with_gt:
+        pairs = [load_pair(n, Path(done["ground_truth"][n]), Path(done["trajectories"][n]), "kitti", "kitti", protocol) for n in with_gt]
+        result, arrays = evaluate_sequences(pairs, protocol, alignment)
+        for n in with_gt:
+            s = result["sequences"][n]
+            seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, "segments": s["segments"], "path_length_m": s["path_length_m"],
+                       "trajectory": done["trajectories"][n], "ground_truth": done["ground_truth"][n]}
+        avg = {k: result["mean_of_sequences"][k] for k in KEYS + PATH_KEYS}
+        pooled = {k: result["pooled"][k] for k in KEYS}
+    for n in (n for n in test if n in gps):
+        cmp = gps_comparison(done["trajectories"][n], done["times"][n], gps[n])
+        s = cmp.summary()
+        seqs[n] = {**{k: None for k in KEYS + PATH_KEYS}, "gps_rmse_m": s["rmse_m"], "gps_median_m": s["median_m"], "gps_max_m": s["max_m"],
+                   "gps_scale": s["scale"], "gps_positions": s["positions"], "trajectory": done["trajectories"][n], "ground_truth": None,
+                   "gps": gps[n], "times": done["times"][n]}
+        arrays[n] = {"gps": cmp.gps, "aligned": cmp.aligned}
+    if gps:
+        for k in GPS_KEYS:
+            avg[k] = float(np.mean([seqs[n][k] for n in gps if n in test]))
+    return {"sequences": seqs, "avg": avg, "pooled": pooled, "protocol": protocol, "alignment": alignment, "wall_s": done.get("wall_s")}, arrays
+
+
+def gps_comparison(trajectory: str, times: str, gps: str):
+    """What ``clvo metrics --gps GPS --est TRAJECTORY --times TIMES`` computes (Sim(3) onto the track)."""
+    from ..cli.metrics import read_gps_track
+    from ..evaluation.gps import compare_with_gps
+    from ..io import read_kitti_poses, read_kitti_times
+
+    return compare_with_gps(read_kitti_poses(trajectory).positions, read_kitti_times(times), read_gps_track(gps), "7dof")
 
 
 def _stats(values: list) -> tuple[float | None, float | None]:
@@ -93,7 +119,7 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
     methods, arrays = {}, {}
     for m in plan.methods:
         entry = {"kind": m.kind, "group": m.group, "curve": m.curve, "seeds": {}, "missing": [], "not_run": None}
-        fig = {"tracks": {}, "segments": [], "curves": {}, "ate_errors": {}}
+        fig = {"tracks": {}, "segments": [], "curves": {}, "ate_errors": {}, "gps_tracks": {}}
         for r in (r for r in runs if r.method is m):
             if not r.finished():
                 if r.not_run_file.is_file():
@@ -103,26 +129,27 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
                 continue
             res, arr = evaluate_run(json.loads(r.done_file.read_text()), plan.data.test)
             entry["seeds"][str(r.seed)] = res
-            fig["segments"] += [a["segments"] for a in arr.values()]
-            if not fig["tracks"]:
-                fig["tracks"] = {n: (a["gt"], a["est"]) for n, a in arr.items()}
-                fig["ate_errors"] = {n: a["ate_errors"] for n, a in arr.items()}
+            fig["segments"] += [a["segments"] for a in arr.values() if "segments" in a]
+            if not fig["tracks"] and not fig["gps_tracks"]:
+                fig["tracks"] = {n: (a["gt"], a["est"]) for n, a in arr.items() if "gt" in a}
+                fig["ate_errors"] = {n: a["ate_errors"] for n, a in arr.items() if "gt" in a}
+                fig["gps_tracks"] = {n: (a["gps"], a["aligned"]) for n, a in arr.items() if "gps" in a}
             if m.kind == "learned":
                 fig["curves"][r.seed] = validation_curve(r.dir)
         seeds = list(entry["seeds"].values())
         mean, std = {"sequences": {}, "avg": {}}, {"sequences": {}, "avg": {}}
         for n in plan.data.test:
             mean["sequences"][n], std["sequences"][n] = {}, {}
-            for k in KEYS + PATH_KEYS:
-                mean["sequences"][n][k], std["sequences"][n][k] = _stats([s["sequences"][n][k] for s in seeds])
-        for k in KEYS + PATH_KEYS:
-            mean["avg"][k], std["avg"][k] = _stats([s["avg"][k] for s in seeds])
+            for k in KEYS + PATH_KEYS + GPS_KEYS:
+                mean["sequences"][n][k], std["sequences"][n][k] = _stats([s["sequences"][n].get(k) for s in seeds])
+        for k in KEYS + PATH_KEYS + GPS_KEYS:
+            mean["avg"][k], std["avg"][k] = _stats([s["avg"].get(k) for s in seeds])
         entry["mean"], entry["std"] = mean, std
         methods[m.name] = entry
         fig["segments"] = SegmentErrors.concatenate(fig["segments"]) if fig["segments"] else None
         arrays[m.name] = fig
     results = {"plan": plan.name, "commit": git_commit(), "versions": versions(), "seeds": list(plan.seeds),
                "data": {"root": root or plan.data.root, "real": plan.data.real, "train": plan.data.train, "val": plan.data.val,
-                        "val_from_train": plan.data.val_from_train, "test": plan.data.test},
+                        "val_from_train": plan.data.val_from_train, "test": plan.data.test, "test_root": plan.data.test_root or None},
                "methods": methods}
     return results, arrays

@@ -84,6 +84,23 @@ def train_overrides(plan: Plan, run: Run, root: str, factor: float, progress: bo
             f"curriculum.max_epochs={plan.budget.scaled(factor)}", f"seed={run.seed}", f"out={run.dir}", f"progress={str(progress).lower()}"]
 
 
+def reference_files(test_root: str, names) -> dict[str, dict[str, str]]:
+    """What each test sequence is measured against: ``poses/NN.txt`` (ground truth), else
+    ``gps/NN.txt`` with the sequence's ``times.txt`` (data without ground truth)."""
+    root = Path(test_root)
+    out = {"ground_truth": {}, "gps": {}, "times": {}}
+    for n in names:
+        gt, gps = root / "poses" / f"{n}.txt", root / "gps" / f"{n}.txt"
+        if gt.is_file():
+            out["ground_truth"][n] = str(gt.resolve())
+        elif gps.is_file():
+            out["gps"][n] = str(gps.resolve())
+            out["times"][n] = str((root / "sequences" / n / "times.txt").resolve())
+        else:
+            raise FileNotFoundError(f"{root}: sequence {n} has neither poses/{n}.txt (ground truth) nor gps/{n}.txt to be measured against")
+    return out
+
+
 def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True) -> str:
     """Run (or finish) one run; returns ``done``, ``skipped`` or ``not run: REASON``. A run that
     another process is executing (``--print-commands`` lines started twice) is refused."""
@@ -123,24 +140,24 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         return "skipped"
     t0 = time.time()
     kind, wall = run.method.kind, None
+    test_root = plan.data.test_root or root
     if kind == "orbslam3":
         reason = orbslam3_missing()
         if reason:
             run.not_run_file.write_text(json.dumps({"reason": reason}) + "\n")
             return f"not run: {reason}"
-        files = _orbslam3(plan, run, root)
+        files = _orbslam3(plan, run, test_root)
     elif kind == "learned":
         files, wall = _learned(plan, plan_file, run, root, factor, progress)
     elif kind == "mean-motion":
         files = _mean_motion(plan, run, root)
     else:
-        files = _classical(plan, run, root, progress)
+        files = _classical(plan, run, test_root, progress)
     run.not_run_file.unlink(missing_ok=True)
     protocol, alignment = ("kitti-odom-eval", "7dof") if kind == "orbslam3" else ("devkit", "none")
     done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
             "wall_s": round(time.time() - t0 if wall is None else wall, 1),
-            "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()},
-            "ground_truth": {n: str((Path(root) / "poses" / f"{n}.txt").resolve()) for n in files}}
+            "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()}, **reference_files(test_root, files)}
     tmp = run.done_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(done, indent=2) + "\n")
     tmp.replace(run.done_file)
@@ -161,7 +178,7 @@ def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         train(cfg, resume=(run.dir / "checkpoints" / "last.ckpt").is_file())
         trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1)}) + "\n")
     t0 = time.time()
-    files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", root, plan.data.test, run.dir / "test", progress=progress)
+    files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", plan.data.test_root or root, plan.data.test, run.dir / "test", progress=progress)
     return files, json.loads(trained.read_text())["train_wall_s"] + time.time() - t0
 
 
@@ -179,7 +196,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     H, W = cfg["model"]["height"], cfg["model"]["width"]
     files = {}
     for name in names:
-        seq = find_sequence(root, name, camera)
+        seq = find_sequence(root, name, camera, need_poses=False)
         frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
     return files
@@ -214,7 +231,7 @@ def _mean_motion(plan: Plan, run: Run, root: str) -> dict[str, Path]:
     mean = np.concatenate(rel).astype(np.float64).mean(0)
     files = {}
     for name in plan.data.test:
-        n = len(find_sequence(root, name).images)
+        n = len(find_sequence(plan.data.test_root or root, name, need_poses=False).images)
         files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(np.tile(mean, (n - 1, 1))))
     (run.dir / "mean_motion.txt").write_text(" ".join(f"{v:.9g}" for v in mean) + "  # tx ty tz rx ry rz per frame\n")
     return files
