@@ -63,3 +63,23 @@ def test_infer_errors_are_clear(checkpoint, tmp_path, capsys):
     assert "no such checkpoint" in capsys.readouterr().err
     assert main(["infer", "--checkpoint", str(checkpoint / "m.ckpt"), "--images", str(tmp_path), "--out", str(tmp_path / "x.txt")]) == 2
     assert "holds no .png or .jpg images" in capsys.readouterr().err
+
+
+def test_infer_from_a_tum_folder_writes_its_time_stamps(checkpoint, tmp_path):
+    """``--from tum``: the frames of rgb.txt, stamped with its times (ground truth not needed)."""
+    d = checkpoint
+    folder = tmp_path / "rgbd_dataset_freiburg3_walk"
+    (folder / "rgb").mkdir(parents=True)
+    frames = sorted((d / "root" / "sequences" / "00" / "image_2").glob("*.png"))
+    stamps = 1305031102.0 + np.cumsum(np.full(len(frames), 1 / 30))
+    lines = []
+    for t, f in zip(stamps, frames):
+        (folder / "rgb" / f"{t:.6f}.png").write_bytes(f.read_bytes())
+        lines.append(f"{t:.6f} rgb/{t:.6f}.png")
+    (folder / "rgb.txt").write_text("# timestamp filename\n" + "\n".join(lines) + "\n")
+    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--from", "tum", str(folder), "--out", str(tmp_path / "t.txt"), "--format", "tum"]) == 0
+    traj = read_tum(tmp_path / "t.txt")
+    np.testing.assert_allclose(traj.stamps, np.round(stamps, 6), atol=1e-6)
+    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--images", str(d / "root" / "sequences" / "00" / "image_2"), "--out",
+                 str(tmp_path / "i.txt"), "--format", "tum"]) == 0
+    np.testing.assert_allclose(traj.poses, read_tum(tmp_path / "i.txt").poses, atol=1e-9)  # the same pixels give the same poses

@@ -75,3 +75,16 @@ def test_missing_test_recording_says_to_convert_it(tmp_path, capsys):
     assert main(["reproduce", "--plan", str(plan), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "clvo convert --from malaga" in err and "03" in err
+
+
+def test_baseline_runs_on_the_malaga_layout_directly(transferred, tmp_path, capsys):
+    """``clvo baseline stereo --from malaga``: the same recording without converting it first (cropped
+    to KITTI's aspect as the reader says), close to GPS as the reproduced row."""
+    d, results = transferred
+    tree = d / "malaga-urban-dataset-extract-03"
+    assert main(["baseline", "stereo", "--from", "malaga", str(tree), "--name", "03", "--out", str(tmp_path)]) == 0
+    row = results["methods"]["VISO2-S-like"]["seeds"]["0"]["sequences"]["03"]
+    assert main(["metrics", "--gps", row["gps"], "--est", str(tmp_path / "03.txt"), "--times", row["times"], "--out", str(tmp_path / "m"),
+                 "--no-plots"]) == 0
+    direct = json.loads((tmp_path / "m" / "gps_metrics.json").read_text())["03"]["rmse_m"]
+    assert direct == pytest.approx(row["gps_rmse_m"], abs=0.1)

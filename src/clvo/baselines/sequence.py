@@ -1,5 +1,6 @@
-"""A classical baseline on one KITTI-layout sequence: frames, calibration and stereo baseline read
-from the sequence folder, one call for ``clvo baseline`` and ``clvo reproduce`` alike."""
+"""A classical baseline on one recording (a KITTI-layout sequence, or anything a reader returns):
+frames, calibration and stereo baseline from it, one call for ``clvo baseline`` and ``clvo
+reproduce`` alike."""
 
 import csv
 from pathlib import Path
@@ -10,43 +11,36 @@ from .mono import MonoConfig, MonoVO
 from .stereo import StereoVO
 
 
-def grey_frames(files):
-    import cv2
-
-    from ..io import FormatError
-
-    for f in files:
-        img = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
-        if img is None:
-            raise FormatError(f, None, "cannot be decoded as an image")
-        yield img
-
-
 def run_baseline(method: str, root: str | Path, name: str, camera_height: float = 1.65, scale: str = "height",
                  progress: bool = False) -> tuple[np.ndarray, list[dict]]:
     """(N, 4, 4) camera-to-world poses and the per-frame log of ``mono`` (VISO2-M-like, metric
     scale from the camera height; ``scale="gt"`` takes it from the ground truth, for diagnosis)
-    or ``stereo`` (VISO2-S-like) on sequence ``name`` of ``root``."""
-    from ..data.kitti import find_sequence, image_files
-    from ..io import FormatError, read_kitti_calib
+    or ``stereo`` (VISO2-S-like) on sequence ``name`` of the KITTI-layout ``root``."""
+    from ..data.readers import read_kitti
 
-    seq_dir = Path(root) / "sequences" / name
-    left_cam = "image_2" if (seq_dir / "image_2").is_dir() else "image_0"
-    files = find_sequence(root, name, left_cam, need_poses=scale == "gt" and method == "mono")
-    calib = read_kitti_calib(seq_dir / "calib.txt")
-    P = calib.get("P2" if left_cam == "image_2" else "P0")
-    K = P[:, :3]
+    rec = read_kitti(root, name, need_poses=scale == "gt" and method == "mono")
+    return run_on_recording(method, rec, camera_height, scale, progress)
+
+
+def run_on_recording(method: str, rec, camera_height: float = 1.65, scale: str = "height", progress: bool = False) -> tuple[np.ndarray, list[dict]]:
+    """The same on any :class:`clvo.data.recording.Recording` (undistorted and cropped as it says)."""
+    from ..data.convert import FramePipeline
+    from ..io import FormatError
+
+    left = FramePipeline(rec.camera, rec.crop)
+    K = left.camera.K
     if method == "mono":
-        return MonoVO(K, MonoConfig(camera_height=camera_height, scale_mode=scale)).run(grey_frames(files.images), files.poses, progress=progress)
+        if scale == "gt" and rec.poses is None:
+            raise FormatError(rec.source, None, "has no ground truth to take the scale from (--scale gt)")
+        return MonoVO(K, MonoConfig(camera_height=camera_height, scale_mode=scale)).run(left.grey(rec.frames), rec.poses, progress=progress)
     if method != "stereo":
         raise ValueError(f"baseline must be mono or stereo, got {method!r}")
-    right_cam = "image_3" if left_cam == "image_2" else "image_1"
-    right_P = calib.get("P3" if left_cam == "image_2" else "P1")
-    if right_P is None or not (seq_dir / right_cam).is_dir():
-        raise FormatError(seq_dir, None, f"stereo needs {right_cam}/ and its projection matrix in calib.txt (render with clvo synth --stereo)")
-    baseline = (P[0, 3] - right_P[0, 3]) / right_P[0, 0]
-    right = image_files(seq_dir / right_cam)
-    return StereoVO(K, baseline).run(zip(grey_frames(files.images), grey_frames(right)), progress=progress)
+    if rec.right is None or rec.baseline is None:
+        left_cam = Path(rec.frames.paths[0]).parent.name if hasattr(rec.frames, "paths") else ""
+        right = {"image_0": "image_1/", "image_2": "image_3/"}.get(left_cam, "a rectified right camera")
+        raise FormatError(rec.source, None, f"stereo needs {right} beside its {left_cam or 'left camera'} with as many images, and the right "
+                          "camera's projection in calib.txt (render with clvo synth --stereo)")
+    return StereoVO(K, rec.baseline).run(zip(left.grey(rec.frames), left.grey(rec.right)), progress=progress)
 
 
 def write_log(path: str | Path, log: list[dict]) -> Path:

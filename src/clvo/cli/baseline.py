@@ -1,7 +1,9 @@
-"""``clvo baseline mono|stereo``: classical VO on KITTI-layout sequences, written as KITTI
-trajectories with a per-frame log."""
+"""``clvo baseline mono|stereo``: classical VO on KITTI-layout sequences (or on one recording of
+any layout, ``--from FORMAT SRC``), written as KITTI trajectories with a per-frame log."""
 
 import argparse
+
+from .sources import add_source_options, read_source
 
 HELP = "run a classical VO baseline (VISO2-M-like mono with camera-height scale, or VISO2-S-like stereo)"
 
@@ -9,24 +11,36 @@ HELP = "run a classical VO baseline (VISO2-M-like mono with camera-height scale,
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("baseline", help=HELP, description=HELP)
     p.add_argument("method", choices=["mono", "stereo"])
-    p.add_argument("--data", required=True, help="KITTI-layout root")
-    p.add_argument("--sequences", nargs="+", required=True)
-    p.add_argument("--out", required=True)
+    p.add_argument("--data", help="KITTI-layout root (or name one recording of any layout with --from FORMAT SRC)")
+    p.add_argument("--sequences", nargs="+", help="sequences of --data")
+    p.add_argument("--out", required=True, help="folder for NN.txt and NN_log.csv")
     p.add_argument("--camera-height", type=float, default=1.65, help="metres above the road (mono scale)")
     p.add_argument("--scale", default="height", choices=["height", "gt"], help="mono scale: camera height, or ground truth (diagnosis only)")
+    p.add_argument("--name", default="00", help="with --from: the name of the written trajectory")
+    add_source_options(p, required=False)
     return p
 
 
 def run(args) -> int:
     from pathlib import Path
 
-    from ..baselines.sequence import flagged_frames, run_baseline, write_log
+    from ..baselines.sequence import flagged_frames, run_baseline, run_on_recording, write_log
     from ..io import write_kitti_poses
 
+    if bool(args.data) == bool(args.recording):
+        raise ValueError("give either --data ROOT --sequences NN ... (KITTI layout) or --from FORMAT SRC (one recording)")
+    if args.data and not args.sequences:
+        raise ValueError("--data needs --sequences NN ...")
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"--out {out} is a file; give a folder")
     out.mkdir(parents=True, exist_ok=True)
-    for name in args.sequences:
-        poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=True)
+    jobs = [(n, None) for n in args.sequences] if args.data else [(args.name, read_source(args))]
+    for name, rec in jobs:
+        if rec is None:
+            poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=True)
+        else:
+            poses, log = run_on_recording(args.method, rec, args.camera_height, args.scale, progress=True)
         write_kitti_poses(out / f"{name}.txt", poses)
         write_log(out / f"{name}_log.csv", log)
         label = " (scale from ground truth: diagnosis only)" if args.scale == "gt" and args.method == "mono" else ""

@@ -3,104 +3,28 @@ KITTI layout that every other command reads."""
 
 import argparse
 
+from .sources import add_source_options, read_source
+
 HELP = "convert a recording (kitti, tum, euroc, malaga, mocap, folder, video) into a KITTI-layout sequence"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    from ..data.readers import READERS
-
     p = sub.add_parser("convert", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--from", dest="source", required=True, choices=READERS, help="layout of SRC")
-    p.add_argument("src", metavar="SRC", help="kitti: ROOT/sequences/NN; tum: rgbd_dataset_* folder; euroc: the folder holding mav0; "
-                   "malaga: malaga-urban-dataset-extract-NN; mocap, folder: an image folder (or a video for mocap); video: the file")
+    add_source_options(p, required=True)
     p.add_argument("--to", default="kitti", choices=["kitti"], help="layout to write")
     p.add_argument("--out", required=True, help="KITTI root to write into (sequences/NN/..., poses/NN.txt)")
     p.add_argument("--sequence", default="00", help="name of the written sequence")
-    p.add_argument("--every", type=int, default=1, help="keep every K-th frame (the paper takes every 6th of its 30 Hz walking data)")
     p.add_argument("--size", help="resample the written images to HEIGHTxWIDTH (intrinsics follow)")
-    p.add_argument("--crop", help="centred crop HEIGHTxWIDTH before --size; 'kitti' for KITTI's aspect (Malaga's default), 'none'")
-    p.add_argument("--camera", help="kitti: image_0 or image_2; euroc: cam0 or cam1; tum: fr1, fr2 or fr3 (default: from the folder name)")
-    p.add_argument("--intrinsics", nargs=4, type=float, metavar=("FX", "FY", "CX", "CY"), help="folder, video, mocap: pinhole intrinsics")
-    p.add_argument("--fov", type=float, help="folder, video, mocap: horizontal field of view in degrees, when the intrinsics are unknown")
-    p.add_argument("--distortion", nargs="+", type=float, metavar="K", help="folder, video, mocap: OpenCV distortion k1 k2 p1 p2 [k3]; images are undistorted")
-    p.add_argument("--times", help="folder, mocap: a file of frame time stamps in seconds, one a line")
-    p.add_argument("--fps", type=float, help="folder, video, mocap: frame rate, when neither --times nor numeric file names give the times")
-    p.add_argument("--mocap", help="mocap: the motion-capture CSV (time, position, quaternion)")
-    p.add_argument("--columns", default="", help="mocap: column names, e.g. time=t,qw=rw,time_scale=1e-9 (defaults time,x,y,z,qx,qy,qz,qw)")
-    p.add_argument("--body-to-camera", help="mocap: file with the 4x4 (or 3x4) camera-to-body transform T_BC of the rig")
-    p.add_argument("--max-gap", type=float, default=0.05, help="longest ground-truth gap (s) a frame time may be interpolated across")
     p.add_argument("--overwrite", action="store_true", help="replace an existing sequence of that name")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
 
-def read_matrix(path) -> "object":
-    import numpy as np
-
-    from ..io import FormatError
-    from ..io._table import parse_table
-
-    values, _ = parse_table(path, (), min_columns=1)
-    m = values.ravel()
-    if m.size not in (12, 16):
-        raise FormatError(path, None, f"holds {m.size} numbers; a transform is 12 (3x4) or 16 (4x4)")
-    T = np.eye(4)
-    T[: m.size // 4] = m.reshape(-1, 4)
-    return T
-
-
-def read_source(args):
-    from pathlib import Path
-
-    import numpy as np
-
-    from ..data import readers
-    from ..io import FormatError
-
-    src = Path(args.src)
-    if not src.exists():
-        raise FormatError(src, None, "no such file or folder")
-    K = None
-    if args.intrinsics:
-        fx, fy, cx, cy = args.intrinsics
-        K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1.0]])
-    optics = dict(K=K, fov=args.fov, distortion=args.distortion)
-    if args.source == "kitti":
-        return readers.read_kitti(src.parent.parent, src.name, args.camera or "auto")
-    if args.source == "tum":
-        return readers.read_tum_rgbd(src, args.camera, args.max_gap)
-    if args.source == "euroc":
-        return readers.read_euroc(src, args.camera or "cam0", args.max_gap)
-    if args.source == "malaga":
-        return readers.read_malaga(src, crop_to_kitti=args.crop in (None, "kitti"))
-    if args.source == "video":
-        return readers.read_video(src, fps=args.fps, **optics)
-    frames = readers.read_video(src, fps=args.fps, **optics) if src.is_file() else readers.read_image_folder(src, times=args.times, fps=args.fps, **optics)
-    if args.source == "folder":
-        return frames
-    if not args.mocap:
-        raise ValueError("--from mocap needs --mocap CSV (the motion-capture poses)")
-    T_BC = read_matrix(args.body_to_camera) if args.body_to_camera else None
-    return readers.read_mocap(frames, args.mocap, T_BC, readers.MocapColumns.parse(args.columns), args.max_gap)
-
-
 def run(args) -> int:
     from ..data.convert import parse_size, write_kitti_sequence
-    from ..data.readers.malaga import kitti_crop
 
-    if args.every < 1:
-        raise ValueError(f"--every must be a positive whole number, got {args.every}")
     size = parse_size(args.size) if args.size else None
     rec = read_source(args)
-    if args.crop == "none":
-        rec.crop = None
-    elif args.crop == "kitti":
-        rec.crop = kitti_crop(rec.camera.size)
-    elif args.crop:
-        ch, cw = parse_size(args.crop)
-        h, w = rec.camera.size
-        rec.crop = ((h - ch) // 2, (w - cw) // 2, (ch, cw))
-    rec = rec.every(args.every) if args.every > 1 else rec
     info = write_kitti_sequence(rec, args.out, args.sequence, size, progress=not args.no_progress, overwrite=args.overwrite)
     for note in info["notes"]:
         print(note)

@@ -1,6 +1,8 @@
-"""``clvo infer``: stream a folder of images or a video through a trained model."""
+"""``clvo infer``: stream a folder of images, a video or a recording of any layout through a trained model."""
 
 import argparse
+
+from .sources import add_source_options, read_source
 
 HELP = "estimate the trajectory of an image folder or a video with a trained model"
 
@@ -8,41 +10,30 @@ HELP = "estimate the trajectory of an image folder or a video with a trained mod
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)")
     p.add_argument("--checkpoint", required=True)
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--images", help="folder of .png/.jpg frames, in name order")
-    src.add_argument("--video", help="a video file OpenCV can read")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
+    src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
     p.add_argument("--out", required=True, help="trajectory file to write")
-    p.add_argument("--format", default="kitti", choices=["kitti", "tum"])
-    p.add_argument("--fps", type=float, default=10.0, help="frame rate for TUM time stamps of an image folder")
+    p.add_argument("--format", default="kitti", choices=["kitti", "tum"], help="KITTI poses, or TUM lines with the frames' time stamps")
+    add_source_options(p, required=False)
+    p.set_defaults(fps=None)
     return p
 
 
 def frames_from(args, H: int, W: int):
-    """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time."""
-    from pathlib import Path
+    """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time, undistorted and cropped as the
+    recording says."""
+    from ..data.cache import model_input
+    from ..data.convert import FramePipeline
 
-    import cv2
-
-    from ..data.cache import load_frame
-    from ..data.kitti import image_files
-
-    if args.images:
-        for i, f in enumerate(image_files(Path(args.images))):
-            yield i / args.fps, load_frame(f, H, W)
-        return
-    cap = cv2.VideoCapture(args.video)
-    if not cap.isOpened():
-        from ..io import FormatError
-
-        raise FormatError(args.video, None, "cannot be opened as a video")
-    fps = cap.get(cv2.CAP_PROP_FPS) or args.fps
-    i = 0
-    while True:
-        ok, img = cap.read()
-        if not ok:
-            break
-        yield i / fps, cv2.resize(img, (W, H), interpolation=cv2.INTER_AREA)[..., ::-1]
-        i += 1
+    if args.images or args.video:
+        args.recording = ["folder", args.images] if args.images else ["video", args.video]
+        if args.images and args.fps is None and args.times is None:
+            args.fps = 10.0
+    rec = read_source(args, fov_default=60.0)
+    pipe = FramePipeline(rec.camera, rec.crop)
+    for stamp, (name, img) in zip(rec.stamps, rec.frames.frames()):
+        yield float(stamp), model_input(pipe(name, img), H, W)
 
 
 def run(args) -> int:

@@ -28,6 +28,15 @@ def load_frame(path: Path, height: int, width: int) -> np.ndarray:
         from ..io import FormatError
 
         raise FormatError(path, None, "cannot be decoded as an image")
+    return model_input(img, height, width)
+
+
+def model_input(img: np.ndarray, height: int, width: int) -> np.ndarray:
+    """A decoded BGR (or grey) image as the models see it: (H, W, 3) uint8 RGB, area-resampled."""
+    import cv2
+
+    if img.ndim == 2:
+        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
     if img.shape[:2] != (height, width):
         img = cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
     return img[..., ::-1]

@@ -5,6 +5,7 @@ from the first frame, as KITTI's), ``gps/NN.txt`` (``t east north up``) and ``co
 
 import json
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,28 @@ class FramePipeline:
             cam = cam.cropped(top, left, (ch, cw))
         self.size = size
         self.camera = cam.resized(size) if size is not None else cam
+
+    @property
+    def identity(self) -> bool:
+        return self.maps is None and self.crop is None and self.size is None
+
+    def grey(self, frames) -> Iterator[np.ndarray]:
+        """The frames through the pipeline as uint8 grey images (files decoded straight to grey
+        where nothing is to be done to them, as a KITTI ``image_0`` reader would)."""
+        import cv2
+
+        from .recording import ImageFiles
+
+        if self.identity and isinstance(frames, ImageFiles):
+            for p in frames.paths:
+                img = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+                if img is None:
+                    raise FormatError(p, None, "cannot be decoded as an image")
+                yield img
+            return
+        for name, img in frames.frames():
+            img = self(name, img)
+            yield img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
 
     def __call__(self, name: str, img: np.ndarray) -> np.ndarray:
         import cv2
