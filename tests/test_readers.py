@@ -375,3 +375,46 @@ def test_convert_refuses_to_overwrite(tmp_path, capsys):
 def test_euroc_csv_reader_agrees_with_the_reader():
     traj = read_euroc_csv(shared("tum_euroc", "V102_groundtruth.csv"))
     assert traj.stamps[0] == pytest.approx(1403715524.907143168)
+
+
+def test_convert_from_mocap_on_the_command_line(tmp_path):
+    frames_dir = tmp_path / "helmet"
+    frames_dir.mkdir()
+    for i in range(6):
+        cv2.imwrite(str(frames_dir / f"f{i:03d}.png"), textured(32, 48, seed=i))
+    (tmp_path / "times.txt").write_text("".join(f"{0.2 * i:.3f}\n" for i in range(6)))
+    (tmp_path / "m.csv").write_text("time,x,y,z,qx,qy,qz,qw\n" + "".join(f"{0.1 * k:.2f},{0.1 * k},0,0,0,0,0,1\n" for k in range(-1, 13)))
+    (tmp_path / "T_BC.txt").write_text("0 0 1 0.1\n-1 0 0 0\n0 -1 0 0.2\n0 0 0 1\n")
+    out = tmp_path / "k"
+    assert main(["convert", "--from", "mocap", str(frames_dir), "--mocap", str(tmp_path / "m.csv"), "--times", str(tmp_path / "times.txt"),
+                 "--body-to-camera", str(tmp_path / "T_BC.txt"), "--fov", "90", "--every", "2", "--max-gap", "0.15", "--out", str(out), "--no-progress"]) == 0
+    poses = read_kitti_poses(out / "poses" / "00.txt").poses
+    assert len(poses) == 3
+    # the body moves 1 m/s along its x axis, which is the camera's z (forward); 0.4 s between kept frames
+    np.testing.assert_allclose(poses[:, :3, 3], [[0, 0, 0], [0, 0, 0.4], [0, 0, 0.8]], atol=1e-9)
+    np.testing.assert_allclose(poses[:, :3, :3], np.tile(np.eye(3), (3, 1, 1)), atol=1e-12)
+
+
+@pytest.mark.parametrize("layout,remove,named", [
+    ("tum", "rgb.txt", "rgb.txt: no such file"),
+    ("euroc", "mav0/cam0/sensor.yaml", "sensor.yaml: no such file"),
+    ("malaga", "*_GPS.txt", "expected one GPS file"),
+    ("folder", "*.png", "holds no .png or .jpg images"),
+])
+def test_a_missing_file_is_named_without_a_traceback(tmp_path, capsys, layout, remove, named):
+    if layout == "tum":
+        src = tum_tree(tmp_path, read_tum(shared("tum_euroc", "freiburg1_xyz-groundtruth.txt")).stamps[10:13])
+    elif layout == "euroc":
+        src = euroc_tree(tmp_path, [1403715525000000000, 1403715525050000000])
+    elif layout == "malaga":
+        src = malaga_tree(tmp_path)
+    else:
+        src = tmp_path / "imgs"
+        src.mkdir()
+        cv2.imwrite(str(src / "a.png"), textured(16, 16, 0))
+    for p in src.glob(remove):
+        p.unlink()
+    assert main(["convert", "--from", layout, str(src), "--out", str(tmp_path / "out"), "--fov", "60", "--fps", "10", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert named in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()

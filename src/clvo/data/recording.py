@@ -188,7 +188,8 @@ def with_poses_at_frames(rec: Recording, gt_stamps: np.ndarray, gt_poses: np.nda
     poses, keep = interpolate_poses(gt_stamps, gt_poses, rec.stamps, max_gap)
     if not keep.any():
         raise FormatError(what, None, f"covers none of the {len(rec)} frame times ({rec.stamps[0]:.3f}..{rec.stamps[-1]:.3f} s)"
-                          f" within {max_gap} s (ground truth spans {gt_stamps[0]:.3f}..{gt_stamps[-1]:.3f} s)")
+                          f" between samples at most {max_gap} s apart (ground truth spans {gt_stamps[0]:.3f}..{gt_stamps[-1]:.3f} s, median step "
+                          f"{np.median(np.diff(gt_stamps)) if len(gt_stamps) > 1 else 0:.3g} s); one clock? raise --max-gap for sparser ground truth")
     out = rec.select(np.flatnonzero(keep))
     out.poses = poses[keep] if body_to_camera is None else poses[keep] @ body_to_camera
     out.dropped = rec.dropped + int((~keep).sum())
