@@ -87,7 +87,7 @@ class MonoVO:
         self._rejected: list[float] = []
         self._rejected_k: list[int] = []
 
-    def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False):
+    def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
 
         Tracks are chained frame to frame but the motion is estimated from a reference frame that is kept until the
@@ -101,7 +101,7 @@ class MonoVO:
         poses, log = [np.eye(4)], []
         prev, pts, ref_pts, ref_k = None, None, None, 0
         last_rel = np.eye(4)
-        for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame")):
+        for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame", total=total)):
             t0 = time.perf_counter()
             if prev is None:
                 prev, pts = grey, detect_spread(grey, cfg.n_features, cfg.road_from)

@@ -11,14 +11,22 @@ from .mono import MonoConfig, MonoVO
 from .stereo import StereoVO
 
 
+def baseline_camera(root: str | Path, name: str, camera: str = "auto") -> str:
+    """``auto``: the grey left camera ``image_0`` where there is one (KITTI's ground truth is that
+    camera's), else the colour ``image_2`` (rendered data)."""
+    if camera != "auto":
+        return camera
+    return "image_0" if (Path(root) / "sequences" / name / "image_0").is_dir() else "image_2"
+
+
 def run_baseline(method: str, root: str | Path, name: str, camera_height: float = 1.65, scale: str = "height",
-                 progress: bool = False) -> tuple[np.ndarray, list[dict]]:
+                 progress: bool = False, camera: str = "auto") -> tuple[np.ndarray, list[dict]]:
     """(N, 4, 4) camera-to-world poses and the per-frame log of ``mono`` (VISO2-M-like, metric
     scale from the camera height; ``scale="gt"`` takes it from the ground truth, for diagnosis)
     or ``stereo`` (VISO2-S-like) on sequence ``name`` of the KITTI-layout ``root``."""
     from ..data.readers import read_kitti
 
-    rec = read_kitti(root, name, need_poses=scale == "gt" and method == "mono")
+    rec = read_kitti(root, name, baseline_camera(root, name, camera), need_poses=scale == "gt" and method == "mono")
     return run_on_recording(method, rec, camera_height, scale, progress)
 
 
@@ -27,12 +35,15 @@ def run_on_recording(method: str, rec, camera_height: float = 1.65, scale: str =
     from ..data.convert import FramePipeline
     from ..io import FormatError
 
+    if camera_height <= 0:
+        raise ValueError(f"--camera-height is the camera's height above the road in metres, a positive number; got {camera_height}")
     left = FramePipeline(rec.camera, rec.crop)
     K = left.camera.K
+    n = len(rec)
     if method == "mono":
         if scale == "gt" and rec.poses is None:
             raise FormatError(rec.source, None, "has no ground truth to take the scale from (--scale gt)")
-        return MonoVO(K, MonoConfig(camera_height=camera_height, scale_mode=scale)).run(left.grey(rec.frames), rec.poses, progress=progress)
+        return MonoVO(K, MonoConfig(camera_height=camera_height, scale_mode=scale)).run(left.grey(rec.frames), rec.poses, progress=progress, total=n)
     if method != "stereo":
         raise ValueError(f"baseline must be mono or stereo, got {method!r}")
     if rec.right is None or rec.baseline is None:
@@ -40,7 +51,7 @@ def run_on_recording(method: str, rec, camera_height: float = 1.65, scale: str =
         right = {"image_0": "image_1/", "image_2": "image_3/"}.get(left_cam, "a rectified right camera")
         raise FormatError(rec.source, None, f"stereo needs {right} beside its {left_cam or 'left camera'} with as many images, and the right "
                           "camera's projection in calib.txt (render with clvo synth --stereo)")
-    return StereoVO(K, rec.baseline).run(zip(left.grey(rec.frames), left.grey(rec.right)), progress=progress)
+    return StereoVO(K, rec.baseline).run(zip(left.grey(rec.frames), left.grey(rec.right)), progress=progress, total=n)
 
 
 def write_log(path: str | Path, log: list[dict]) -> Path:

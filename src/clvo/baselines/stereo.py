@@ -42,13 +42,13 @@ class StereoVO:
         y = (pts[:, 1] - self.K[1, 2]) / self.K[1, 1] * z
         return pts[ok], np.stack([x, y, z], 1)[ok]
 
-    def run(self, pairs, progress: bool = False):
+    def run(self, pairs, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of (left, right) grey frames."""
         from tqdm import tqdm
 
         poses, log = [np.eye(4)], []
         prev, last_rel = None, np.eye(4)
-        for k, (left, right) in enumerate(tqdm(pairs, disable=not progress, desc="stereo VO", unit="frame")):
+        for k, (left, right) in enumerate(tqdm(pairs, disable=not progress, desc="stereo VO", unit="frame", total=total)):
             t0 = time.perf_counter()
             if prev is None:
                 prev = (left, *self._points3d(left, right))

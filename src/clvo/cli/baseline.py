@@ -17,7 +17,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--camera-height", type=float, default=1.65, help="metres above the road (mono scale)")
     p.add_argument("--scale", default="height", choices=["height", "gt"], help="mono scale: camera height, or ground truth (diagnosis only)")
     p.add_argument("--name", default="00", help="with --from: the name of the written trajectory")
-    add_source_options(p, required=False)
+    p.add_argument("--overwrite", action="store_true", help="replace trajectories already in --out")
+    add_source_options(p, required=False)  # its --camera also picks the left camera of --data: image_0 where present, else image_2
     return p
 
 
@@ -34,13 +35,19 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"--out {out} is a file; give a folder")
-    out.mkdir(parents=True, exist_ok=True)
-    jobs = [(n, None) for n in args.sequences] if args.data else [(args.name, read_source(args))]
+    if args.camera_height <= 0:
+        raise ValueError(f"--camera-height is the camera's height above the road in metres, a positive number; got {args.camera_height}")
+    names = list(args.sequences) if args.data else [args.name]
+    earlier = [out / f"{n}.txt" for n in names if (out / f"{n}.txt").exists()]
+    if earlier and not args.overwrite:
+        raise FileExistsError(f"{earlier[0]} holds an earlier result; pass --overwrite to replace it, or choose another --out")
+    jobs = [(n, None) for n in names] if args.data else [(args.name, read_source(args))]
     for name, rec in jobs:
         if rec is None:
-            poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=True)
+            poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=True, camera=args.camera or "auto")
         else:
             poses, log = run_on_recording(args.method, rec, args.camera_height, args.scale, progress=True)
+        out.mkdir(parents=True, exist_ok=True)
         write_kitti_poses(out / f"{name}.txt", poses)
         write_log(out / f"{name}_log.csv", log)
         label = " (scale from ground truth: diagnosis only)" if args.scale == "gt" and args.method == "mono" else ""

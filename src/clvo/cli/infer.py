@@ -37,6 +37,7 @@ def frames_from(args, H: int, W: int):
 
 
 def run(args) -> int:
+    import itertools
     from pathlib import Path
 
     import numpy as np
@@ -49,22 +50,32 @@ def run(args) -> int:
     model, norm, cfg = load_trained(args.checkpoint)
     H, W = cfg["model"]["height"], cfg["model"]["width"]
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.is_dir():
+        raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
+    frames = frames_from(args, H, W)
+    first = next(frames, None)  # a source that cannot be read fails here, before anything is written
+    if first is None:
+        raise ValueError("no frames were read")
     model.reset()
     pose = np.eye(4)
     n = 0
-    with open(out, "w") as fh:
-        for stamp, frame in tqdm(frames_from(args, H, W), desc="infer", unit="frame"):
-            rel = model.step(norm(frame[None]))
-            if rel is not None:
-                pose = pose @ pose_to_matrix(rel.double())[0].numpy()
-            if args.format == "kitti":
-                fh.write(" ".join(f"{v:.9e}" for v in pose[:3].ravel()) + "\n")
-            else:
-                q = matrix_to_quat_xyzw(pose[None, :3, :3])[0]
-                fh.write(f"{stamp:.6f} " + " ".join(f"{v:.9e}" for v in (*pose[:3, 3], *q)) + "\n")
-            n += 1
-    if n == 0:
-        raise ValueError("no frames were read")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial")
+    try:
+        with open(tmp, "w") as fh:
+            for stamp, frame in tqdm(itertools.chain([first], frames), desc="infer", unit="frame"):
+                rel = model.step(norm(frame[None]))
+                if rel is not None:
+                    pose = pose @ pose_to_matrix(rel.double())[0].numpy()
+                if args.format == "kitti":
+                    fh.write(" ".join(f"{v:.9e}" for v in pose[:3].ravel()) + "\n")
+                else:
+                    q = matrix_to_quat_xyzw(pose[None, :3, :3])[0]
+                    fh.write(f"{stamp:.6f} " + " ".join(f"{v:.9e}" for v in (*pose[:3, 3], *q)) + "\n")
+                n += 1
+        tmp.replace(out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     print(f"wrote {n} poses to {out} ({args.format})")
     return 0

@@ -35,6 +35,13 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileExistsError, FileNotFoundError) as exc:
         print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # permissions, a full disk, a folder where a file should be: the path and the reason
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"clvo {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"clvo {args.command}: interrupted; a training run resumes with --resume, clvo reproduce skips what finished", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("metrics", help=HELP, description=HELP)
     p.add_argument("--gt", help="ground-truth file, or a folder of NN.txt")
     p.add_argument("--est", required=True, help="estimated file, or a folder of NN.txt")
-    p.add_argument("--seqs", nargs="+", metavar="NN", help="sequences to evaluate (default: every file of --est)")
+    p.add_argument("--sequences", "--seqs", dest="seqs", nargs="+", metavar="NN", help="sequences to evaluate (default: every file of --est)")
     p.add_argument("--format", default="kitti", choices=["kitti", "tum", "euroc"], help="file format of both sides (default kitti)")
     p.add_argument("--gt-format", choices=["kitti", "tum", "euroc"], help="ground-truth format, if it differs from --format")
     p.add_argument("--align", default="none", choices=["none", "scale", "scale_7dof", "6dof", "7dof"],
@@ -28,7 +28,18 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
+def check_out(out) -> None:
+    """An ``--out`` that exists must be a folder: said before any work is done."""
+    from pathlib import Path
+
+    if out and Path(out).exists() and not Path(out).is_dir():
+        raise FileExistsError(f"{out} is a file; --out must be a folder (it receives metrics.json, metrics.md and plots)")
+
+
 def run(args) -> int:
+    check_out(args.out)
+    if args.max_diff < 0:
+        raise ValueError(f"--max-diff must be a non-negative time in seconds, got {args.max_diff}")
     if args.gps:
         return run_gps(args)
     if not args.gt:

@@ -12,7 +12,8 @@ def add_source_options(p, required: bool) -> None:
                    "video for mocap); video: the file")
     p.add_argument("--every", type=int, default=1, help="keep every K-th frame (the paper takes every 6th of its 30 Hz walking data)")
     p.add_argument("--crop", help="centred crop HEIGHTxWIDTH; 'kitti' for KITTI's aspect (Malaga's default), 'none'")
-    p.add_argument("--camera", help="kitti: image_0 or image_2; euroc: cam0 or cam1; tum: fr1, fr2 or fr3 (default: from the folder name)")
+    p.add_argument("--camera", help="kitti: image_0 or image_2 (default: image_2 for learned models, image_0 for baselines, where present); "
+                   "euroc: cam0 or cam1; tum: fr1, fr2 or fr3 (default: from the folder name)")
     p.add_argument("--intrinsics", nargs=4, type=float, metavar=("FX", "FY", "CX", "CY"), help="folder, video, mocap: pinhole intrinsics")
     p.add_argument("--fov", type=float, help="folder, video, mocap: horizontal field of view in degrees, when the intrinsics are unknown")
     p.add_argument("--distortion", nargs="+", type=float, metavar="K", help="folder, video, mocap: OpenCV distortion k1 k2 p1 p2 [k3]; images are undistorted")

@@ -10,11 +10,14 @@ def parse_sequences(values: list[str]) -> list[str]:
     out = []
     for v in values:
         for part in v.split(","):
-            if "-" in part:
-                a, b = part.split("-", 1)
-                out += [f"{i:02d}" for i in range(int(a), int(b) + 1)]
-            elif part:
-                out.append(f"{int(part):02d}")
+            try:
+                if "-" in part:
+                    a, b = part.split("-", 1)
+                    out += [f"{i:02d}" for i in range(int(a), int(b) + 1)]
+                elif part:
+                    out.append(f"{int(part):02d}")
+            except ValueError:
+                raise ValueError(f"--sequences: {part!r} is not a sequence number or a range like 00-10") from None
     return out
 
 
@@ -55,10 +58,15 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     from ..data.synthetic.generate import PRESETS, generate_dataset, preset_config
 
+    if args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    if args.frames is not None and args.frames < 2:
+        raise ValueError(f"--frames must be at least 2 (a sequence needs two frames for one relative pose), got {args.frames}")
+
     changes = {}
     if args.size:
         changes["height"], changes["width"] = parse_size(args.size, args.round_size)
-    frames = args.frames or None
+    frames = args.frames
     if args.motion:
         changes["motion"] = args.motion
         if args.motion.startswith("replay:") and not args.frames:

@@ -19,16 +19,21 @@ def cache_key(files: list[Path], height: int, width: int) -> str:
     return h.hexdigest()[:16]
 
 
-def load_frame(path: Path, height: int, width: int) -> np.ndarray:
-    """One image as (H, W, 3) uint8 RGB at the model's size (grey images repeated to 3 channels)."""
+def decode(path: Path) -> np.ndarray:
+    """(H, W, 3) uint8 BGR; a file that does not decode (empty, truncated) is a FormatError naming it."""
     import cv2
 
     img = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if img is None:
         from ..io import FormatError
 
-        raise FormatError(path, None, "cannot be decoded as an image")
-    return model_input(img, height, width)
+        raise FormatError(path, None, "cannot be decoded as an image (empty, truncated or not an image); replace or remove it")
+    return img
+
+
+def load_frame(path: Path, height: int, width: int) -> np.ndarray:
+    """One image as (H, W, 3) uint8 RGB at the model's size (grey images repeated to 3 channels)."""
+    return model_input(decode(path), height, width)
 
 
 def model_input(img: np.ndarray, height: int, width: int) -> np.ndarray:
@@ -52,11 +57,24 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
         arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.uint8, shape=(len(files), height, width, 3))
-        for i, f in enumerate(tqdm(files, desc=f"caching {name}", unit="frame", disable=not progress, mininterval=1.0)):
-            arr[i] = load_frame(f, height, width)
-        arr.flush()
-        del arr
-        os.replace(tmp, path)
+        try:
+            size = None
+            for i, f in enumerate(tqdm(files, desc=f"caching {name}", unit="frame", disable=not progress, mininterval=1.0)):
+                img = decode(f)
+                if size is None:
+                    size = img.shape[:2]
+                elif img.shape[:2] != size:
+                    from ..io import FormatError
+
+                    raise FormatError(f, None, f"is {img.shape[1]}x{img.shape[0]}, but {files[0].name} is {size[1]}x{size[0]} "
+                                      "(the images of one sequence must share a size)")
+                arr[i] = model_input(img, height, width)
+            arr.flush()
+            del arr
+            os.replace(tmp, path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
     return np.load(path, mmap_mode="r")
 
 

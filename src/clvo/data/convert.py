@@ -107,8 +107,9 @@ def write_kitti_sequence(rec: Recording, root, sequence: str, size: tuple[int, i
     grey = left(*first).ndim == 2
     tmp = seq_dir.with_name(f".{sequence}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
+    made = [p for p in (root, root / "sequences", root / "poses", root / "gps") if not p.exists()]
     try:
+        tmp.mkdir(parents=True)
         info = _write(rec, tmp, sequence, left, grey, progress)
         if rec.poses is not None:
             write_kitti_poses(root / "poses" / f"{sequence}.txt", np.linalg.inv(rec.poses[0]) @ rec.poses)
@@ -122,6 +123,9 @@ def write_kitti_sequence(rec: Recording, root, sequence: str, size: tuple[int, i
         tmp.rename(seq_dir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        for p in reversed(made):  # folders this call created, left empty by the failure
+            if p.is_dir() and not any(p.iterdir()):
+                p.rmdir()
         raise
     return info
 

@@ -78,7 +78,9 @@ class SubTrajectories(Dataset):
         augment = augment or Augment()
         usable = [s for s in sequences if len(s.targets) >= min_len]
         if not usable:
-            raise ValueError(f"no training sequence has the {min_len} relative poses a sub-trajectory needs")
+            have = ", ".join(f"{s.name}: {len(s.targets) + 1} frames" for s in sequences)
+            raise ValueError(f"no training sequence has the {min_len + 1} frames ({min_len} relative poses) a sub-trajectory of data.min_len="
+                             f"{min_len} needs ({have}); lower data.min_len or give longer sequences")
         if any(int(k) < 1 for k in augment.strides):
             raise ValueError(f"augmentation strides must be positive frame steps, got {list(augment.strides)}")
         self.sequences, self.normalizer = usable, normalizer
@@ -140,7 +142,9 @@ class Windows(Dataset):
         self.sequences, self.normalizer, self.length = sequences, normalizer, length
         self.items = [(si, st) for si, s in enumerate(sequences) for st in range(0, len(s.targets) - length + 1, length)]
         if not self.items:
-            raise ValueError(f"validation sequences are shorter than the {length}-frame window")
+            have = ", ".join(f"{s.name}: {len(s.targets) + 1} frames" for s in sequences) or "none"
+            raise ValueError(f"validation sequences are shorter than the data.val_len={length} window ({have}); lower data.val_len "
+                             "or validate on longer sequences")
 
     def __len__(self) -> int:
         return len(self.items)

@@ -90,8 +90,12 @@ def plot_ate_cdf(errors: dict[str, np.ndarray], path: Path) -> Path:
 
 
 def write_plots(result: dict, arrays: dict, out_dir: str | Path) -> list[Path]:
+    """The plots of this run; an earlier run's plots in the folder (``trajectory_NN.png`` of other
+    sequences) are removed so that the folder shows one run."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob("trajectory_*.png"):
+        old.unlink()
     paths = [plot_top_view(n, a["gt"], a["est"], out / f"trajectory_{n}.png") for n, a in arrays.items()]
     paths.append(plot_errors_vs_length(result, out / "errors_vs_length.png"))
     paths.append(plot_ate_cdf({n: a["ate_errors"] for n, a in arrays.items()}, out / "ate_cdf.png"))

@@ -29,6 +29,8 @@ def find_pairs(gt: str | Path, est: str | Path, seqs: list[str] | None = None, g
         if not p.exists():
             raise FormatError(p, None, "no such file or folder")
     if est.is_file() and gt.is_file():
+        if seqs and len(seqs) > 1:
+            raise ValueError(f"--seqs names {len(seqs)} sequences, but --gt and --est are single files; give folders of NN.txt, or one name")
         return [(seqs[0] if seqs else est.stem, gt, est)]
     if est.is_file() != gt.is_file():
         raise FormatError(est, None, f"compare a file with a file or a folder with a folder, not with {gt}")
@@ -43,7 +45,10 @@ def find_pairs(gt: str | Path, est: str | Path, seqs: list[str] | None = None, g
         g, e = gt / f"{s}{ext.get(gt_format, '.txt')}", est / f"{s}{ext.get(est_format, '.txt')}"
         missing = [str(p) for p in (g, e) if not p.is_file()]
         if missing:
-            raise FormatError(missing[0], None, f"sequence {s}: missing (ground truth {g}, estimate {e})")
+            have = sorted(p.stem for p in est.glob(f"*{ext.get(est_format, '.txt')}"))
+            hint = f"; did you mean {int(s):02d}?" if s.isdigit() and f"{int(s):02d}" in have and f"{int(s):02d}" != s else ""
+            raise FormatError(missing[0], None, f"sequence {s}: missing (ground truth {g}, estimate {e}){hint} "
+                              f"(the estimate folder holds {' '.join(have[:12]) or 'no trajectory files'}{' ...' if len(have) > 12 else ''})")
         out.append((s, g, e))
     return out
 

@@ -31,7 +31,12 @@ def parse_table(
         ok = n >= min_columns if min_columns is not None else n in allowed_columns
         if not ok:
             want = f"at least {min_columns}" if min_columns is not None else " or ".join(map(str, allowed_columns))
-            raise FormatError(path, lineno, f"expected {want} numbers, found {n}")
+            hint = ""
+            if delimiter is None and "," in line:
+                hint = "; the numbers are separated by commas, but this format separates them by spaces (EuRoC CSV files: --format euroc)"
+            elif allowed_columns == (12, 13) and n == 8:
+                hint = "; 8 numbers a line look like a TUM file (t x y z qx qy qz qw): pass --format tum"
+            raise FormatError(path, lineno, f"expected {want} numbers, found {n}{hint}")
         if rows and n != len(rows[0]):
             raise FormatError(path, lineno, f"{n} columns, but earlier lines have {len(rows[0])}")
         rows.append(fields)

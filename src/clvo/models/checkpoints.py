@@ -8,17 +8,39 @@ from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S
 from .vo import CLVO
 
 
+def safe_load(path: str | Path, device: str = "cpu", what: str = "checkpoint") -> dict:
+    """``torch.load`` restricted to tensors and plain containers (``weights_only=True``): a file that
+    would run code when unpickled is refused, not executed. Empty, truncated and foreign files are
+    a FormatError naming the file."""
+    import pickle
+    import zipfile
+
+    from ..io import FormatError
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such {what}")
+    if path.stat().st_size == 0:
+        raise FormatError(path, None, f"is empty (0 bytes): not a {what}; copy it again")
+    try:
+        obj = torch.load(path, map_location=device, weights_only=True)
+    except pickle.UnpicklingError as exc:
+        first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+        raise FormatError(path, None, f"refused: it holds objects other than tensors and plain containers, which loading would "
+                          f"execute ({first[:160]}); load only {what}s you made or trust") from None
+    except (EOFError, RuntimeError, OSError, zipfile.BadZipFile, ValueError) as exc:
+        raise FormatError(path, None, f"cannot be read as a {what}: truncated or not a PyTorch file ({type(exc).__name__}: "
+                          f"{str(exc).splitlines()[0][:120] if str(exc) else ''}); copy it again") from None
+    if not isinstance(obj, dict):
+        raise FormatError(path, None, f"holds a {type(obj).__name__}, not a {what} dictionary")
+    return obj
+
+
 def _checkpoint_object(path_or_state):
-    """What a checkpoint file holds (loaded once), or the object itself if it is not a path."""
+    """What a checkpoint file holds (loaded once, safely), or the object itself if it is not a path."""
     if not isinstance(path_or_state, (str, Path)):
         return path_or_state
-    path = Path(path_or_state)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such checkpoint")
-    try:
-        return torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # unpickling errors carry the reason
-        raise ValueError(f"{path}: not a readable PyTorch checkpoint ({exc})") from None
+    return safe_load(path_or_state)
 
 
 def read_state_dict(path_or_state) -> dict:

@@ -60,6 +60,8 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
     """Train; returns the run folder. ``resume`` continues from ``<out>/checkpoints/last.ckpt``;
     ``callbacks`` are extra Lightning callbacks (they run before the checkpoint callbacks)."""
     out = Path(cfg.out)
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"out={out} is a file; give a folder for the run")
     ckpt_dir = out / "checkpoints"
     last = ckpt_dir / "last.ckpt"
     if resume and not last.exists():

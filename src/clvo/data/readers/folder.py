@@ -1,6 +1,7 @@
 """A plain folder of images, or a video file (OpenCV), with intrinsics given or guessed from a
 field of view, and time stamps from a file, from the file names, or from a frame rate."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -66,6 +67,7 @@ def read_video(path, K=None, fov: float | None = None, distortion=None, fps: flo
     path = Path(path)
     if not path.is_file():
         raise FormatError(path, None, "no such video file")
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")  # FFmpeg's own complaints about a broken file; the error below says it
     cap = cv2.VideoCapture(str(path))
     try:
         if not cap.isOpened():

@@ -204,8 +204,24 @@ def _render_chunk(task) -> int:
     return stop - start
 
 
+def check_config(config: SynthConfig) -> None:
+    """Everything that would fail half-way through rendering, said before anything is written."""
+    check_size(config.height, config.width)
+    replay = config.motion.startswith("replay:")
+    counts = config.frame_counts()
+    bad = [n for n in counts if n < 2 and not (replay and n == 0)]
+    if bad:
+        raise ValueError(f"--frames must be at least 2 (a sequence needs two frames for one relative pose), got {bad[0]}")
+    if not 0.0 <= config.vignetting <= 1.0:
+        raise ValueError(f"--vignetting is the darkening at the corners, between 0 (none) and 1, got {config.vignetting}")
+    if replay:
+        read_kitti_poses(config.motion.split(":", 1)[1])
+
+
 def prepare_output(out: Path, overwrite: bool) -> None:
     """Refuse to write into a folder that holds anything, unless ``overwrite``."""
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"{out} is a file; --out must be a folder (the KITTI root to write)")
     if out.exists() and any(out.iterdir()):
         if not overwrite:
             raise FileExistsError(f"{out} already holds data; pass --overwrite to replace it")
@@ -220,7 +236,7 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
     from tqdm import tqdm
 
     out = Path(out)
-    check_size(config.height, config.width)
+    check_config(config)
     prepare_output(out, overwrite)
     counts = config.frame_counts()
     manifest = {"generator": "clvo synth", "version": __version__, "seed": config.seed, "config": asdict(config), "sequences": {}}
