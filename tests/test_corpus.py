@@ -316,3 +316,17 @@ def test_a_read_only_output_folder(base, tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert "Traceback" not in err and str(ro / "k") in err and "permission denied" in err.lower()
     assert snapshot(tmp_path) == before
+
+
+def test_every_option_has_a_help_text_and_shows_its_default():
+    import argparse
+
+    from clvo.cli.main import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert len(sub.choices) == 10
+    for name, parser in sub.choices.items():
+        assert parser.formatter_class is argparse.ArgumentDefaultsHelpFormatter, name
+        for action in parser._actions:
+            assert action.help, f"clvo {name} {action.option_strings or action.dest} has no help text"
+        assert "default:" in parser.format_help(), name

@@ -77,9 +77,9 @@ def test_infer_from_a_tum_folder_writes_its_time_stamps(checkpoint, tmp_path):
         (folder / "rgb" / f"{t:.6f}.png").write_bytes(f.read_bytes())
         lines.append(f"{t:.6f} rgb/{t:.6f}.png")
     (folder / "rgb.txt").write_text("# timestamp filename\n" + "\n".join(lines) + "\n")
-    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--from", "tum", str(folder), "--out", str(tmp_path / "t.txt"), "--format", "tum"]) == 0
+    assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--from", "tum", str(folder), "--out", str(tmp_path / "t.txt"), "--out-format", "tum"]) == 0
     traj = read_tum(tmp_path / "t.txt")
     np.testing.assert_allclose(traj.stamps, np.round(stamps, 6), atol=1e-6)
     assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--images", str(d / "root" / "sequences" / "00" / "image_2"), "--out",
-                 str(tmp_path / "i.txt"), "--format", "tum"]) == 0
+                 str(tmp_path / "i.txt"), "--out-format", "tum"]) == 0
     np.testing.assert_allclose(traj.poses, read_tum(tmp_path / "i.txt").poses, atol=1e-9)  # the same pixels give the same poses

@@ -9,11 +9,11 @@ HELP = "run a classical VO baseline (VISO2-M-like mono with camera-height scale,
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("baseline", help=HELP, description=HELP)
-    p.add_argument("method", choices=["mono", "stereo"])
+    p = sub.add_parser("baseline", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("method", choices=["mono", "stereo"], help="mono: VISO2-M-like (scale from the camera height); stereo: VISO2-S-like")
     p.add_argument("--data", help="KITTI-layout root (or name one recording of any layout with --from FORMAT SRC)")
     p.add_argument("--sequences", nargs="+", help="sequences of --data")
-    p.add_argument("--out", required=True, help="folder for NN.txt and NN_log.csv")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for NN.txt and NN_log.csv")
     p.add_argument("--camera-height", type=float, default=1.65, help="metres above the road (mono scale)")
     p.add_argument("--scale", default="height", choices=["height", "gt"], help="mono scale: camera height, or ground truth (diagnosis only)")
     p.add_argument("--name", default="00", help="with --from: the name of the written trajectory")

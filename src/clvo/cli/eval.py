@@ -6,14 +6,14 @@ HELP = "run a trained model on sequences and evaluate it (KITTI trajectories, me
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("eval", help=HELP, description=HELP)
-    p.add_argument("--checkpoint", required=True)
+    p = sub.add_parser("eval", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
     p.add_argument("--data", required=True, help="KITTI-layout root")
-    p.add_argument("--sequences", nargs="+", required=True)
-    p.add_argument("--out", required=True)
-    p.add_argument("--camera", default="auto")
+    p.add_argument("--sequences", nargs="+", required=True, metavar="NN", help="sequences of --data to run and evaluate")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for NN.txt trajectories, metrics.json, metrics.md and plots")
+    p.add_argument("--camera", default="auto", choices=["auto", "image_0", "image_2"], help="auto: image_2 (colour) where present, else image_0")
     p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
-    p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     return p
 
 

@@ -7,11 +7,12 @@ HELP = "evaluate a FlowNet2 checkpoint's optical flow per stage against zero flo
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("flow-eval", help=HELP, description=HELP + ". Pairs come from clvo synth --flow data (KITTI flow PNGs).")
+    p = sub.add_parser("flow-eval", help=HELP, description=HELP + ". Pairs come from clvo synth --flow data (KITTI flow PNGs).",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--checkpoint", help="FlowNet2-C/-S/-CS/-CSS .pth.tar (NVIDIA's layout); without it only the classical rows")
     p.add_argument("--data", required=True, help="KITTI-layout root with sequences/NN/flow/")
-    p.add_argument("--sequences", nargs="+", required=True)
-    p.add_argument("--out", required=True)
+    p.add_argument("--sequences", nargs="+", required=True, metavar="NN", help="sequences of --data whose flow pairs to evaluate")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for flow_metrics.json and the colour-wheel images")
     p.add_argument("--size", help="HEIGHTxWIDTH to evaluate at, an integer division of the rendered size (default: the checkpoint's training size)")
     p.add_argument("--max-pairs", type=int, default=0, help="at most this many pairs (0 = all)")
     p.add_argument("--images", type=int, default=4, help="colour-wheel images of this many pairs")

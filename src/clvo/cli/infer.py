@@ -8,13 +8,15 @@ HELP = "estimate the trajectory of an image folder or a video with a trained mod
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)")
-    p.add_argument("--checkpoint", required=True)
+    p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
     src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
-    p.add_argument("--out", required=True, help="trajectory file to write")
-    p.add_argument("--format", default="kitti", choices=["kitti", "tum"], help="KITTI poses, or TUM lines with the frames' time stamps")
+    p.add_argument("--out", required=True, metavar="FILE", help="trajectory file to write")
+    p.add_argument("--out-format", "--format", dest="format", default="kitti", choices=["kitti", "tum"],
+                   help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
     add_source_options(p, required=False)
     p.set_defaults(fps=None)
     return p

@@ -6,11 +6,11 @@ HELP = "evaluate estimated trajectories against ground truth (KITTI devkit t_err
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("metrics", help=HELP, description=HELP)
+    p = sub.add_parser("metrics", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--gt", help="ground-truth file, or a folder of NN.txt")
     p.add_argument("--est", required=True, help="estimated file, or a folder of NN.txt")
     p.add_argument("--sequences", "--seqs", dest="seqs", nargs="+", metavar="NN", help="sequences to evaluate (default: every file of --est)")
-    p.add_argument("--format", default="kitti", choices=["kitti", "tum", "euroc"], help="file format of both sides (default kitti)")
+    p.add_argument("--format", default="kitti", choices=["kitti", "tum", "euroc"], help="file format of both sides")
     p.add_argument("--gt-format", choices=["kitti", "tum", "euroc"], help="ground-truth format, if it differs from --format")
     p.add_argument("--align", default="none", choices=["none", "scale", "scale_7dof", "6dof", "7dof"],
                    help="align the estimate to the ground truth first (kitti-odom-eval's names; default none)")

@@ -8,14 +8,14 @@ HELP = "run a reproduction plan (methods x seeds on one split) and write results
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help=HELP, description=HELP + ". Repeating the command skips finished runs and resumes "
-                       "interrupted ones.")
+                       "interrupted ones.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--plan", required=True, help="a plan file (configs/reproduce/synthetic.yaml, kitti.yaml, demo.yaml)")
     p.add_argument("--data", help="KITTI-layout root (default: the plan's; rendered first when the plan says how and it is missing)")
     p.add_argument("--test-data", help="KITTI-layout root of the test sequences when they are another recording (the malaga plan: "
                    "clvo convert --from malaga ...); default: the plan's data.test_root, else --data")
     p.add_argument("--out", help="output folder (default runs/reproduce/PLAN)")
     p.add_argument("--seeds", type=int, help="use this many seeds (the plan's first K, then the next integers)")
-    p.add_argument("--budget", type=float, default=1.0, help="scale the plan's epochs per stage by this factor (default 1)")
+    p.add_argument("--budget", type=float, default=1.0, help="scale the plan's epochs per stage by this factor")
     p.add_argument("--only", nargs="+", metavar="METHOD[/seedK]", help="run only these (method names or folder names); no report")
     p.add_argument("--print-commands", action="store_true", help="print one self-contained command per run and exit")
     p.add_argument("--collect", action="store_true", help="only build the report from the runs that have finished")

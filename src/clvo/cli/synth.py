@@ -32,7 +32,7 @@ def parse_size(text: str, round_size: bool) -> tuple[int, int]:
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("synth", help=HELP, description=HELP)
+    p = sub.add_parser("synth", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
     p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk", "flow", "flow-walk"],
                    help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "
@@ -46,10 +46,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--stereo", action="store_true", help="also render the right camera (image_3), 0.54 m to the right")
     p.add_argument("--depth", action="store_true", help="write depth/NNNNNN.png (uint16, millimetres)")
     p.add_argument("--flow", action="store_true", help="write flow/NNNNNN.png: forward optical flow to the next frame")
-    p.add_argument("--flow-format", default="png", choices=["png", "npy"], help="KITTI flow PNG (default) or float32 .npy")
+    p.add_argument("--flow-format", default="png", choices=["png", "npy"], help="KITTI flow PNG or float32 .npy")
     p.add_argument("--no-photometric", action="store_true", help="no exposure/gamma drift and no sensor noise")
     p.add_argument("--vignetting", type=float, default=0.0, help="vignetting strength at the corners (0 = none)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="random seed of the worlds, paths and noise (the same seed renders the same bytes)")
     p.add_argument("--workers", type=int, default=1, help="processes rendering in parallel")
     p.add_argument("--overwrite", action="store_true", help="replace data already in --out")
     return p

@@ -8,6 +8,7 @@ from typing import Literal
 
 import torch
 
+from .checks import check_tensor
 from .so3 import axis_angle_to_matrix, euler_to_matrix, matrix_to_axis_angle, matrix_to_euler
 
 Rotation = Literal["euler", "axis_angle"]
@@ -24,6 +25,7 @@ def _check_rotation(rotation: str) -> None:
 def pose_to_matrix(pose: torch.Tensor, rotation: Rotation = "euler") -> torch.Tensor:
     """(..., 6) pose vectors -> (..., 4, 4) homogeneous transforms."""
     _check_rotation(rotation)
+    check_tensor(pose, "pose", (6,))
     R = _TO_MATRIX[rotation](pose[..., 3:])
     top = torch.cat([R, pose[..., :3, None]], dim=-1)
     bottom = torch.zeros_like(top[..., :1, :])
@@ -34,11 +36,13 @@ def pose_to_matrix(pose: torch.Tensor, rotation: Rotation = "euler") -> torch.Te
 def matrix_to_pose(T: torch.Tensor, rotation: Rotation = "euler") -> torch.Tensor:
     """(..., 4, 4) (or (..., 3, 4)) transforms -> (..., 6) pose vectors."""
     _check_rotation(rotation)
+    check_tensor(T, "T", ((3, 4), 4))
     return torch.cat([T[..., :3, 3], _FROM_MATRIX[rotation](T[..., :3, :3])], dim=-1)
 
 
 def invert(T: torch.Tensor) -> torch.Tensor:
     """Inverse of rigid transforms: [R^T | -R^T t]."""
+    check_tensor(T, "T", (4, 4))
     Rt = T[..., :3, :3].transpose(-1, -2)
     t = -(Rt @ T[..., :3, 3:])
     out = torch.cat([torch.cat([Rt, t], dim=-1), T[..., 3:, :]], dim=-2)
@@ -47,6 +51,7 @@ def invert(T: torch.Tensor) -> torch.Tensor:
 
 def relative_poses(T_wc: torch.Tensor) -> torch.Tensor:
     """(..., N, 4, 4) absolute camera-to-world poses -> (..., N-1, 4, 4) T_{t-1,t} = inv(T_w,t-1) T_w,t."""
+    check_tensor(T_wc, "T_wc", (None, 4, 4))
     return invert(T_wc[..., :-1, :, :]) @ T_wc[..., 1:, :, :]
 
 
@@ -56,6 +61,7 @@ def compose_trajectory(rel: torch.Tensor, start: torch.Tensor | None = None) -> 
     Frame 0 is ``start`` (identity by default). The running product is an inclusive prefix scan
     (Hillis-Steele), so the Python loop runs log2(T) times, not T times.
     """
+    check_tensor(rel, "rel", (None, 4, 4))
     prefix = rel
     T = rel.shape[-3]
     step = 1
@@ -80,6 +86,7 @@ def windowed_composition(rel: torch.Tensor, window: int) -> torch.Tensor:
     pose of frame t-w, which only anchors the composite to the trajectory; it is left out here.
     The loop runs over the window, never over time.
     """
+    check_tensor(rel, "rel", (None, 4, 4))
     T = rel.shape[-3]
     if not 1 <= window <= T:
         raise ValueError(f"window must be in [1, {T}] for {T} relative poses, got {window}")

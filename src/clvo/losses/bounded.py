@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import torch
 
 from ..geometry import windowed_composite_poses
+from ..geometry.checks import check_tensor
 
 
 def pose_error(pred: torch.Tensor, target: torch.Tensor, delta: float, zeta: float) -> torch.Tensor:
@@ -32,8 +33,10 @@ class LossTerms:
 def bounded_pose_loss_terms(pred: torch.Tensor, target: torch.Tensor, alpha: float, window: int, delta: float = 1.0, zeta: float = 100.0,
                             rotation: str = "euler") -> LossTerms:
     """The loss and its terms for relative 6-vectors ``pred`` and ``target`` of shape (B, T, 6)."""
-    if pred.shape != target.shape or pred.dim() != 3 or pred.shape[-1] != 6:
-        raise ValueError(f"pred and target must both be (B, T, 6), got {tuple(pred.shape)} and {tuple(target.shape)}")
+    check_tensor(pred, "pred", (None, 6), leading=1)
+    check_tensor(target, "target", (None, 6), leading=1)
+    if pred.shape != target.shape:
+        raise ValueError(f"pred and target must both be (B, T, 6) of one shape, got {tuple(pred.shape)} and {tuple(target.shape)}")
     rel = pose_error(pred, target, delta, zeta).sum(1)
     B, T, _ = pred.shape
     if alpha >= 1.0 or window > T:

@@ -11,6 +11,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
+from ..geometry.checks import check_tensor
 from .ops import channel_norm, correlation, warp
 
 DIV_FLOW = 20.0
@@ -164,6 +165,13 @@ class FlowNetC(_Decoder, nn.Module):
         return self._decode(c2a, c3, c4, c5, c6)
 
 
+def check_pair(inputs: torch.Tensor) -> None:
+    """FlowNet2's input: (B, 3, 2, H, W), RGB 0..255, H and W multiples of 64."""
+    check_tensor(inputs, "inputs", (3, 2, None, None), leading=1)
+    if inputs.shape[-2] % 64 or inputs.shape[-1] % 64:
+        raise ValueError(f"inputs are {inputs.shape[-2]}x{inputs.shape[-1]}: FlowNet2 needs both sides multiples of 64")
+
+
 def nvidia_normalize(inputs: torch.Tensor) -> torch.Tensor:
     """NVIDIA's input handling: (B, 3, 2, H, W) in 0..255 -> (B, 6, H, W), less one mean per
     sample and colour channel (over both frames), over 255, img1 RGB then img2 RGB."""
@@ -204,6 +212,7 @@ class FlowNet2C(FlowNetC):
     """NVIDIA's FlowNet2-C: forward((B, 3, 2, H, W) in 0..255) -> flow (B, 2, H, W) in pixels."""
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        check_pair(inputs)
         return upsample4(super().forward(nvidia_normalize(inputs))[0] * DIV_FLOW)
 
 
@@ -214,6 +223,7 @@ class FlowNet2S(FlowNetS):
         super().__init__(input_channels=6, width=width)
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        check_pair(inputs)
         return upsample4(super().forward(nvidia_normalize(inputs))[0] * DIV_FLOW)
 
 
@@ -241,6 +251,7 @@ class FlowNet2CS(nn.Module):
         return out
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        check_pair(inputs)
         return self.flows(nvidia_normalize(inputs))[-1]
 
 

@@ -8,6 +8,7 @@ consecutive pair goes through a CNN as one batch, the features through the pose 
 import torch
 import torch.nn as nn
 
+from ..geometry.checks import check_tensor
 from .config import ModelConfig
 from .flownet import DIV_FLOW, FlowNetC, FlowNetS, StageInput, upsample4
 from .pose_regressor import PoseRegressor
@@ -28,8 +29,10 @@ class _SequenceVO(nn.Module):
         raise NotImplementedError
 
     def _check(self, images: torch.Tensor) -> None:
-        if images.dim() != 5 or images.shape[2] != 3 or images.shape[1] < 2:
-            raise ValueError(f"images must be (B, T+1, 3, H, W) with T >= 1, got {tuple(images.shape)}")
+        if not isinstance(images, torch.Tensor) or images.dim() != 5 or images.shape[2] != 3 or images.shape[1] < 2:
+            raise ValueError(f"images must be (B, T+1, 3, H, W) with T >= 1, got {tuple(getattr(images, 'shape', ())) or type(images).__name__}")
+        if not images.is_floating_point():
+            raise ValueError(f"images must be a floating-point tensor (normalised RGB), got dtype {images.dtype}")
         if images.shape[-2:] != (self.config.height, self.config.width):
             raise ValueError(f"images are {images.shape[-2]}x{images.shape[-1]}, the model takes {self.config.height}x{self.config.width}")
 
@@ -48,6 +51,7 @@ class _SequenceVO(nn.Module):
     def step(self, frame: torch.Tensor) -> torch.Tensor | None:
         """Feed one normalised frame (B, 3, H, W); returns the pose of it relative to the previous
         frame (B, 6), or None for the first frame. Memory is constant in sequence length."""
+        check_tensor(frame, "frame", (3, self.config.height, self.config.width), leading=1)
         if self._last is None:
             self._last = frame
             return None

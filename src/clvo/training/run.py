@@ -2,6 +2,7 @@
 logging, progress bars and DDP (start several processes with ``torchrun``)."""
 
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import lightning as L
@@ -12,7 +13,7 @@ from torch.utils.data import DataLoader
 
 from ..data.sampling import EpochSampler
 from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
-from .checkpoint import atomic_torch_save
+from .checkpoint import atomic_torch_save, remove_stale_temporaries, safe_load
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences, split_tails
 from .logs import keep_earlier_log
@@ -68,14 +69,53 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
         raise FileNotFoundError(f"{last}: nothing to resume")
     if not resume and last.exists():
         raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another out=")
+    if resume:
+        safe_load(last)  # a truncated or foreign last.ckpt is named here, not deep inside Lightning
     # Lightning's own use of a torch API that torch 2.13 deprecates; nothing a user can act on.
     warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated")
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+    built = build(cfg)  # every input is read (and refused if bad) before the run folder is touched
+    out.mkdir(parents=True, exist_ok=True)
+    with training_lock(out):
+        if not resume and last.exists():
+            raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another out=")
+        return _train(cfg, out, resume, callbacks, built)
+
+
+@contextmanager
+def training_lock(out: Path):
+    """One training run per folder: a second one started on it is refused (the lock goes with the
+    process, however it ends)."""
+    import fcntl
+    import os
+
+    if os.environ.get("RANK", "0") != "0":  # the other processes of one DDP run (torchrun): rank 0 holds the folder
+        yield
+        return
+    with open(out / "train.lock", "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            raise FileExistsError(f"{out}: another process (pid {fh.read().strip() or '?'}) is training into this folder; "
+                                  "wait for it or stop it, or choose another out=") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(str(os.getpid()))
+        fh.flush()
+        yield
+
+
+def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
+    ckpt_dir = out / "checkpoints"
+    last = ckpt_dir / "last.ckpt"
+    remove_stale_temporaries(ckpt_dir)
+    remove_stale_temporaries(out)
     if resume:
         keep_earlier_log(out / "csv")
         warnings.filterwarnings("ignore", message=r"Experiment logs directory .* exists and is not empty")  # the earlier log is kept aside
         warnings.filterwarnings("ignore", message=r"Checkpoint directory .* exists and is not empty")  # resuming writes into it
-    L.seed_everything(cfg.seed, workers=True, verbose=False)
-    module, (train_dl, val_dl) = build(cfg)
+    module, (train_dl, val_dl) = built
     save_config(cfg, out / "config.yaml")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = list(callbacks or []) + [
@@ -101,5 +141,5 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
         use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
     )
     train_dl.sampler.epoch_source = lambda: trainer.fit_loop.epoch_progress.current.processed
-    trainer.fit(module, train_dl, val_dl, ckpt_path=str(last) if resume else None)
+    trainer.fit(module, train_dl, val_dl, ckpt_path=str(last) if resume else None, weights_only=True)
     return out

@@ -1,0 +1,202 @@
+"""Fault injection in training: kills at random moments (some in the middle of a checkpoint write),
+a full disk, a NaN loss, two processes on one run folder; and checkpoints that would run code."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from clvo.cli.main import main
+from clvo.data.synthetic import SynthConfig, generate_dataset
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# torch.save that writes half of a .tmp checkpoint, says so, waits, then writes the rest: a kill
+# while it waits lands in the middle of a checkpoint write.
+SLOW_SAVE = textwrap.dedent("""
+    import io, sys, time, torch
+    real = torch.save
+    def save(obj, f, *a, **k):
+        if not str(f).endswith(".tmp"):
+            return real(obj, f, *a, **k)
+        buf = io.BytesIO()
+        real(obj, buf, *a, **k)
+        data = buf.getvalue()
+        with open(f, "wb") as fh:
+            fh.write(data[: len(data) // 2])
+            fh.flush()
+            print("WRITING", f, flush=True)
+            time.sleep(float(__import__("os").environ.get("CLVO_TEST_SAVE_PAUSE", "0")))
+            fh.write(data[len(data) // 2:])
+    torch.save = save
+    from clvo.cli.main import main
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+@pytest.fixture(autouse=True)
+def quiet_logging_errors(monkeypatch):
+    """In-process runs: Lightning's log handlers may hold an earlier test's captured stream."""
+    import logging
+
+    monkeypatch.setattr(logging, "raiseExceptions", False)
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fault_data")
+    generate_dataset(d / "root", SynthConfig(sequences=["00", "01"], frames=[40, 30], height=64, width=192, seed=8), progress=False)
+    return d
+
+
+def overrides(data, out, epochs=7, **extra):
+    base = {"model.name": "deepvo", "model.size": "tiny", "data.root": str(data / "root"), "data.train": "[00]", "data.val": "[01]",
+            "data.test": "[]", "data.per_sequence": 2, "data.batch_size": 2, "data.min_len": 3, "data.max_len": 4, "data.val_len": 10,
+            "data.cache_dir": str(data / "cache"), "curriculum.max_epochs": epochs, "curriculum.patience": 50, "lr_decay": 0.9,
+            "out": str(out), "progress": "false", "accelerator": "cpu", "devices": "1", "seed": 3}
+    base.update(extra)
+    return [f"{k}={v}" for k, v in base.items()]
+
+
+def start(args, pause=0.0):
+    env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1", CLVO_TEST_SAVE_PAUSE=str(pause))
+    return subprocess.Popen([sys.executable, "-c", SLOW_SAVE, *args], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def checkpoints_load(run: Path) -> int:
+    n = 0
+    for p in [*run.glob("checkpoints/*.ckpt"), *run.glob("*.pt")]:
+        torch.load(p, map_location="cpu", weights_only=True)
+        n += 1
+    return n
+
+
+def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
+    ref = start(["train", *overrides(data, tmp_path / "ref")])
+    out = ref.communicate(timeout=900)[0]
+    assert ref.returncode == 0, out
+    rng = np.random.default_rng(11)
+    run = tmp_path / "run"
+    kills, mid_write, loaded = 0, 0, 0
+    while kills < 10:
+        resume = (run / "checkpoints" / "last.ckpt").exists()
+        during_write = kills in (2, 6)
+        p = start(["train", *(["--resume"] if resume else []), *overrides(data, run)], pause=2.0 if during_write else 0.0)
+        writes, t_first = 0, None
+        delay = rng.uniform(0.2, 2.5)
+        while p.poll() is None:
+            line = p.stdout.readline()
+            if line.startswith("WRITING"):
+                writes += 1
+                t_first = t_first or time.time()
+                if during_write:
+                    break
+            if t_first and time.time() - t_first > delay:
+                break
+        if p.poll() is not None:
+            pytest.fail(f"the run finished before kill {kills + 1}: lengthen it")
+        p.send_signal(signal.SIGKILL)
+        p.communicate()
+        kills += 1
+        mid_write += during_write
+        loaded += checkpoints_load(run)
+    p = start(["train", "--resume", *overrides(data, run)])
+    out = p.communicate(timeout=900)[0]
+    assert p.returncode == 0, out
+    assert checkpoints_load(run) >= 2 and not list(run.rglob("*.tmp"))
+    a = torch.load(tmp_path / "ref" / "checkpoints" / "last.ckpt", weights_only=True)
+    b = torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)
+    assert a["epoch"] == b["epoch"] == 20 and mid_write == 2 and loaded > 0
+    for k, v in a["state_dict"].items():
+        assert torch.equal(v, b["state_dict"][k]), k
+
+
+def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, capsys):
+    import errno
+
+    import clvo.training.checkpoint as ck
+
+    calls = {"n": 0}
+    real = torch.save
+
+    def full_after_three(obj, f, *a, **k):
+        if str(f).endswith("last.ckpt.tmp"):
+            calls["n"] += 1
+            if calls["n"] == 3:
+                Path(f).write_bytes(b"\\0" * 100)  # a part of it reached the disk
+                raise OSError(errno.ENOSPC, "No space left on device")
+        return real(obj, f, *a, **k)
+
+    monkeypatch.setattr(ck.torch, "save", full_after_three)
+    assert main(["train", *overrides(data, tmp_path / "r", epochs=2)]) == 2
+    err = capsys.readouterr().err
+    assert "last.ckpt: could not be written (No space left on device); the previous one is intact" in err and "Traceback" not in err
+    last = torch.load(tmp_path / "r" / "checkpoints" / "last.ckpt", weights_only=True)
+    assert last["epoch"] == 1  # the second epoch's checkpoint, written before the disk filled
+    assert not list((tmp_path / "r").rglob("*.tmp"))
+
+
+def test_a_nan_loss_stops_naming_the_step_and_keeps_the_last_good_checkpoint(data, tmp_path, monkeypatch, capsys):
+    from clvo.training.module import VOModule
+
+    real = VOModule._loss
+
+    def poisoned(self, batch):
+        terms = real(self, batch)
+        if self.training and self.global_step == 5:
+            terms.total = terms.total * float("nan")
+        return terms
+
+    monkeypatch.setattr(VOModule, "_loss", poisoned)
+    assert main(["train", *overrides(data, tmp_path / "r", epochs=3)]) == 2
+    err = capsys.readouterr().err
+    assert "training loss is nan at step 5" in err and "last.ckpt" in err and "Traceback" not in err
+    last = torch.load(tmp_path / "r" / "checkpoints" / "last.ckpt", weights_only=True)
+    assert last["global_step"] <= 5
+    assert all(torch.isfinite(v).all() for v in last["state_dict"].values() if v.is_floating_point())
+
+
+def test_a_second_run_on_the_same_folder_is_refused(data, tmp_path):
+    first = start(["train", *overrides(data, tmp_path / "r")], pause=20.0)  # holds its first write (before last.ckpt exists)
+    while first.poll() is None and not first.stdout.readline().startswith("WRITING"):
+        pass
+    second = subprocess.run([sys.executable, "-m", "clvo.cli.main", "train", *overrides(data, tmp_path / "r")], cwd=ROOT, capture_output=True,
+                            text=True, timeout=600)
+    first.send_signal(signal.SIGKILL)
+    first.communicate()
+    assert second.returncode == 2 and "another process" in second.stderr and "is training into this folder" in second.stderr
+    assert "Traceback" not in second.stderr
+
+
+class RunsCode:
+    def __reduce__(self):
+        return (os.system, (f"touch {MARKER}",))
+
+
+MARKER = Path("/tmp") / f"clvo_pickle_ran_{os.getpid()}"
+
+
+@pytest.mark.parametrize("command", ["infer", "flow-eval", "resume"])
+def test_a_checkpoint_that_would_run_code_is_refused(data, tmp_path, capsys, command):
+    MARKER.unlink(missing_ok=True)
+    bad = tmp_path / "bad.ckpt"
+    torch.save({"state_dict": {}, "clvo": {"config": RunsCode()}}, bad)
+    if command == "infer":
+        argv = ["infer", "--checkpoint", str(bad), "--images", str(data / "root" / "sequences" / "00" / "image_2"), "--out", str(tmp_path / "t.txt")]
+    elif command == "flow-eval":
+        argv = ["flow-eval", "--checkpoint", str(bad), "--data", str(data / "root"), "--sequences", "00", "--out", str(tmp_path / "f")]
+    else:
+        (tmp_path / "r" / "checkpoints").mkdir(parents=True)
+        bad.rename(tmp_path / "r" / "checkpoints" / "last.ckpt")
+        argv = ["train", "--resume", *overrides(data, tmp_path / "r")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "refused" in err and "Traceback" not in err
+    assert not MARKER.exists(), "unpickling ran the code"
