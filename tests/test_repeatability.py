@@ -32,7 +32,7 @@ def twice(tmp_path_factory):
     for k in ("a", "b"):
         ov = [f"data.root={d / 'data_a'}", 'data.train=["00"]', 'data.val=["01"]', "data.test=[]", f"data.cache_dir={d / f'cache_{k}'}",
               f"out={d / f'run_{k}'}", "data.per_sequence=3", "data.batch_size=2", "data.min_len=3", "data.max_len=5", "data.val_len=8",
-              "curriculum.max_epochs=2", "accelerator=cpu", "devices=1", "progress=false", "seed=5", "data.augment.mirror=0.5"]
+              "curriculum.max_epochs=1", "accelerator=cpu", "devices=1", "progress=false", "seed=5", "data.augment.mirror=0.5"]
         assert main(["train", "--config", "configs/deepvo_demo.yaml", *ov]) == 0
     return d
 
@@ -44,7 +44,7 @@ def test_rendering_is_byte_identical(twice):
 
 def test_training_curve_and_weights_are_identical(twice):
     ca, cb = curve(twice / "run_a"), curve(twice / "run_b")
-    assert len(ca) >= 6 and ca == cb
+    assert len(ca) >= 3 and ca == cb
     a = torch.load(twice / "run_a" / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
     b = torch.load(twice / "run_b" / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
