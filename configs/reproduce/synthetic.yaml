@@ -5,9 +5,11 @@
 name: synthetic
 description: >
   Rendered kitti-like streets with KITTI's sequence lengths and the paper's split (train 00 01 02
-  08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO (cascade started
-  from the committed tiny FlowNet2-CSS prior) and tiny DeepVO, 10 random sub-trajectories per
-  training sequence per epoch as in the paper, patience 10 per curriculum stage.
+  08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO (its cascade the
+  committed tiny FlowNet2-CSS prior, frozen: on the demo streets the frozen prior beat the
+  fine-tuned one at small budgets, configs/reproduce/prior.yaml, and it trains three times faster)
+  and tiny DeepVO, 10 random sub-trajectories per training sequence per epoch as in the paper,
+  patience 10 per curriculum stage.
 data:
   root: runs/synth-kitti-like
   train: ["00", "01", "02", "08", "09"]
@@ -20,18 +22,18 @@ budget:
   epochs: 200
   overrides: [data.per_sequence=10]
 methods:
-  - {name: CL-VO (GA-CL), config: configs/clvo_demo.yaml, curve: GA-CL}
-  - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [curriculum=relative], curve: relative only}
+  - {name: CL-VO (GA-CL), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true], curve: GA-CL}
+  - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=relative], curve: relative only}
   - {name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
   - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
-  - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [curriculum=anti], group: ablation, curve: anti-curriculum}
-  - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [curriculum=bounded], group: ablation,
+  - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=anti], group: ablation, curve: anti-curriculum}
+  - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=bounded], group: ablation,
      curve: "bounded (w=2, alpha=0.5)"}
-  - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.0]"], group: alpha-sweep}
-  - {name: "CL-VO first stage, alpha=0.25", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.25]"], group: alpha-sweep}
-  - {name: "CL-VO first stage, alpha=0.5", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.5]"], group: alpha-sweep}
-  - {name: "CL-VO first stage, alpha=0.75", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[0.75]"], group: alpha-sweep}
-  - {name: "CL-VO first stage, alpha=1.0", config: configs/clvo_demo.yaml, overrides: ["curriculum.alphas=[1.0]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.0]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.25", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.25]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.5", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.5]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.75", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.75]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=1.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[1.0]"], group: alpha-sweep}
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: VISO2-S-like, kind: stereo, group: classical}
   - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
