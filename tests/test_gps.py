@@ -7,7 +7,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from clvo.cli.main import main
-from clvo.evaluation.gps import compare_with_gps, geodetic_to_enu
+from clvo.evaluation.gps import compare_with_gps
+from clvo.geometry.geodetic import geodetic_to_enu
 from clvo.io import write_kitti_poses, write_kitti_times
 
 from .helpers import car_path

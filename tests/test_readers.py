@@ -63,6 +63,8 @@ def test_interpolation_does_not_bridge_gaps():
     T = np.tile(np.eye(4), (4, 1, 1))
     _, keep = interpolate_poses(np.array([0.0, 0.01, 0.5, 0.51]), T, np.array([0.005, 0.2, 0.505]), max_gap=0.05)
     assert keep.tolist() == [True, False, True]
+    _, keep = interpolate_poses(np.array([0.0, 0.01, 0.02, 5.0]), T, np.array([0.02, 5.0]), max_gap=0.05)
+    assert keep.tolist() == [True, True]  # samples on either side of a gap are served as they are
 
 
 # --- TUM RGB-D on the real fr1/xyz ground truth ----------------------------------------------------
@@ -272,12 +274,28 @@ def test_malaga_gps_from_latitude_and_longitude_in_radians(tmp_path):
     np.testing.assert_allclose(rec.gps[:, 1], 0, atol=1e-3)
 
 
-def test_malaga_reader_names_an_unpaired_image(tmp_path):
+def test_malaga_reader_drops_and_counts_an_unpaired_image(tmp_path):
     folder = malaga_tree(tmp_path)
     right = sorted(next(folder.glob("*_Images")).glob("*_right.jpg"))[2]
     right.unlink()
-    with pytest.raises(FormatError, match="has no right partner"):
-        read_malaga(folder)
+    rec = read_malaga(folder)
+    assert len(rec) == 5 and rec.dropped == 1 and right.name.replace("right", "left") in rec.notes[0]
+
+
+def test_malaga_calibration_in_the_other_section_names_and_two_resolutions(tmp_path):
+    """[CAMERA_LEFT] and pose_quaternion, as some extracts write it; an 800x600 copy beside the 1024x768 one."""
+    folder = malaga_tree(tmp_path)
+    calib = next(folder.glob("camera_params_rectified*.txt"))
+    text = calib.read_text().replace("CAMERA_PARAMS_", "CAMERA_").replace("translation_only = [1.194710e-01 0.000000e+00 0.000000e+00]",
+                                                                         "pose_quaternion = [0.119471 0.000000 0.000000 1.0 0.0 0.0 0.0]")
+    calib.unlink()
+    (folder / "camera_params_rectified_a=0_1024x768.txt").write_text(text)
+    (folder / "camera_params_rectified_a=0_800x600.txt").write_text(text.replace("99.4", "77.0"))
+    images = next(folder.glob("*_Images"))
+    images.rename(folder / "malaga-urban-dataset-extract-03_rectified_1024x768_Images")
+    (folder / "malaga-urban-dataset-extract-03_rectified_800x600_Images").mkdir()
+    rec = read_malaga(folder)
+    assert rec.baseline == pytest.approx(0.119471) and rec.camera.K[0, 0] == pytest.approx(99.4) and len(rec) == 6
 
 
 # --- mocap, image folders, videos -----------------------------------------------------------------
@@ -418,3 +436,23 @@ def test_a_missing_file_is_named_without_a_traceback(tmp_path, capsys, layout, r
     err = capsys.readouterr().err
     assert named in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_frame_counter_names_are_not_time_stamps(tmp_path):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(folder / f"{i:06d}.png"), textured(16, 16, seed=i))
+    with pytest.raises(ValueError, match="--fps"):
+        read_image_folder(folder, fov=60)
+    assert read_image_folder(folder, fov=60, fps=30).stamps[1] == pytest.approx(1 / 30)
+
+
+def test_overwriting_a_sequence_removes_the_ground_truth_of_the_one_it_replaces(tmp_path):
+    src = tum_tree(tmp_path, read_tum(shared("tum_euroc", "freiburg1_xyz-groundtruth.txt")).stamps[10:14] + 0.001)
+    out = tmp_path / "k"
+    assert main(["convert", "--from", "tum", str(src), "--out", str(out), "--no-progress"]) == 0
+    assert (out / "poses" / "00.txt").is_file()
+    (src / "groundtruth.txt").unlink()
+    assert main(["convert", "--from", "tum", str(src), "--out", str(out), "--no-progress", "--overwrite"]) == 0
+    assert not (out / "poses" / "00.txt").exists() and not list(out.rglob("*.partial"))

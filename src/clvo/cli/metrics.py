@@ -65,36 +65,13 @@ def run(args) -> int:
     return 0
 
 
-def read_gps_track(path):
-    """(M, 4) ``t east north up``: a Malaga GPS file (its '%' header) or plain rows of four numbers."""
-    from pathlib import Path
-
-    from ..io.errors import read_text
-
-    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
-    if first.lstrip().startswith("%"):
-        from ..data.readers.malaga import read_gps
-
-        return read_gps(Path(path))
-    from ..io._table import parse_table
-
-    values, lines = parse_table(path, (4,))
-    import numpy as np
-
-    back = np.flatnonzero(np.diff(values[:, 0]) <= 0)
-    if back.size:
-        from ..io import FormatError
-
-        raise FormatError(path, int(lines[back[0] + 1]), "time stamps must increase")
-    return values
-
-
 def run_gps(args) -> int:
     import json
     from pathlib import Path
 
     from ..evaluation.gps import compare_with_gps, plot_over_gps
     from ..io import read_kitti_times, read_trajectory
+    from ..io.gps import read_gps_track
 
     est = read_trajectory(args.est, args.format)
     stamps = est.stamps

@@ -104,25 +104,35 @@ def write_kitti_sequence(rec: Recording, root, sequence: str, size: tuple[int, i
         raise ValueError(f"{rec.source}: {len(rec)} frame(s) left to write; a sequence needs at least two")
     left = FramePipeline(rec.camera, rec.crop, size)
     first = next(iter(rec.frames.select([0]).frames()))
-    grey = left(*first).ndim == 2
+    left(*first)  # a first frame of the wrong size fails here, before anything is written
+    grey = rec.frames.stored_grey()
     tmp = seq_dir.with_name(f".{sequence}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
     made = [p for p in (root, root / "sequences", root / "poses", root / "gps") if not p.exists()]
+    refs = {"poses": root / "poses" / f"{sequence}.txt", "gps": root / "gps" / f"{sequence}.txt"}
+    partial = {k: p.with_name(p.name + ".partial") for k, p in refs.items()}
     try:
         tmp.mkdir(parents=True)
         info = _write(rec, tmp, sequence, left, grey, progress)
         if rec.poses is not None:
-            write_kitti_poses(root / "poses" / f"{sequence}.txt", np.linalg.inv(rec.poses[0]) @ rec.poses)
+            write_kitti_poses(partial["poses"], np.linalg.inv(rec.poses[0]) @ rec.poses)
         if rec.gps is not None:
             gps = rec.gps.copy()
             gps[:, 0] -= info["time_origin"]
-            (root / "gps").mkdir(exist_ok=True)
-            np.savetxt(root / "gps" / f"{sequence}.txt", gps, fmt="%.9f", header="t east north up (seconds from the first frame, metres)")
+            partial["gps"].parent.mkdir(exist_ok=True)
+            np.savetxt(partial["gps"], gps, fmt="%.9f", header="t east north up (seconds from the first frame, metres)")
         if seq_dir.exists():
             shutil.rmtree(seq_dir)
         tmp.rename(seq_dir)
+        for k, p in refs.items():  # an overwritten sequence keeps no ground truth or GPS of the recording it replaces
+            if partial[k].exists():
+                partial[k].replace(p)
+            else:
+                p.unlink(missing_ok=True)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        for p in partial.values():
+            p.unlink(missing_ok=True)
         for p in reversed(made):  # folders this call created, left empty by the failure
             if p.is_dir() and not any(p.iterdir()):
                 p.rmdir()

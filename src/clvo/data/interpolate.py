@@ -22,7 +22,7 @@ def interpolate_poses(stamps: np.ndarray, poses: np.ndarray, queries: np.ndarray
     dt = stamps[hi] - stamps[lo]
     keep = (queries >= stamps[0]) & (queries <= stamps[-1])
     if max_gap is not None:
-        keep &= dt <= max_gap
+        keep &= (dt <= max_gap) | (queries == stamps[lo]) | (queries == stamps[hi])  # a sample itself needs no neighbour
     u = np.where(dt > 0, (queries - stamps[lo]) / np.where(dt > 0, dt, 1.0), 0.0)
     u = np.clip(u, 0.0, 1.0)[keep]
     a, b = poses[lo[keep]], poses[hi[keep]]

@@ -86,6 +86,13 @@ class ImageFiles:
         for p in self.paths:
             yield str(p), read_image(p)
 
+    def stored_grey(self) -> bool:
+        """Whether the files hold one channel (a colour file of grey content is still colour)."""
+        import cv2
+
+        img = cv2.imread(str(self.paths[0]), cv2.IMREAD_UNCHANGED)
+        return img is not None and img.ndim == 2
+
 
 @dataclass(frozen=True)
 class VideoFrames:
@@ -99,6 +106,9 @@ class VideoFrames:
 
     def select(self, index: np.ndarray) -> "VideoFrames":
         return VideoFrames(self.path, tuple(self.indices[i] for i in np.asarray(index, dtype=np.int64)))
+
+    def stored_grey(self) -> bool:
+        return False
 
     def frames(self) -> Iterator[tuple[str, np.ndarray]]:
         import cv2

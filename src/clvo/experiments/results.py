@@ -82,11 +82,14 @@ def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
 
 def gps_comparison(trajectory: str, times: str, gps: str):
     """What ``clvo metrics --gps GPS --est TRAJECTORY --times TIMES`` computes (Sim(3) onto the track)."""
-    from ..cli.metrics import read_gps_track
     from ..evaluation.gps import compare_with_gps
-    from ..io import read_kitti_poses, read_kitti_times
+    from ..io import FormatError, read_kitti_poses, read_kitti_times
+    from ..io.gps import read_gps_track
 
-    return compare_with_gps(read_kitti_poses(trajectory).positions, read_kitti_times(times), read_gps_track(gps), "7dof")
+    positions, stamps = read_kitti_poses(trajectory).positions, read_kitti_times(times)
+    if len(positions) != len(stamps):
+        raise FormatError(times, None, f"holds {len(stamps)} time stamps for the {len(positions)} poses of {trajectory}")
+    return compare_with_gps(positions, stamps, read_gps_track(gps), "7dof")
 
 
 def _stats(values: list) -> tuple[float | None, float | None]:

@@ -21,10 +21,13 @@ def camera_for(size: tuple[int, int], K: np.ndarray | None, fov: float | None, d
 
 
 def stamps_from_names(paths: list[Path]) -> np.ndarray | None:
-    """File stems that are all numbers: seconds, or nanoseconds where they are whole numbers over 1e12."""
+    """File stems that are time stamps: seconds, or nanoseconds where they are whole numbers over
+    1e12. Frame counters (``000000.png``, ``000001.png``, ... as ffmpeg and KITTI name frames) are not."""
     try:
         v = np.array([float(p.stem) for p in paths])
     except ValueError:
+        return None
+    if np.all(v == np.round(v)) and v.max() < 1e7:
         return None
     if np.all(v == np.round(v)) and v.min() > 1e12:
         v = np.array([int(p.stem) for p in paths], dtype=np.int64) * 1e-9
@@ -32,13 +35,15 @@ def stamps_from_names(paths: list[Path]) -> np.ndarray | None:
 
 
 def read_image_folder(folder, K=None, fov: float | None = None, distortion=None, times=None, fps: float | None = None) -> Recording:
-    """Images sorted by name. Stamps: ``times`` (one a line), else numeric file names, else ``fps``."""
+    """Images sorted by name. Stamps: ``times`` (one a line), else ``fps``, else file names that are time stamps."""
     folder = Path(folder)
     paths = image_files(folder)
     if times is not None:
         stamps = read_kitti_times(times)
         if len(stamps) != len(paths):
             raise FormatError(times, None, f"holds {len(stamps)} time stamps but {folder} holds {len(paths)} images")
+    elif fps is not None:
+        stamps = np.arange(len(paths)) / check_fps(fps)
     elif (named := stamps_from_names(paths)) is not None:
         stamps = named
         paths = [paths[i] for i in np.argsort(stamps, kind="stable")]
@@ -46,8 +51,6 @@ def read_image_folder(folder, K=None, fov: float | None = None, distortion=None,
         dup = np.flatnonzero(np.diff(stamps) == 0)
         if dup.size:
             raise FormatError(paths[dup[0] + 1], None, "has the same time stamp as another image")
-    elif fps is not None:
-        stamps = np.arange(len(paths)) / check_fps(fps)
     else:
         raise ValueError(f"{folder}: image names are not time stamps; give a times file (--times) or a frame rate (--fps)")
     size = read_image(paths[0]).shape[:2]

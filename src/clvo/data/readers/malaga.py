@@ -13,17 +13,11 @@ import numpy as np
 
 from ...io import FormatError
 from ...io.errors import read_text
+from ...io.gps import read_malaga_gps
 from ..recording import Camera, ImageFiles, Recording, intrinsics, read_image
 
 NAME = re.compile(r"img_CAMERA1_(\d+(?:\.\d+)?)_(left|right)\.(jpg|png)$", re.IGNORECASE)
 KITTI_ASPECT = 1241 / 376
-
-
-def one(folder: Path, pattern: str, what: str) -> Path:
-    found = sorted(folder.glob(pattern))
-    if len(found) != 1:
-        raise FormatError(folder, None, f"expected one {what} ({pattern}), found {len(found)}")
-    return found[0]
 
 
 def read_calibration(path: Path) -> tuple[np.ndarray, tuple[int, int], float]:
@@ -53,58 +47,14 @@ def read_calibration(path: Path) -> tuple[np.ndarray, tuple[int, int], float]:
             raise FormatError(path, lineno, f"{key} needs {count} numbers, found {len(nums)}")
         return nums if count else nums[0]
 
-    left = "CAMERA_PARAMS_LEFT"
+    # The extracts' files name their sections [CAMERA_PARAMS_LEFT] or [CAMERA_LEFT], and give the
+    # right camera's offset as translation_only or as the first three numbers of pose_quaternion.
+    left = next((s for s in ("CAMERA_PARAMS_LEFT", "CAMERA_LEFT") if s in sections), "CAMERA_PARAMS_LEFT")
+    pose = next((s for s in ("CAMERA_PARAMS_LEFT2RIGHT_POSE", "CAMERA_LEFT2RIGHT_POSE") if s in sections), "CAMERA_PARAMS_LEFT2RIGHT_POSE")
     w, h = (int(v) for v in number(left, "resolution", 2))
     K = intrinsics(number(left, "fx"), number(left, "fy"), number(left, "cx"), number(left, "cy"))
-    baseline = float(np.linalg.norm(number("CAMERA_PARAMS_LEFT2RIGHT_POSE", "translation_only", 3)))
-    return K, (h, w), baseline
-
-
-def read_gps(path: Path) -> np.ndarray:
-    """(M, 4) ``t east north up`` in metres from the first fix. Columns are found by the ``%`` header's
-    names: the file's own ``Local_X/Y/Z`` where present, else ``Lat``/``Lon``/``Alt`` (radians in the
-    published files; degrees are recognised by their range) through WGS84."""
-    from ...evaluation.gps import geodetic_to_enu
-
-    header, rows, lines = None, [], []
-    for lineno, raw in enumerate(read_text(path).splitlines(), start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("%"):
-            header = [h.lower() for h in line.lstrip("%").split()]
-            continue
-        try:
-            rows.append([float(v) for v in line.split()])
-        except ValueError:
-            raise FormatError(path, lineno, "not a row of numbers") from None
-        if len(rows[-1]) != len(rows[0]):
-            raise FormatError(path, lineno, f"{len(rows[-1])} columns, but earlier lines have {len(rows[0])}")
-        lines.append(lineno)
-    if header is None or not rows:
-        raise FormatError(path, None, "needs a '%' header line naming its columns and at least one fix")
-    v = np.array(rows)
-    col = {name: i for i, name in enumerate(header[: v.shape[1]])}
-    if "time" not in col:
-        raise FormatError(path, None, f"header has no Time column ({' '.join(header)})")
-    t = v[:, col["time"]]
-    if "fix" in col:
-        ok = v[:, col["fix"]] > 0
-        v, t = v[ok], t[ok]
-    back = np.flatnonzero(np.diff(t) <= 0)
-    if back.size:
-        raise FormatError(path, int(lines[back[0] + 1]), "time stamps must increase")
-    local = [next((col[k] for k in (f"local_{a}", f"local{a}") if k in col), None) for a in "xyz"]
-    if all(c is not None for c in local):
-        xyz = v[:, local] - v[0, local]
-    elif all(k in col for k in ("lat", "lon", "alt")):
-        lat, lon, alt = v[:, col["lat"]], v[:, col["lon"]], v[:, col["alt"]]
-        if np.abs(lat).max() <= np.pi / 2 and np.abs(lon).max() <= np.pi:
-            lat, lon = np.degrees(lat), np.degrees(lon)
-        xyz = geodetic_to_enu(lat, lon, alt)
-    else:
-        raise FormatError(path, None, f"header names neither Local_X/Y/Z nor Lat/Lon/Alt ({' '.join(header)})")
-    return np.column_stack([t, xyz])
+    offset = number(pose, "translation_only", 3) if "translation_only" in sections.get(pose, {}) else number(pose, "pose_quaternion", 7)[:3]
+    return K, (h, w), float(np.linalg.norm(offset))
 
 
 def kitti_crop(size: tuple[int, int]) -> tuple[int, int, tuple[int, int]]:
@@ -114,9 +64,23 @@ def kitti_crop(size: tuple[int, int]) -> tuple[int, int, tuple[int, int]]:
     return (h - ch) // 2, 0, (ch, w)
 
 
-def read_malaga(folder, crop_to_kitti: bool = True) -> Recording:
+def pick(folder: Path, pattern: str, what: str, resolution: str) -> Path:
+    """The one file or folder matching ``pattern``, or among several the one of ``resolution`` (the
+    extracts ship 800x600 and 1024x768 side by side)."""
+    found = sorted(folder.glob(pattern))
+    several = len(found) > 1
+    if several:
+        found = [p for p in found if resolution in p.name] or found
+    if len(found) != 1:
+        names = ", ".join(p.name for p in found) or "none"
+        raise FormatError(folder, None, f"expected one {what} ({pattern}){' of ' + resolution if several else ''}, found {names}")
+    return found[0]
+
+
+def read_malaga(folder, crop_to_kitti: bool = True, resolution: str = "1024x768") -> Recording:
+    """An extract; unpaired images (a few extracts have frames of one side only) are dropped and counted."""
     folder = Path(folder)
-    images_dir = one(folder, "*_Images", "image folder")
+    images_dir = pick(folder, "*_Images", "image folder", resolution)
     pairs: dict[str, dict[str, Path]] = {}
     for p in images_dir.iterdir():
         m = NAME.match(p.name)
@@ -124,19 +88,22 @@ def read_malaga(folder, crop_to_kitti: bool = True) -> Recording:
             pairs.setdefault(m.group(1), {})[m.group(2).lower()] = p
     if not pairs:
         raise FormatError(images_dir, None, "holds no img_CAMERA1_<time>_left.jpg images")
-    lonely = [k for k, v in pairs.items() if len(v) != 2]
-    if lonely:
-        side = next(iter(pairs[lonely[0]]))
-        raise FormatError(pairs[lonely[0]][side], None, f"has no {'right' if side == 'left' else 'left'} partner ({len(lonely)} unpaired images)")
-    keys = sorted(pairs, key=float)
+    lonely = sorted(k for k, v in pairs.items() if len(v) != 2)
+    keys = sorted((k for k in pairs if k not in lonely), key=float)
+    if not keys:
+        raise FormatError(images_dir, None, "holds no left/right image pair")
     stamps = np.array([float(k) for k in keys])
-    K, size, baseline = read_calibration(one(folder, "camera_params_rectified*.txt", "rectified calibration file"))
+    K, size, baseline = read_calibration(pick(folder, "camera_params_rectified*.txt", "rectified calibration file", resolution))
     left = tuple(pairs[k]["left"] for k in keys)
     found = read_image(left[0]).shape[:2]
     if found != size:
         raise FormatError(left[0], None, f"is {found[1]}x{found[0]} but the calibration is for {size[1]}x{size[0]}")
     rec = Recording(ImageFiles(left), stamps, Camera(K, size), right=ImageFiles(tuple(pairs[k]["right"] for k in keys)),
-                    baseline=baseline, gps=read_gps(one(folder, "*_GPS.txt", "GPS file")), source=f"{folder} (Malaga)")
+                    baseline=baseline, gps=read_malaga_gps(pick(folder, "*_GPS.txt", "GPS file", resolution)), source=f"{folder} (Malaga)",
+                    dropped=len(lonely))
+    if lonely:
+        side = next(iter(pairs[lonely[0]]))
+        rec.notes.append(f"dropped {len(lonely)} unpaired image(s), the first {pairs[lonely[0]][side].name}")
     if crop_to_kitti:
         rec.notes.append("crop to KITTI's aspect: {2[1]}x{2[0]} from row {0}".format(*kitti_crop(size)))
         rec.crop = kitti_crop(size)
