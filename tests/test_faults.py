@@ -79,7 +79,8 @@ def checkpoints_load(run: Path) -> int:
 
 
 def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
-    ref = start(["train", *overrides(data, tmp_path / "ref")])
+    """36 epochs; each attempt is killed after one to three checkpoint writes, so ten kills fit."""
+    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=12)])
     out = ref.communicate(timeout=900)[0]
     assert ref.returncode == 0, out
     rng = np.random.default_rng(11)
@@ -88,32 +89,28 @@ def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
     while kills < 10:
         resume = (run / "checkpoints" / "last.ckpt").exists()
         during_write = kills in (2, 6)
-        p = start(["train", *(["--resume"] if resume else []), *overrides(data, run)], pause=2.0 if during_write else 0.0)
-        writes, t_first = 0, None
-        delay = rng.uniform(0.2, 2.5)
-        while p.poll() is None:
-            line = p.stdout.readline()
-            if line.startswith("WRITING"):
-                writes += 1
-                t_first = t_first or time.time()
-                if during_write:
-                    break
-            if t_first and time.time() - t_first > delay:
-                break
+        p = start(["train", *(["--resume"] if resume else []), *overrides(data, run, epochs=12)], pause=2.0 if during_write else 0.0)
+        # Kill after a random number of checkpoint writes and a random pause: in an epoch, in a
+        # validation, or (pause 0) as a write begins; or, twice, while a write is half done.
+        wanted, writes = (1 if during_write else int(rng.integers(1, 4))), 0
+        while p.poll() is None and writes < wanted:
+            writes += p.stdout.readline().startswith("WRITING")
         if p.poll() is not None:
             pytest.fail(f"the run finished before kill {kills + 1}: lengthen it")
+        if not during_write:
+            time.sleep(rng.uniform(0.0, 0.5))
         p.send_signal(signal.SIGKILL)
         p.communicate()
         kills += 1
         mid_write += during_write
         loaded += checkpoints_load(run)
-    p = start(["train", "--resume", *overrides(data, run)])
+    p = start(["train", "--resume", *overrides(data, run, epochs=12)])
     out = p.communicate(timeout=900)[0]
     assert p.returncode == 0, out
     assert checkpoints_load(run) >= 2 and not list(run.rglob("*.tmp"))
     a = torch.load(tmp_path / "ref" / "checkpoints" / "last.ckpt", weights_only=True)
     b = torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)
-    assert a["epoch"] == b["epoch"] == 20 and mid_write == 2 and loaded > 0
+    assert a["epoch"] == b["epoch"] == 35 and mid_write == 2 and loaded > 0
     for k, v in a["state_dict"].items():
         assert torch.equal(v, b["state_dict"][k]), k
 
