@@ -99,7 +99,7 @@ def test_mirroring_flips_the_images_and_matches_mirrored_world_poses():
 def test_bad_strides_and_too_short_sequences():
     with pytest.raises(ValueError, match="strides must be positive"):
         SubTrajectories([sequence("a", 30, 0)], identity_normalizer(), augment=Augment((0, 1)))
-    with pytest.raises(ValueError, match="no training sequence has the 6 frames \(5 relative poses\)"):
+    with pytest.raises(ValueError, match=r"no training sequence has the 6 frames \(5 relative poses\)"):
         SubTrajectories([sequence("a", 5, 0)], identity_normalizer(), min_len=5)
     # A stride that leaves fewer than min_len poses falls back to the longest that fits.
     ds = SubTrajectories([sequence("a", 13, 0)], identity_normalizer(), per_sequence=30, min_len=4, max_len=4, augment=Augment((5,)))
