@@ -115,19 +115,10 @@ def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.
 def run_lock(run: Run):
     """An exclusive advisory lock on ``DIR/runs/METHOD/seedK/lock``, released when the process ends
     however it ends (a kill leaves nothing to clean up)."""
-    import fcntl
-    import os
+    from ..io.locks import pid_lock
 
-    with open(run.dir / "lock", "a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            raise RunningElsewhere(f"{run.dir}: another process (pid {fh.read().strip() or '?'}) is running {run.label}; "
-                                   "wait for it, or stop it first") from None
-        fh.truncate(0)
-        fh.write(str(os.getpid()))
-        fh.flush()
+    with pid_lock(run.dir / "lock", lambda pid: RunningElsewhere(f"{run.dir}: another process (pid {pid}) is running {run.label}; "
+                                                                 "wait for it, or stop it first")):
         yield
 
 

@@ -86,23 +86,15 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
 def training_lock(out: Path):
     """One training run per folder: a second one started on it is refused (the lock goes with the
     process, however it ends)."""
-    import fcntl
     import os
+
+    from ..io.locks import pid_lock
 
     if os.environ.get("RANK", "0") != "0":  # the other processes of one DDP run (torchrun): rank 0 holds the folder
         yield
         return
-    with open(out / "train.lock", "a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            raise FileExistsError(f"{out}: another process (pid {fh.read().strip() or '?'}) is training into this folder; "
-                                  "wait for it or stop it, or choose another out=") from None
-        fh.seek(0)
-        fh.truncate()
-        fh.write(str(os.getpid()))
-        fh.flush()
+    with pid_lock(out / "train.lock", lambda pid: FileExistsError(f"{out}: another process (pid {pid}) is training into this folder; "
+                                                                  "wait for it or stop it, or choose another out=")):
         yield
 
 
