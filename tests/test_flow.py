@@ -224,21 +224,25 @@ def test_clvo_cascade_starts_from_a_tiny_prior(pretrained):
 PRIOR = ROOT / "weights" / "flownet2css_tiny_synth.pth.tar"
 
 
-def test_committed_prior_halves_zero_flow_on_pairs_it_never_saw(tmp_path):
-    """The committed tiny FlowNet2-CSS (weights/flownet2css_tiny_synth.md) on car pairs rendered
-    with a seed no training used, at the tiny model's 64x192: each stage improves on the one
-    before and the cascade's EPE is well below zero flow's, measured here beside Farneback on the
-    same pairs (these 199: zero 3.16, C 2.20, CS 1.37, CSS 1.30, Farneback 0.92, DIS 0.77 px). It
-    does not yet beat Farneback (1.4x its EPE here, 1.5x on 498 other pairs): the bound below says
-    so rather than hide it."""
-    root = tmp_path / "car"
-    generate_dataset(root, SynthConfig(sequences=["00"], frames=200, flow=True, seed=4321), progress=False)
-    pairs = load_flow_pairs(root, ["00"], 64, 192, None, progress=False)
+@pytest.mark.parametrize("motion, size", [("car", (64, 192)), ("walk", (64, 128))])
+def test_committed_prior_beats_farneback_on_pairs_it_never_saw(tmp_path, motion, size):
+    """The committed tiny FlowNet2-CSS (weights/flownet2css_tiny_synth.md) on pairs rendered with
+    a seed no training used, car at the tiny model's 64x192 and walk at 64x128: each stage
+    improves on the one before, and the cascade's EPE is below half of zero flow's and below
+    OpenCV Farneback's, both measured here on the same pairs. These 199 car pairs: zero 3.16,
+    C 0.74, CS 0.48, CSS 0.47, Farneback 0.92, DIS 0.77 px. On walk pairs the margin is thin: on
+    these 149 the cascade is 7 % above Farneback (zero 2.48, C 0.78, CS 0.60, CSS 0.58, Farneback
+    0.55), on 1,194 others 9-17 % below it (the .md's table), so the walk bound allows 15 %."""
+    root = tmp_path / motion
+    h, w = size
+    generate_dataset(root, SynthConfig(sequences=["00"], frames=200 if motion == "car" else 150, height=2 * h, width=2 * w, motion=motion,
+                                       flow=True, seed=4321), progress=False)
+    pairs = load_flow_pairs(root, ["00"], h, w, None, progress=False)
     from clvo.training.flow_eval import evaluate_flow
 
     results, _, _ = evaluate_flow(load_flownet2(PRIOR), pairs)
     epe = {k: v["epe"] for k, v in results.items()}
-    assert epe["FlowNet2-C"] > epe["FlowNet2-CS"] > epe["FlowNet2-CSS"] * 0.98
-    assert epe["FlowNet2-CSS"] < 0.6 * epe["zero flow"], epe
-    assert epe["FlowNet2-CSS"] < 2.0 * epe["Farneback"], epe
+    assert epe["FlowNet2-C"] > epe["FlowNet2-CS"] > epe["FlowNet2-CSS"], epe
+    assert epe["FlowNet2-CSS"] < 0.5 * epe["zero flow"], epe
+    assert epe["FlowNet2-CSS"] < (1.0 if motion == "car" else 1.15) * epe["Farneback"], epe
     assert PRIOR.stat().st_size <= 16 * 2**20

@@ -13,6 +13,8 @@ from clvo.experiments.plan import load_plan, slug
 from clvo.experiments.report import reading, table_i
 from clvo.experiments.results import _stats, validation_curve
 
+from .helpers import tiny_budget
+
 PLAN = """
 name: tiny
 data:
@@ -22,11 +24,7 @@ data:
   test: ["03", "04"]
   synth: {{preset: demo, seed: 5, stereo: false, frames: 150, size: 64x192, sequences: ["00", "01", "02", "03", "04"]}}
 seeds: [0]
-budget:
-  epochs: 1
-  overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
-              max_batches_per_epoch=2, accelerator=cpu, devices=1]
-methods:
+{budget}methods:
   - {{name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml, curve: GA-CL}}
   - {{name: VISO2-M-like, kind: mono, group: classical}}
   - {{name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}}
@@ -40,7 +38,7 @@ compare: [DeepVO (GA-CL), VISO2-M-like]
 def reproduced(tmp_path_factory):
     d = tmp_path_factory.mktemp("reproduce")
     plan = d / "tiny.yaml"
-    plan.write_text(PLAN.format(root=d / "data", cache=d / "cache"))
+    plan.write_text(PLAN.format(root=d / "data", budget=tiny_budget(d / "cache")))
     out = d / "out"
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
     return plan, out, json.loads((out / "results.json").read_text())
@@ -198,7 +196,7 @@ def test_reading_says_when_seeds_cannot_separate_two_methods():
 ])
 def test_bad_plans_are_refused_naming_the_file(tmp_path, edit, message):
     plan = tmp_path / "bad.yaml"
-    plan.write_text(edit(PLAN.format(root=tmp_path, cache=tmp_path)))
+    plan.write_text(edit(PLAN.format(root=tmp_path, budget=tiny_budget(tmp_path))))
     with pytest.raises(ValueError, match=message) as exc:
         load_plan(plan)
     assert str(plan) in str(exc.value)
@@ -271,11 +269,7 @@ data:
   synth: {{preset: walk, seed: 3, stereo: false, frames: 90, size: 64x128, every: 3, sequences: ["00", "01", "02", "03"]}}
 table: path
 seeds: [0]
-budget:
-  epochs: 1
-  overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
-              max_batches_per_epoch=2, accelerator=cpu, devices=1, data.root={root}]
-methods:
+{budget}methods:
   - {{name: DeepVO, config: configs/deepvo_human_tiny.yaml, overrides: [curriculum=relative]}}
   - {{name: mean motion, kind: mean-motion, group: reference}}
 compare: [DeepVO, mean motion]
@@ -286,7 +280,7 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     """Every 3rd of 90 rendered frames is kept (as the paper keeps every 6th); the table gives ATE and
     RPE, which equal clvo metrics on the trajectory files, and Fig. 8 is drawn."""
     plan = tmp_path / "human.yaml"
-    plan.write_text(HUMAN_PLAN.format(root=tmp_path / "data", cache=tmp_path / "cache"))
+    plan.write_text(HUMAN_PLAN.format(root=tmp_path / "data", budget=tiny_budget(tmp_path / "cache", f", data.root={tmp_path / 'data'}")))
     out = tmp_path / "out"
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
     rendered = np.loadtxt(tmp_path / "data" / "rendered" / "poses" / "03.txt")
@@ -304,3 +298,20 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     report = (out / "report.md").read_text()
     assert "ATE (m)" in report and "average ATE" in report and "t_err (%)" not in report
     assert (out / "figures" / "fig8_human.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_method_can_run_fewer_seeds_than_the_plan(tmp_path):
+    """``seeds: 1`` on the alpha-sweep rows: one run each, while the other learned row keeps the
+    plan's three seeds and a seed count below zero is refused."""
+    from clvo.experiments.runs import plan_runs
+
+    text = PLAN.format(root=tmp_path, budget=tiny_budget(tmp_path)).replace("seeds: [0]", "seeds: [0, 1, 2]")
+    text = text.replace("group: alpha-sweep}", "group: alpha-sweep, seeds: 1}")
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(text)
+    runs = {(slug(r.method.name), r.seed) for r in plan_runs(load_plan(plan_file), tmp_path / "out")}
+    assert runs == {("deepvo_ga-cl", 0), ("deepvo_ga-cl", 1), ("deepvo_ga-cl", 2), ("viso2-m-like", 0), ("orb-slam3_mono", 0),
+                    ("alpha_0", 0), ("alpha_1", 0)}
+    plan_file.write_text(text.replace("seeds: 1}", "seeds: -1}"))
+    with pytest.raises(ValueError, match="seeds must be 0"):
+        load_plan(plan_file)

@@ -9,7 +9,7 @@ import pytest
 from clvo.cli.main import main
 from clvo.data.synthetic.generate import generate_dataset, preset_config
 
-from .helpers import malaga_tree_from_kitti
+from .helpers import malaga_tree_from_kitti, tiny_budget
 
 PLAN = """
 name: tiny-malaga
@@ -22,11 +22,7 @@ data:
   synth: {{preset: demo, seed: 5, stereo: false, frames: 150, size: 64x192, sequences: ["00", "01", "02"]}}
 table: gps
 seeds: [0]
-budget:
-  epochs: 1
-  overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
-              max_batches_per_epoch=2, accelerator=cpu, devices=1]
-methods:
+{budget}methods:
   - {{name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}}
   - {{name: VISO2-S-like, kind: stereo, group: classical}}
   - {{name: mean motion, kind: mean-motion, group: reference}}
@@ -41,7 +37,7 @@ def transferred(tmp_path_factory):
     tree = malaga_tree_from_kitti(d / "other", "00", d / "malaga-urban-dataset-extract-03")
     assert main(["convert", "--from", "malaga", str(tree), "--out", str(d / "malaga-kitti"), "--sequence", "03", "--no-progress"]) == 0
     plan = d / "plan.yaml"
-    plan.write_text(PLAN.format(root=d / "data", test_root=d / "malaga-kitti", cache=d / "cache"))
+    plan.write_text(PLAN.format(root=d / "data", test_root=d / "malaga-kitti", budget=tiny_budget(d / "cache")))
     assert main(["reproduce", "--plan", str(plan), "--out", str(d / "out"), "--no-progress"]) == 0
     return d, json.loads((d / "out" / "results.json").read_text())
 
@@ -71,7 +67,7 @@ def test_the_report_says_gps_not_ground_truth_and_draws_fig7(transferred):
 
 def test_missing_test_recording_says_to_convert_it(tmp_path, capsys):
     plan = tmp_path / "plan.yaml"
-    plan.write_text(PLAN.format(root=tmp_path / "data", test_root=tmp_path / "absent", cache=tmp_path / "cache"))
+    plan.write_text(PLAN.format(root=tmp_path / "data", test_root=tmp_path / "absent", budget=tiny_budget(tmp_path / "cache")))
     assert main(["reproduce", "--plan", str(plan), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "clvo convert --from malaga" in err and "03" in err

@@ -34,10 +34,11 @@ def parse_size(text: str, round_size: bool) -> tuple[int, int]:
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("synth", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
-    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk", "flow", "flow-walk"],
+    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor"],
                    help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "
                    "kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz; "
-                   "flow, flow-walk: flow pretraining pairs from random 6-DoF steps along streets or corridors (with --flow)")
+                   "flow, flow-walk: flow pretraining pairs from random 6-DoF steps along streets or corridors; "
+                   "flow-street, flow-corridor: flow pairs of plain driving or walking")
     p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02")
     p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
     p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")

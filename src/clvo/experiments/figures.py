@@ -27,19 +27,37 @@ def colours(names: list[str]) -> dict[str, str]:
     return {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
 
 
+def _top_view_grid(sequences: list[str], draw, title: str, path: Path) -> Path:
+    """One equal-axes panel per sequence, three to a row; ``draw(ax, name)`` fills a panel."""
+    plt = _pyplot()
+    n = len(sequences)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(max(5.2 * cols, 7.0), 5.0 * rows), squeeze=False)
+    for ax, name in zip(axes.flat, sequences):
+        draw(ax, name)
+        ax.set_title(f"sequence {name}")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    axes.flat[0].legend(loc="best", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def trajectories(arrays: dict, sequences: list[str], path: Path) -> Path | None:
     """Fig. 5: one top-view panel (x right, z forward) per test sequence, every method's first
     finished seed against ground truth, equal axes."""
     methods = [m for m, a in arrays.items() if a["tracks"]]
     if not methods:
         return None
-    plt = _pyplot()
     col = colours(list(arrays))
-    n = len(sequences)
-    cols = min(n, 3)
-    rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 5.0 * rows), squeeze=False)
-    for ax, name in zip(axes.flat, sequences):
+
+    def draw(ax, name):
         gt = next(arrays[m]["tracks"][name][0] for m in methods if name in arrays[m]["tracks"])
         ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k-", lw=2.0, label="ground truth")
         ax.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6)
@@ -47,19 +65,9 @@ def trajectories(arrays: dict, sequences: list[str], path: Path) -> Path | None:
             if name in arrays[m]["tracks"]:
                 est = arrays[m]["tracks"][name][1]
                 ax.plot(est[:, 0, 3], est[:, 2, 3], "-", color=col[m], lw=1.2, label=m)
-        ax.set_title(f"sequence {name}")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("z (m)")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
-    axes.flat[0].legend(loc="best", fontsize=8)
-    fig.suptitle("Top views of the test sequences (first finished seed of each method)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+        ax.set(xlabel="x (m)", ylabel="z (m)")
+
+    return _top_view_grid(sequences, draw, "Top views of the test sequences (first finished seed of each method)", path)
 
 
 def errors_vs_length_and_speed(arrays: dict, path: Path) -> Path | None:
@@ -216,12 +224,9 @@ def over_gps(arrays: dict, sequences: list[str], path: Path) -> Path | None:
     methods = [m for m, a in arrays.items() if a.get("gps_tracks")]
     if not methods:
         return None
-    plt = _pyplot()
     col = colours(list(arrays))
-    n = len(sequences)
-    cols = min(n, 3)
-    fig, axes = plt.subplots(-(-n // cols), cols, figsize=(max(5.2 * cols, 7.0), 5.0 * -(-n // cols)), squeeze=False)
-    for ax, name in zip(axes.flat, sequences):
+
+    def draw(ax, name):
         have = [m for m in methods if name in arrays[m]["gps_tracks"]]
         if have:
             gps = arrays[have[0]]["gps_tracks"][name][0]
@@ -230,14 +235,6 @@ def over_gps(arrays: dict, sequences: list[str], path: Path) -> Path | None:
         for m in have:
             est = arrays[m]["gps_tracks"][name][1]
             ax.plot(est[:, 0], est[:, 1], "-", color=col[m], lw=1.2, label=m)
-        ax.set(title=f"sequence {name}", xlabel="east (m)", ylabel="north (m)")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
-    axes.flat[0].legend(loc="best", fontsize=8)
-    fig.suptitle("Estimates aligned onto GPS (compared with GPS, not ground truth)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+        ax.set(xlabel="east (m)", ylabel="north (m)")
+
+    return _top_view_grid(sequences, draw, "Estimates aligned onto GPS (compared with GPS, not ground truth)", path)

@@ -65,6 +65,7 @@ class Method:
     overrides: list[str] = field(default_factory=list)
     group: str = "main"  # main, classical, reference (Table I) | ablation (its own table, Fig. 9) | alpha-sweep (Fig. 2: curriculum.alphas=[a])
     curve: str = ""  # the Fig. 9 label of an ablation row (its curriculum)
+    seeds: int = 0  # run only the first this many of the plan's seeds (0 = all): for a costly figure's rows
 
 
 @dataclass
@@ -88,8 +89,11 @@ class Plan:
         raise ValueError(f"plan {self.name}: no method {slug_or_name!r}; it has {', '.join(slug(m.name) for m in self.methods)}")
 
     def seeds_of(self, method: Method) -> list[int]:
-        """Classical baselines are deterministic: one run, whatever the seeds."""
-        return list(self.seeds) if method.kind == "learned" else self.seeds[:1]
+        """Classical baselines are deterministic: one run, whatever the seeds; a learned method
+        runs the plan's seeds, or the first ``method.seeds`` of them."""
+        if method.kind != "learned":
+            return self.seeds[:1]
+        return list(self.seeds[: method.seeds] if method.seeds else self.seeds)
 
 
 def slug(name: str) -> str:
@@ -130,6 +134,8 @@ def load_plan(path: str | Path) -> Plan:
     for m in plan.methods:
         if m.kind not in KINDS:
             problems.append(f"method {m.name!r}: kind must be one of {KINDS}, got {m.kind!r}")
+        if m.seeds < 0:
+            problems.append(f"method {m.name!r}: seeds must be 0 (all) or a count, got {m.seeds}")
         if m.kind == "learned" and not m.config:
             problems.append(f"method {m.name!r}: a learned method needs a config")
     known = {m.name for m in plan.methods}

@@ -56,6 +56,9 @@ PRESETS = {
     # Flow pretraining pairs (clvo pretrain-flow): random 6-DoF steps along streets and corridors.
     "flow": SynthConfig(sequences=[f"{i:02d}" for i in range(8)], frames=400, motion="car-jitter", flow=True),
     "flow-walk": SynthConfig(sequences=[f"{i:02d}" for i in range(4)], frames=400, motion="walk-jitter", flow=True),
+    # ... and plain driving and walking, whose small flow is what CL-VO's cascade sees in use.
+    "flow-street": SynthConfig(sequences=[f"{i:02d}" for i in range(8)], frames=400, motion="car", flow=True),
+    "flow-corridor": SynthConfig(sequences=[f"{i:02d}" for i in range(4)], frames=400, motion="walk", flow=True),
 }
 
 
