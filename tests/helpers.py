@@ -76,15 +76,12 @@ def malaga_tree_from_kitti(kitti_root, name: str, folder, gps_noise: float = 0.3
     return folder
 
 
-# The budget of the tiny end-to-end plans: one epoch of two batches of two short sub-trajectories.
-TINY_BUDGET = """budget:
+def tiny_budget(cache, *overrides: str) -> str:
+    """The budget block of the tiny end-to-end plans (one epoch of two batches of two short
+    sub-trajectories), caching frames in ``cache``, with any further ``overrides``."""
+    extra = "".join(f", {o}" for o in overrides)
+    return f"""budget:
   epochs: 1
   overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
               max_batches_per_epoch=2, accelerator=cpu, devices=1{extra}]
 """
-
-
-def tiny_budget(cache, extra: str = "") -> str:
-    """TINY_BUDGET with its cache folder and any further overrides (``, data.root=...``)."""
-    return TINY_BUDGET.format(cache=cache, extra=extra)
-

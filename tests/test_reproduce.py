@@ -280,7 +280,7 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     """Every 3rd of 90 rendered frames is kept (as the paper keeps every 6th); the table gives ATE and
     RPE, which equal clvo metrics on the trajectory files, and Fig. 8 is drawn."""
     plan = tmp_path / "human.yaml"
-    plan.write_text(HUMAN_PLAN.format(root=tmp_path / "data", budget=tiny_budget(tmp_path / "cache", f", data.root={tmp_path / 'data'}")))
+    plan.write_text(HUMAN_PLAN.format(root=tmp_path / "data", budget=tiny_budget(tmp_path / "cache", f"data.root={tmp_path / 'data'}")))
     out = tmp_path / "out"
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
     rendered = np.loadtxt(tmp_path / "data" / "rendered" / "poses" / "03.txt")

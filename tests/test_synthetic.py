@@ -247,3 +247,10 @@ def test_cli_synth_small_run(tmp_path):
     assert main(["synth", "--out", str(out), "--sequences", "05", "--frames", "2", "--size", "64x128"]) == 2
     assert main(["synth", "--out", str(out), "--sequences", "05", "--frames", "2", "--size", "64x128", "--overwrite"]) == 0
     assert sorted(p.name for p in (out / "poses").iterdir()) == ["05.txt"]
+
+
+def test_cli_preset_names_are_the_renderers_presets():
+    from clvo.cli.synth import PRESET_NAMES
+    from clvo.data.synthetic.generate import PRESETS
+
+    assert PRESET_NAMES == list(PRESETS)

@@ -31,10 +31,14 @@ def parse_size(text: str, round_size: bool) -> tuple[int, int]:
     return h, w
 
 
+# generate.PRESETS's keys, named here so that parsing does not import the renderer (a test keeps them equal)
+PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor"]
+
+
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("synth", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
-    p.add_argument("--preset", default="demo", choices=["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor"],
+    p.add_argument("--preset", default="demo", choices=PRESET_NAMES,
                    help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "
                    "kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz; "
                    "flow, flow-walk: flow pretraining pairs from random 6-DoF steps along streets or corridors; "

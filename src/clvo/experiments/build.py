@@ -46,8 +46,8 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
         f"(plan {plan.budget.epochs} x factor {factor:g}), "
         f"{', '.join(map(str, per_seq)) or '-'} sub-trajectories per training sequence per epoch; plan overrides: {' '.join(plan.budget.overrides) or 'none'}",
         f"seeds: {', '.join(map(str, plan.seeds))} (classical baselines are deterministic: one run each)"
-        + "".join(f"; {m.name}: seed{'s' * (m.seeds > 1)} {', '.join(map(str, plan.seeds_of(m)))} only"
-                  for m in plan.methods if m.kind == "learned" and m.seeds and m.seeds < len(plan.seeds)),
+        + "".join(f"; {m.name}: seed{'s' * (len(plan.seeds_of(m)) > 1)} {', '.join(map(str, plan.seeds_of(m)))} only"
+                  for m in plan.methods if m.kind == "learned" and plan.seeds_of(m) != list(plan.seeds)),
         f"wall time: {sum(walls) / 60:.1f} min over {len(walls)} finished runs; this command {own_wall_s / 60:.1f} min",
         f"commit {results['commit']}; " + ", ".join(f"{k} {v}" for k, v in results["versions"].items()),
         f"command: {command}",
