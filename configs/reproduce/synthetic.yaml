@@ -1,6 +1,6 @@
-# The paper's experiment on rendered data at tiny size, CPU-sized (an estimated five hours on two
-# cores; the paper's own budget, up to 200 epochs a stage of 10 sub-trajectories per sequence, is
-# the kitti plan's, for GPUs):
+# The paper's experiment on rendered data at tiny size, CPU-sized (about 1.5 hours on two cores
+# with two runs at a time, docs/results/synthetic; the paper's own budget, up to 200 epochs a stage
+# of 10 sub-trajectories per sequence, is the kitti plan's, for GPUs):
 #   clvo reproduce --plan configs/reproduce/synthetic.yaml
 # renders eleven streets of KITTI's lengths (kitti-like preset, 128x384, stereo) into
 # runs/synth-kitti-like and uses the paper's split, rows, seeds and curriculum.
@@ -10,8 +10,8 @@ description: >
   08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO (its cascade the
   committed tiny FlowNet2-CSS prior, frozen: on the demo streets the frozen prior beat the
   fine-tuned one at small budgets, configs/reproduce/prior.yaml, and it trains three times faster)
-  and tiny DeepVO, 20 epochs per curriculum stage of 40 random sub-trajectories per training
-  sequence (the paper: up to 200 of 10), patience 10; Fig. 2's first-stage sweep with one seed.
+  and tiny DeepVO, 5 epochs per curriculum stage of 80 random sub-trajectories per training
+  sequence (the paper: up to 200 of 10); Fig. 2's first-stage sweep with one seed.
 data:
   root: runs/synth-kitti-like
   train: ["00", "01", "02", "08", "09"]
@@ -21,8 +21,8 @@ data:
   synth: {preset: kitti-like, seed: 0, stereo: true, size: 128x384}
 seeds: [0, 1, 2]
 budget:
-  epochs: 20
-  overrides: [data.per_sequence=40]
+  epochs: 5
+  overrides: [data.per_sequence=80]
 methods:
   - {name: CL-VO (GA-CL), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true], curve: GA-CL}
   - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=relative], curve: relative only}
