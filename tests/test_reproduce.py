@@ -64,6 +64,25 @@ def test_every_number_equals_clvo_metrics_on_the_file_it_names(reproduced, tmp_p
     assert results["commit"] and results["versions"]["torch"].startswith("2.")
 
 
+def test_a_run_made_under_another_budget_is_refused_not_reused(reproduced, capsys):
+    """Repeating the plan with another --budget must not report the old runs as the new budget's:
+    it names each run and what changed, and touches nothing; --collect still reports them, warned."""
+    plan, out, _ = reproduced
+    copy = out.parent / "other_budget"
+    shutil.copytree(out, copy)
+    run = copy / "runs" / "deepvo_ga-cl" / "seed0"
+    stamp = (run / "done.json").stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(copy), "--budget", "2", "--no-progress"]) == 2
+    said = capsys.readouterr().err
+    assert f"{run}: curriculum.max_epochs 1 -> 2" in said and "3 run(s)" in said
+    assert (run / "done.json").stat().st_mtime_ns == stamp and "running" not in said
+    assert main(["reproduce", "--plan", str(plan), "--out", str(copy), "--budget", "1", "--no-progress"]) == 0
+    assert "other settings" not in capsys.readouterr().out
+    assert main(["reproduce", "--plan", str(plan), "--out", str(copy), "--budget", "2", "--collect"]) == 0
+    assert "warning" in capsys.readouterr().out
+
+
 def test_a_repeat_runs_nothing_and_collect_marks_a_deleted_run(reproduced, capsys):
     plan, out, _ = reproduced
     run = out / "runs" / "deepvo_ga-cl" / "seed0"

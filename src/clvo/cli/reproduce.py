@@ -114,6 +114,13 @@ def run(args) -> int:
         print(f"# then: {shlex.join(['clvo', 'reproduce', *common, '--collect'])}")
         return 0
     command = shlex.join(["clvo", "reproduce", *(sys.argv[2:] if len(sys.argv) > 2 and sys.argv[1] == "reproduce" else common)])
+    changed = changed_runs(plan, plan_file, runs, root, args.budget)
+    if changed and not args.collect:
+        raise ValueError(f"{len(changed)} run(s) under {out} started with other settings than the plan now gives, so reusing or resuming "
+                         "them would report a budget or split the report does not state:\n" + "\n".join(changed) + "\ndelete those run folders to "
+                         "run them again, or give another --out (or the --budget and --data they were run with)")
+    if changed:
+        print("clvo reproduce: warning: these finished runs were made with other settings than the plan now gives:\n" + "\n".join(changed), flush=True)
     if not args.collect:
         render_if_missing(plan, root)
         if args.prepare:
@@ -138,6 +145,18 @@ def run(args) -> int:
     print(summary(results, plan))
     print(f"wrote {out / 'results.json'}, {md} and {html}")
     return 0
+
+
+def changed_runs(plan, plan_file, runs, root: str, budget: float) -> list[str]:
+    """One line per run whose saved config differs from the plan's now, naming what changed."""
+    from ..experiments.runs import config_changes
+
+    lines = []
+    for r in runs:
+        ch = config_changes(plan, plan_file, r, root, budget)
+        if ch:
+            lines.append(f"  {r.dir}: " + ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in ch.items()))
+    return lines
 
 
 def summary(results: dict, plan) -> str:

@@ -84,6 +84,56 @@ def train_overrides(plan: Plan, run: Run, root: str, factor: float, progress: bo
             f"curriculum.max_epochs={plan.budget.scaled(factor)}", f"seed={run.seed}", f"out={run.dir}", f"progress={str(progress).lower()}"]
 
 
+def run_config(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True):
+    """The training configuration the plan gives a learned run."""
+    from ..training.config import load_config
+
+    cfg = load_config(resolve(run.method.config, plan_file), train_overrides(plan, run, root, factor, progress))
+    cfg.flownet2_css = resolve(cfg.flownet2_css, plan_file)
+    return cfg
+
+
+# Settings that change where or how fast a run goes, not what it learns.
+HOW_NOT_WHAT = {"progress", "out", "accelerator", "devices", "strategy", "num_nodes", "audit", "data.num_workers", "data.cache_dir"}
+
+
+def config_changes(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0) -> dict[str, tuple]:
+    """``{key: (trained with, the plan now)}`` for a learned run that started training under other
+    settings than the plan (with this ``--budget`` and ``--data``) now gives; empty when they agree
+    or the run has not started. Reusing such a run would report numbers of a budget or split the
+    report does not state."""
+    import yaml
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    saved = run.dir / "config.yaml"
+    if run.method.kind != "learned" or not saved.is_file():
+        return {}
+    from ..training.config import TrainConfig
+
+    was = yaml.safe_load(saved.read_text()) or {}
+    try:  # a setting added to clvo after the run was made counts as its default
+        was = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(TrainConfig), was))
+    except OmegaConfBaseException:  # a setting clvo no longer has: compare as saved
+        pass
+    was = _flat(was)
+    now = _flat(OmegaConf.to_container(OmegaConf.structured(run_config(plan, plan_file, run, root, factor))))
+    changes = {}
+    for key in sorted(set(was) | set(now)):
+        a, b = was.get(key), now.get(key)
+        if key in HOW_NOT_WHAT or a == b or (key in ("data.root", "flownet2_css") and a and b and Path(a).resolve() == Path(b).resolve()):
+            continue
+        changes[key] = (a, b)
+    return changes
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
 def reference_files(test_root: str, names) -> dict[str, dict[str, str]]:
     """What each test sequence is measured against: ``poses/NN.txt`` (ground truth), else
     ``gps/NN.txt`` with the sequence's ``times.txt`` (data without ground truth)."""
@@ -158,13 +208,11 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
 def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool) -> tuple[dict[str, Path], float]:
     """Train (or resume), then predict the test sequences; also the seconds both took (training
     timed by the attempt that finished it)."""
-    from ..training.config import load_config
     from ..training.run import train
 
     trained = run.dir / "trained.json"
     if not trained.is_file():
-        cfg = load_config(resolve(run.method.config, plan_file), train_overrides(plan, run, root, factor, progress))
-        cfg.flownet2_css = resolve(cfg.flownet2_css, plan_file)
+        cfg = run_config(plan, plan_file, run, root, factor, progress)
         t0 = time.time()
         train(cfg, resume=(run.dir / "checkpoints" / "last.ckpt").is_file())
         trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1)}) + "\n")
