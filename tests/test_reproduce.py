@@ -159,6 +159,19 @@ def test_report_holds_table_figures_and_header(reproduced):
     assert "alpha=0 t_err" not in md  # the sweep is Fig. 2's, not a row of Table I
 
 
+@pytest.mark.parametrize("val, share, said", [([], 0.1, "validation the last 10% of each training sequence, test"),
+                                              (["02"], 0.0, "validation 02, test"),
+                                              (["02"], 0.1, "validation 02 + the last 10% of each training sequence, test")])
+def test_header_names_the_validation_data(tmp_path, val, share, said):
+    from clvo.experiments.build import header
+
+    plan = tmp_path / "tiny.yaml"
+    plan.write_text(PLAN.format(root=tmp_path / "data", budget=tiny_budget(tmp_path / "cache")))
+    results = {"data": {"real": False, "root": "r", "train": ["00"], "val": val, "val_from_train": share, "test": ["03"]},
+               "methods": {}, "commit": "c", "versions": {}}
+    assert said in header(load_plan(plan), results, [], "clvo reproduce", 1.0, 0.0)[0]
+
+
 def test_alpha_sweep_rows_train_one_stage_at_their_alpha(reproduced):
     from clvo.experiments.build import sweep_points
     from clvo.experiments.plan import load_plan

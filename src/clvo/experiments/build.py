@@ -34,7 +34,8 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
         data = f"rendered data in {d['root']}"
     if d.get("test_root"):
         data += f"; the test sequences are another recording, {d['test_root']}, that no run trained or validated on"
-    val = " ".join(d["val"]) + (f" + the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else "")
+    tails = f"the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else ""
+    val = " + ".join(p for p in (" ".join(d["val"]), tails) if p)
     sizes = sorted({f"{c['model']['name']} {c['model']['size']} at {c['model']['height']}x{c['model']['width']}" for c in cfgs})
     epochs = sorted({c["curriculum"]["max_epochs"] for c in cfgs})
     per_seq = sorted({c["data"]["per_sequence"] for c in cfgs})
