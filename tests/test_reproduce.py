@@ -347,3 +347,17 @@ def test_a_method_can_run_fewer_seeds_than_the_plan(tmp_path):
     plan_file.write_text(text.replace("seeds: 1}", "seeds: -1}"))
     with pytest.raises(ValueError, match="seeds must be 0"):
         load_plan(plan_file)
+
+
+@pytest.mark.parametrize("name", ["synthetic", "kitti", "demo", "human"])
+def test_no_two_rows_of_a_plans_figures_share_a_colour(name):
+    """The synthetic plan has 15 rows; with one ten-colour cycle over all of them, Fig. 5 drew
+    VISO2-M-like in CL-VO (relative only)'s blue and mean motion in the anti-curriculum's purple."""
+    from pathlib import Path
+
+    from clvo.experiments.build import figure_colours
+
+    plan = load_plan(Path(__file__).resolve().parents[1] / "configs" / "reproduce" / f"{name}.yaml")
+    col = figure_colours(plan)
+    drawn = [m.name for m in plan.methods if m.group != "alpha-sweep"]
+    assert sorted(col) == sorted(drawn) and len(set(col.values())) == len(drawn)

@@ -69,6 +69,13 @@ def sweep_points(plan: Plan, out: Path, results: dict) -> list[tuple[float, floa
     return points
 
 
+def figure_colours(plan: Plan) -> dict[str, str]:
+    """One colour per method for every figure: Table I's rows and the ablation's (the alpha sweep
+    is Fig. 2's, drawn on its own axis), so a method keeps its colour from figure to figure and no
+    two rows of one figure share one."""
+    return figures.colours([m.name for m in plan.methods if m.group != "alpha-sweep"])
+
+
 def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
     """Write everything; returns (results, report.md, report.html)."""
     results, arrays = collect(plan, out, root)
@@ -107,17 +114,18 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
                    "on a GPU, so a small budget measures early training, not convergence.")
     blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note, plan.table))]
+    col, shown = figure_colours(plan), {n: arrays[n] for n in main}
     figs = [
-        (figures.trajectories(arrays, plan.data.test, figdir / "fig5_trajectories.png"), "Fig. 5: top views of the test sequences against ground truth"),
-        (figures.errors_vs_length_and_speed(arrays, figdir / "fig6_errors.png"), "Fig. 6: errors against path length and speed"),
-        (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png"), "Fig. 9: validation errors against epoch for the curriculum ablation"),
+        (figures.trajectories(shown, plan.data.test, figdir / "fig5_trajectories.png", col), "Fig. 5: top views of the test sequences against ground truth"),
+        (figures.errors_vs_length_and_speed(shown, figdir / "fig6_errors.png", col), "Fig. 6: errors against path length and speed"),
+        (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png", col), "Fig. 9: validation errors against epoch for the curriculum ablation"),
         (figures.alpha_sweep(sweep_points(plan, out, results), figdir / "fig2_alpha.png"), "Fig. 2: normalised first-stage errors against alpha"),
     ]
     if plan.table == "gps":
-        figs.insert(0, (figures.over_gps(arrays, plan.data.test, figdir / "fig7_gps.png"),
+        figs.insert(0, (figures.over_gps(shown, plan.data.test, figdir / "fig7_gps.png", col),
                         "Fig. 7: top views of every method (Sim(3) onto GPS) over the GPS track of each test sequence"))
     if plan.table == "path":
-        figs.insert(0, (figures.pose_components(arrays, plan.data.test[0], figdir / "fig8_human.png"),
+        figs.insert(0, (figures.pose_components(shown, plan.data.test[0], figdir / "fig8_human.png", col),
                         f"Fig. 8: sequence {plan.data.test[0]}: (a) top view, (b) the six pose components against frame, (c) CDF of the absolute error"))
     figs = [(p, c) for p, c in figs if p is not None]
     if figs:

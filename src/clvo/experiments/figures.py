@@ -22,8 +22,15 @@ def _pyplot():
     return plt
 
 
+TAB10 = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
+# matplotlib's tab20 pairs, dark then light, for plans with more than ten rows
+TAB20 = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#7f7f7f",
+         "#ff9896", "#aec7e8", "#98df8a", "#ffbb78", "#c5b0d5", "#c49c94", "#f7b6d2", "#dbdb8d", "#9edae5", "#c7c7c7"]
+
+
 def colours(names: list[str]) -> dict[str, str]:
-    cycle = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
+    """A distinct colour per name (up to 20; then they repeat)."""
+    cycle = TAB10 if len(names) <= len(TAB10) else TAB20
     return {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
 
 
@@ -49,13 +56,13 @@ def _top_view_grid(sequences: list[str], draw, title: str, path: Path) -> Path:
     return path
 
 
-def trajectories(arrays: dict, sequences: list[str], path: Path) -> Path | None:
+def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict | None = None) -> Path | None:
     """Fig. 5: one top-view panel (x right, z forward) per test sequence, every method's first
     finished seed against ground truth, equal axes."""
     methods = [m for m, a in arrays.items() if a["tracks"]]
     if not methods:
         return None
-    col = colours(list(arrays))
+    col = col or colours(list(arrays))
 
     def draw(ax, name):
         gt = next(arrays[m]["tracks"][name][0] for m in methods if name in arrays[m]["tracks"])
@@ -70,14 +77,14 @@ def trajectories(arrays: dict, sequences: list[str], path: Path) -> Path | None:
     return _top_view_grid(sequences, draw, "Top views of the test sequences (first finished seed of each method)", path)
 
 
-def errors_vs_length_and_speed(arrays: dict, path: Path) -> Path | None:
+def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict | None = None) -> Path | None:
     """Fig. 6: t_err (%) and r_err (deg/m) against segment length and against speed, every
     method's segments pooled over its seeds and test sequences (the devkit's plots)."""
     methods = [m for m, a in arrays.items() if a["segments"] is not None and len(a["segments"])]
     if not methods:
         return None
     plt = _pyplot()
-    col = colours(list(arrays))
+    col = col or colours(list(arrays))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     for m in methods:
         seg = arrays[m]["segments"]
@@ -103,7 +110,7 @@ def errors_vs_length_and_speed(arrays: dict, path: Path) -> Path | None:
     return path
 
 
-def ablation_curves(arrays: dict, labels: dict[str, str], path: Path) -> Path | None:
+def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict | None = None) -> Path | None:
     """Fig. 9: validation t_err and r_err against epoch for the curriculum rows (GA-CL,
     anti-curriculum, relative only, bounded from the start); thin lines per seed, the mean over
     the seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
@@ -111,7 +118,7 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path) -> Path | 
     if not rows:
         return None
     plt = _pyplot()
-    col = colours(list(arrays))
+    col = col or colours(list(arrays))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for m, label in rows:
         curves = [c for c in arrays[m]["curves"].values() if c]
@@ -162,7 +169,7 @@ def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | 
     return path
 
 
-def pose_components(arrays: dict, sequence: str, path: Path) -> Path | None:
+def pose_components(arrays: dict, sequence: str, path: Path, col: dict | None = None) -> Path | None:
     """Fig. 8: for one test sequence, (a) the top view, (b) x, y, z, roll, pitch and yaw against
     frame, and (c) the CDF of the absolute position error, every method's first finished seed
     against ground truth. Angles are the camera's: yaw about y (down), pitch about x, roll about z."""
@@ -174,7 +181,7 @@ def pose_components(arrays: dict, sequence: str, path: Path) -> Path | None:
     if not methods:
         return None
     plt = _pyplot()
-    col = colours(list(arrays))
+    col = col or colours(list(arrays))
     gt = arrays[methods[0]]["tracks"][sequence][0]
     tracks = [("ground truth", gt, "k")] + [(m, arrays[m]["tracks"][sequence][1], col[m]) for m in methods]
     fig = plt.figure(figsize=(15, 7.5))
@@ -218,13 +225,13 @@ def pose_components(arrays: dict, sequence: str, path: Path) -> Path | None:
     return path
 
 
-def over_gps(arrays: dict, sequences: list[str], path: Path) -> Path | None:
+def over_gps(arrays: dict, sequences: list[str], path: Path, col: dict | None = None) -> Path | None:
     """Fig. 7 without the map: one panel per test sequence, every method's first finished seed
     aligned (Sim(3)) onto the GPS track, east against north."""
     methods = [m for m, a in arrays.items() if a.get("gps_tracks")]
     if not methods:
         return None
-    col = colours(list(arrays))
+    col = col or colours(list(arrays))
 
     def draw(ax, name):
         have = [m for m in methods if name in arrays[m]["gps_tracks"]]
