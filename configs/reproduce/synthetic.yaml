@@ -1,9 +1,9 @@
-# The paper's experiment on rendered data at tiny size, CPU-sized (about 1.5 hours on two cores
-# with two runs at a time, docs/results/synthetic; the paper's own budget, up to 200 epochs a stage
-# of 10 sub-trajectories per sequence, is the kitti plan's, for GPUs):
+# The paper's experiment on rendered data at tiny size, CPU-sized (1 h 50 min on two cores, two
+# runs at a time, rendering included: docs/results/synthetic; the paper's own budget, up to 200
+# epochs a stage of 10 sub-trajectories per sequence, is the kitti plan's, for GPUs):
 #   clvo reproduce --plan configs/reproduce/synthetic.yaml
 # renders eleven streets of KITTI's lengths (kitti-like preset, 128x384, stereo) into
-# runs/synth-kitti-like and uses the paper's split, rows, seeds and curriculum.
+# runs/synth-kitti-like and uses the paper's split, rows and curriculum.
 name: synthetic
 description: >
   Rendered kitti-like streets with KITTI's sequence lengths and the paper's split (train 00 01 02
@@ -11,7 +11,8 @@ description: >
   committed tiny FlowNet2-CSS prior, frozen: on the demo streets the frozen prior beat the
   fine-tuned one at small budgets, configs/reproduce/prior.yaml, and it trains three times faster)
   and tiny DeepVO, 5 epochs per curriculum stage of 80 random sub-trajectories per training
-  sequence (the paper: up to 200 of 10); Fig. 2's first-stage sweep with one seed.
+  sequence (the paper: up to 200 of 10); three seeds for Table I, one for the ablation (Fig. 9)
+  and for Fig. 2's first-stage sweep.
 data:
   root: runs/synth-kitti-like
   train: ["00", "01", "02", "08", "09"]
@@ -28,8 +29,8 @@ methods:
   - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=relative], curve: relative only}
   - {name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
   - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
-  - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=anti], group: ablation, curve: anti-curriculum}
-  - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=bounded], group: ablation,
+  - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=anti], group: ablation, seeds: 1, curve: anti-curriculum}
+  - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=bounded], group: ablation, seeds: 1,
      curve: "bounded (w=2, alpha=0.5)"}
   - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.0]"], group: alpha-sweep, seeds: 1}
   - {name: "CL-VO first stage, alpha=0.25", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.25]"], group: alpha-sweep, seeds: 1}
