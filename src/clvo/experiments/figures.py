@@ -56,13 +56,12 @@ def _top_view_grid(sequences: list[str], draw, title: str, path: Path) -> Path:
     return path
 
 
-def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict | None = None) -> Path | None:
+def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 5: one top-view panel (x right, z forward) per test sequence, every method's first
     finished seed against ground truth, equal axes."""
     methods = [m for m, a in arrays.items() if a["tracks"]]
     if not methods:
         return None
-    col = col or colours(list(arrays))
 
     def draw(ax, name):
         gt = next(arrays[m]["tracks"][name][0] for m in methods if name in arrays[m]["tracks"])
@@ -77,14 +76,13 @@ def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict | Non
     return _top_view_grid(sequences, draw, "Top views of the test sequences (first finished seed of each method)", path)
 
 
-def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict | None = None) -> Path | None:
+def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 6: t_err (%) and r_err (deg/m) against segment length and against speed, every
     method's segments pooled over its seeds and test sequences (the devkit's plots)."""
     methods = [m for m, a in arrays.items() if a["segments"] is not None and len(a["segments"])]
     if not methods:
         return None
     plt = _pyplot()
-    col = col or colours(list(arrays))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     for m in methods:
         seg = arrays[m]["segments"]
@@ -110,7 +108,7 @@ def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict | None = None
     return path
 
 
-def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict | None = None) -> Path | None:
+def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 9: validation t_err and r_err against epoch for the curriculum rows (GA-CL,
     anti-curriculum, relative only, bounded from the start); thin lines per seed, the mean over
     the seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
@@ -118,7 +116,6 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict 
     if not rows:
         return None
     plt = _pyplot()
-    col = col or colours(list(arrays))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for m, label in rows:
         curves = [c for c in arrays[m]["curves"].values() if c]
@@ -169,7 +166,7 @@ def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | 
     return path
 
 
-def pose_components(arrays: dict, sequence: str, path: Path, col: dict | None = None) -> Path | None:
+def pose_components(arrays: dict, sequence: str, path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 8: for one test sequence, (a) the top view, (b) x, y, z, roll, pitch and yaw against
     frame, and (c) the CDF of the absolute position error, every method's first finished seed
     against ground truth. Angles are the camera's: yaw about y (down), pitch about x, roll about z."""
@@ -181,7 +178,6 @@ def pose_components(arrays: dict, sequence: str, path: Path, col: dict | None = 
     if not methods:
         return None
     plt = _pyplot()
-    col = col or colours(list(arrays))
     gt = arrays[methods[0]]["tracks"][sequence][0]
     tracks = [("ground truth", gt, "k")] + [(m, arrays[m]["tracks"][sequence][1], col[m]) for m in methods]
     fig = plt.figure(figsize=(15, 7.5))
@@ -225,13 +221,12 @@ def pose_components(arrays: dict, sequence: str, path: Path, col: dict | None = 
     return path
 
 
-def over_gps(arrays: dict, sequences: list[str], path: Path, col: dict | None = None) -> Path | None:
+def over_gps(arrays: dict, sequences: list[str], path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 7 without the map: one panel per test sequence, every method's first finished seed
     aligned (Sim(3)) onto the GPS track, east against north."""
     methods = [m for m, a in arrays.items() if a.get("gps_tracks")]
     if not methods:
         return None
-    col = col or colours(list(arrays))
 
     def draw(ax, name):
         have = [m for m in methods if name in arrays[m]["gps_tracks"]]

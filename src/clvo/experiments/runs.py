@@ -106,11 +106,11 @@ def config_changes(plan: Plan, plan_file: Path, run: Run, root: str, factor: flo
     from omegaconf import OmegaConf
     from omegaconf.errors import OmegaConfBaseException
 
+    from ..training.config import TrainConfig
+
     saved = run.dir / "config.yaml"
     if run.method.kind != "learned" or not saved.is_file():
         return {}
-    from ..training.config import TrainConfig
-
     was = yaml.safe_load(saved.read_text()) or {}
     try:  # a setting added to clvo after the run was made counts as its default
         was = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(TrainConfig), was))
