@@ -144,3 +144,67 @@ def test_console_script_runs(tmp_path):
         pytest.skip("clvo console script is not installed next to this Python")
     out = subprocess.run([exe, "metrics", "--help"], capture_output=True, text=True, check=True).stdout
     assert "--protocol" in out
+
+
+@pytest.mark.parametrize("align", ["7dof", "scale", "scale_7dof"])
+def test_an_estimate_that_stands_still_is_scored_and_flagged(tmp_path, capsys, align):
+    """A model that predicts no motion writes identity poses: every alignment with scale used to
+    divide 0 by 0 ("SVD did not converge"). It is scored as a point at the ground truth's mean
+    (under 7dof) or left in place, and said to stand still."""
+    gt = car_path(200, seed=2)
+    write_kitti_poses(tmp_path / "gt.txt", gt)
+    write_kitti_poses(tmp_path / "est.txt", np.tile(np.eye(4), (200, 1, 1)))
+    assert main(["metrics", "--gt", str(tmp_path / "gt.txt"), "--est", str(tmp_path / "est.txt"), "--align", align, "--out", str(tmp_path / "o"),
+                 "--no-plots"]) == 0
+    s = json.loads((tmp_path / "o" / "metrics.json").read_text())["sequences"]["est"]
+    spread = np.sqrt(np.mean(np.sum((gt[:, :3, 3] - gt[:, :3, 3].mean(0)) ** 2, axis=1)))
+    assert s["ate_rmse_sim3_m"] == pytest.approx(spread, rel=1e-9)
+    assert s["ate_rmse_none_m"] == pytest.approx(np.sqrt(np.mean(np.sum(gt[:, :3, 3] ** 2, axis=1))), rel=1e-9)
+    assert s["path_length_ratio"] == 0.0
+    assert any("stands still" in w for w in s["warnings"])
+    assert "stands still" in capsys.readouterr().out
+
+
+def test_a_sim3_alignment_that_shrinks_the_estimate_is_flagged(tmp_path, capsys):
+    """An estimate whose motion does not match the ground truth's (swinging 20 m sideways while
+    the car drives on) is shrunk by Sim(3) towards the ground truth's mean: flagged; a good
+    estimate at half scale is not."""
+    gt = car_path(300, seed=4)
+    est = np.tile(np.eye(4), (300, 1, 1))
+    est[:, 0, 3] = 20 * np.sin(np.arange(300) / 2.0)
+    write_kitti_poses(tmp_path / "gt.txt", gt)
+    write_kitti_poses(tmp_path / "est.txt", est)
+    assert main(["metrics", "--gt", str(tmp_path / "gt.txt"), "--est", str(tmp_path / "est.txt"), "--align", "7dof", "--out", str(tmp_path / "o"),
+                 "--no-plots"]) == 0
+    s = json.loads((tmp_path / "o" / "metrics.json").read_text())["sequences"]["est"]
+    assert s["alignment"]["scale"] < 0.25
+    assert any("shrinks the estimate" in w for w in s["warnings"])
+    assert "warning, est: the 7dof alignment" in capsys.readouterr().out
+    write_kitti_poses(tmp_path / "est.txt", noisy_estimate(gt, scale=0.5))
+    assert main(["metrics", "--gt", str(tmp_path / "gt.txt"), "--est", str(tmp_path / "est.txt"), "--align", "7dof", "--out", str(tmp_path / "o"),
+                 "--no-plots"]) == 0
+    s = json.loads((tmp_path / "o" / "metrics.json").read_text())["sequences"]["est"]
+    assert "warnings" not in s and s["path_length_ratio"] == pytest.approx(0.5, rel=0.05)
+
+
+@pytest.mark.parametrize("protocol", ["devkit", "kitti-odom-eval"])
+def test_ate_of_each_alignment_is_of_the_estimate_as_given_whatever_align_says(tmp_path, protocol):
+    """``ate_rmse_none_m`` / ``_se3_m`` / ``_sim3_m`` are evo_ape's three numbers of the file as
+    written (they used to be computed after ``--align``, so with ``--align 7dof`` all three were the
+    Sim(3) value); ``ate_rmse_m`` is the one after ``--align``."""
+    from clvo.evaluation import ate
+
+    gt = car_path(250, seed=5)
+    est = noisy_estimate(gt, scale=0.7)
+    write_kitti_poses(tmp_path / "gt.txt", gt)
+    write_kitti_poses(tmp_path / "est.txt", est)
+    res = {}
+    for align in ("none", "7dof"):
+        assert main(["metrics", "--gt", str(tmp_path / "gt.txt"), "--est", str(tmp_path / "est.txt"), "--align", align, "--protocol", protocol,
+                     "--out", str(tmp_path / align), "--no-plots"]) == 0
+        res[align] = json.loads((tmp_path / align / "metrics.json").read_text())["sequences"]["est"]
+    for name in ("none", "se3", "sim3"):
+        assert res["none"][f"ate_rmse_{name}_m"] == pytest.approx(ate(gt, est, name)[0], rel=1e-9)
+        assert res["7dof"][f"ate_rmse_{name}_m"] == pytest.approx(res["none"][f"ate_rmse_{name}_m"], rel=1e-9)
+    assert res["none"]["ate_rmse_none_m"] > 3 * res["none"]["ate_rmse_sim3_m"]
+    assert res["7dof"]["ate_rmse_m"] == pytest.approx(res["none"]["ate_rmse_sim3_m"], rel=1e-9)

@@ -413,6 +413,33 @@ def test_convert_from_mocap_on_the_command_line(tmp_path):
     np.testing.assert_allclose(poses[:, :3, :3], np.tile(np.eye(3), (3, 1, 1)), atol=1e-12)
 
 
+def test_convert_says_where_frames_inside_a_ground_truth_gap_were_dropped(tmp_path, capsys):
+    """Frames at 0.2 s, motion capture at 0.1 s with 0.4-0.6 s missing: the frames at 0.4 and 0.6 s
+    are dropped, and the kept frames 1 and 2 are 0.6 s apart. convert says so, and convert.json's
+    time_jumps holds it; with --every 2 the jump is mapped onto the frames that remain."""
+    frames_dir = tmp_path / "helmet"
+    frames_dir.mkdir()
+    for i in range(8):
+        cv2.imwrite(str(frames_dir / f"f{i:03d}.png"), textured(32, 48, seed=i))
+    (tmp_path / "times.txt").write_text("".join(f"{0.2 * i:.3f}\n" for i in range(8)))
+    rows = [k for k in range(-1, 16) if k not in (4, 5, 6)]
+    (tmp_path / "m.csv").write_text("time,x,y,z,qx,qy,qz,qw\n" + "".join(f"{0.1 * k:.2f},{0.1 * k},0,0,0,0,0,1\n" for k in rows))
+    base = ["convert", "--from", "mocap", str(frames_dir), "--mocap", str(tmp_path / "m.csv"), "--times", str(tmp_path / "times.txt"),
+            "--fov", "90", "--max-gap", "0.15", "--no-progress"]
+    assert main([*base, "--out", str(tmp_path / "k")]) == 0
+    out = capsys.readouterr().out
+    assert "1 jump(s)" in out and "1-2 (0.600 s, 2 dropped)" in out
+    info = json.loads((tmp_path / "k" / "sequences" / "00" / "convert.json").read_text())
+    assert info["frames"] == 6 and info["time_jumps"] == [{"after": 1, "seconds": pytest.approx(0.6), "dropped": 2}]
+    assert main([*base, "--every", "2", "--out", str(tmp_path / "k2")]) == 0
+    info = json.loads((tmp_path / "k2" / "sequences" / "00" / "convert.json").read_text())
+    assert info["frames"] == 3 and info["time_jumps"] == [{"after": 0, "seconds": pytest.approx(0.8), "dropped": 2}]
+    capsys.readouterr()
+    assert main(["convert", "--from", "mocap", str(frames_dir), "--mocap", str(tmp_path / "m.csv"), "--times", str(tmp_path / "times.txt"),
+                 "--fov", "90", "--max-gap", "0.5", "--no-progress", "--out", str(tmp_path / "k3")]) == 0
+    assert "jump" not in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("layout,remove,named", [
     ("tum", "rgb.txt", "rgb.txt: no such file"),
     ("euroc", "mav0/cam0/sensor.yaml", "sensor.yaml: no such file"),

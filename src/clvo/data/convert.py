@@ -163,9 +163,11 @@ def _write(rec: Recording, seq_dir: Path, sequence: str, left: FramePipeline, gr
             if not cv2.imwrite(str(out / f"{i:06d}.png"), img):
                 raise OSError(f"{out / f'{i:06d}.png'}: could not be written")
     origin = float(rec.stamps[0])
+    if rec.jump_note():
+        rec.notes.append(rec.jump_note())
     write_kitti_times(seq_dir / "times.txt", rec.stamps - origin, fmt="%.9e")
     info = {
-        "source": rec.source, "frames": len(rec), "dropped": rec.dropped, "notes": rec.notes, "camera": cams[0], "stereo": stereo,
+        "source": rec.source, "frames": len(rec), "dropped": rec.dropped, "time_jumps": rec.jumps, "notes": rec.notes, "camera": cams[0], "stereo": stereo,
         "size": list(left.camera.size), "K": K.tolist(), "undistorted": rec.camera.distortion is not None,
         "crop": None if rec.crop is None else [rec.crop[0], rec.crop[1], list(rec.crop[2])],
         "time_origin": origin, "poses": rec.poses is not None, "gps": rec.gps is not None,

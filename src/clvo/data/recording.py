@@ -141,7 +141,7 @@ class Recording:
     ``gps`` holds (M, 4) rows ``t x y z`` of a GPS track in local metric coordinates (east, north,
     up), for data without ground truth; ``crop`` (top, left, (H, W)) is cut from every frame before
     any resize (the paper crops Malaga to KITTI's aspect); ``dropped`` counts frames a reader left out because the
-    ground truth does not cover their time.
+    ground truth does not cover their time, and ``jumps`` says where such frames lay between two that were kept.
     """
 
     frames: FrameSource
@@ -155,6 +155,7 @@ class Recording:
     source: str = ""
     dropped: int = 0
     notes: list[str] = field(default_factory=list)
+    jumps: list[dict] = field(default_factory=list)  # time_jumps: frames dropped between two kept, consecutively numbered ones
 
     def __post_init__(self):
         self.stamps = np.asarray(self.stamps, dtype=np.float64)
@@ -178,7 +179,19 @@ class Recording:
             poses=None if self.poses is None else self.poses[index],
             right=None if self.right is None else self.right.select(index),
             notes=list(self.notes),
+            jumps=_selected_jumps(self.jumps, index, self.stamps),
         )
+
+    def jump_note(self) -> str | None:
+        """A warning where frames dropped inside ground-truth gaps lie between two kept frames."""
+        if not self.jumps:
+            return None
+        shown = ", ".join(f"{j['after']}-{j['after'] + 1} ({j['seconds']:.3f} s, {j['dropped']} dropped)" for j in self.jumps[:5])
+        steady = np.delete(np.diff(self.stamps), [j["after"] for j in self.jumps])
+        usual = float(np.median(steady if len(steady) else np.diff(self.stamps)))
+        return (f"warning: frames dropped inside ground-truth gaps leave {len(self.jumps)} jump(s) between consecutively numbered frames: "
+                f"{shown}{' ...' if len(self.jumps) > 5 else ''} where frames are otherwise {usual:.3f} s apart; "
+                "times.txt keeps the true times, and a model fed consecutive frames sees the jump (convert.json's time_jumps lists them all)")
 
     def every(self, k: int) -> "Recording":
         """Every ``k``-th frame, as the paper subsamples its 30 Hz human-motion data (k = 6)."""
@@ -200,9 +213,29 @@ def with_poses_at_frames(rec: Recording, gt_stamps: np.ndarray, gt_poses: np.nda
         raise FormatError(what, None, f"covers none of the {len(rec)} frame times ({rec.stamps[0]:.3f}..{rec.stamps[-1]:.3f} s)"
                           f" between samples at most {max_gap} s apart (ground truth spans {gt_stamps[0]:.3f}..{gt_stamps[-1]:.3f} s, median step "
                           f"{np.median(np.diff(gt_stamps)) if len(gt_stamps) > 1 else 0:.3g} s); one clock? raise --max-gap for sparser ground truth")
-    out = rec.select(np.flatnonzero(keep))
+    kept = np.flatnonzero(keep)
+    out = rec.select(kept)
     out.poses = poses[keep] if body_to_camera is None else poses[keep] @ body_to_camera
     out.dropped = rec.dropped + int((~keep).sum())
     if out.dropped:
         out.notes.append(f"dropped {out.dropped} of {len(rec)} frames outside the ground truth's time span or its gaps over {max_gap} s")
+    out.jumps = time_jumps(kept, out.stamps)
     return out
+
+
+def _selected_jumps(jumps: list[dict], index: np.ndarray, stamps: np.ndarray) -> list[dict]:
+    """``jumps`` of a recording after keeping frames ``index`` (increasing) of it: each falls between
+    the two kept frames around it (jumps between the same two merge)."""
+    merged: dict[int, int] = {}
+    for j in jumps:
+        pos = int(np.searchsorted(index, j["after"], side="right")) - 1
+        if 0 <= pos < len(index) - 1:
+            merged[pos] = merged.get(pos, 0) + j["dropped"]
+    return [{"after": p, "seconds": float(stamps[index[p + 1]] - stamps[index[p]]), "dropped": d} for p, d in sorted(merged.items())]
+
+
+def time_jumps(kept: np.ndarray, stamps: np.ndarray) -> list[dict]:
+    """Where frames were dropped between two kept ones: ``after`` is the written index before the
+    jump, ``seconds`` the time between the two, ``dropped`` how many frames lay between them."""
+    between = np.diff(kept) - 1
+    return [{"after": int(i), "seconds": float(stamps[i + 1] - stamps[i]), "dropped": int(between[i])} for i in np.flatnonzero(between)]

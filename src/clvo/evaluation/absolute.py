@@ -25,3 +25,39 @@ def cdf(errors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Empirical CDF of errors: (sorted errors, fraction of frames with error <= each)."""
     e = np.sort(np.asarray(errors, dtype=np.float64))
     return e, np.arange(1, len(e) + 1) / len(e)
+
+
+COLLAPSE = 0.25  # an aligned estimate spread over less than this share of the ground truth's extent has shrunk
+
+
+def path_length(poses: np.ndarray) -> float:
+    """Metres travelled along (N, 4, 4) poses (float64)."""
+    return float(np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1).sum())
+
+
+def path_length_ratio(gt: np.ndarray, est: np.ndarray) -> float | None:
+    """The estimate's path length over the ground truth's, before any alignment: 1 where the metric
+    scale holds; None where the ground truth does not move."""
+    g = path_length(gt)
+    return path_length(est) / g if g > 0 else None
+
+
+def spread(poses: np.ndarray) -> float:
+    """RMS distance of the positions from their mean: the ATE of one point at the mean."""
+    p = poses[:, :3, 3]
+    return float(np.sqrt(np.mean(np.sum((p - p.mean(0)) ** 2, axis=1))))
+
+
+def collapse_warning(gt: np.ndarray, aligned: np.ndarray, what: str) -> str | None:
+    """A sentence where an alignment with scale has shrunk the estimate towards a point. Under Sim(3)
+    the aligned spread over the ground truth's is the correlation of the two shapes (Umeyama's
+    trace(DS) / (sigma_x sigma_y)): a small one means the motion did not match, and the ATE is then
+    near that of one point at the ground truth's mean, however small it looks."""
+    g, a = spread(gt), spread(aligned)
+    if g <= 0 or a >= COLLAPSE * g:
+        return None
+    if a <= 1e-9 * g:
+        return (f"the estimate stands still, so {what} leaves it a point; its ATE is that of a single point at the ground truth's "
+                f"mean ({g:.3f} m) and says nothing about the motion")
+    return (f"{what} shrinks the estimate to {a / g:.1%} of the ground truth's extent; its ATE is close to that of a single "
+            f"point at the ground truth's mean ({g:.3f} m) and says little about the motion")

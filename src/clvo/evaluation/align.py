@@ -3,10 +3,15 @@
 import numpy as np
 
 ALIGNMENTS = ("none", "scale", "scale_7dof", "6dof", "7dof")
+STILL = 1e-18  # positions spread less than this (relative to the other side's, squared) do not move
 
 
 def umeyama(x: np.ndarray, y: np.ndarray, with_scale: bool) -> tuple[np.ndarray, np.ndarray, float]:
-    """Least-squares (R, t, c) with y ~ c R x + t for (N, 3) point sets (Umeyama 1991, Eq. 40-42)."""
+    """Least-squares (R, t, c) with y ~ c R x + t for (N, 3) point sets (Umeyama 1991, Eq. 40-42).
+
+    An ``x`` that does not move (an estimate standing still) fits every rotation and scale equally
+    well: the answer is then R = I, c = 1 and t taking ``x`` onto the mean of ``y``, instead of the
+    0 / 0 that Eq. 42 gives."""
     if x.shape != y.shape or x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"need two (N, 3) point sets of equal shape, got {x.shape} and {y.shape}")
     if len(x) < 3:
@@ -15,6 +20,8 @@ def umeyama(x: np.ndarray, y: np.ndarray, with_scale: bool) -> tuple[np.ndarray,
     xc, yc = x - mx, y - my
     n = len(x)
     sigma_x = (xc * xc).sum() / n
+    if not sigma_x > STILL * max(float((yc * yc).sum() / n), 1.0):
+        return np.eye(3), my - mx, 1.0
     cov = yc.T @ xc / n
     u, d, vt = np.linalg.svd(cov)
     s = np.eye(3)
@@ -27,8 +34,9 @@ def umeyama(x: np.ndarray, y: np.ndarray, with_scale: bool) -> tuple[np.ndarray,
 
 
 def lsq_scale(x: np.ndarray, y: np.ndarray) -> float:
-    """Scale c minimising |y - c x|^2 over (N, 3) positions."""
-    return float((x * y).sum() / (x * x).sum())
+    """Scale c minimising |y - c x|^2 over (N, 3) positions; 1 where ``x`` is all at the origin (any c fits)."""
+    xx = float((x * x).sum())
+    return float((x * y).sum() / xx) if xx > STILL * max(float((y * y).sum()), 1.0) else 1.0
 
 
 def apply_similarity(poses: np.ndarray, R: np.ndarray, t: np.ndarray, c: float) -> np.ndarray:
