@@ -71,10 +71,12 @@ def test_mono_survives_bad_frames(rendered):
     np.testing.assert_allclose(rel, prev, atol=1e-9)  # constant-velocity guess
 
 
-@pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.6, (0.8, 1.3)), ("01", 1.5, (0.5, 2.0))])
+@pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.6, (0.85, 1.18)), ("01", 1.0, (0.85, 1.18))])
 def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
-    """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway. On 06 the
-    road lies about 1.45 m below the camera, so the 1.65 m camera height scales about 10 % high."""
+    """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway; the path
+    length within the real-images issue's 0.85-1.18 of the ground truth's (measured 1.006 and 0.887;
+    0.964 and 0.852 while the first frames, before three scales agree, were written standing still).
+    Those first steps now move at the first accepted scale."""
     root = shared("kitti_mini")
     assert main(["baseline", "mono", "--data", str(root), "--sequences", seq, "--out", str(tmp_path)]) == 0
     gt = read_kitti_poses(root / "poses" / f"{seq}.txt").poses
@@ -82,6 +84,8 @@ def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
     assert ate(gt, est, "sim3")[0] < max_ate
     ratio = np.linalg.norm(np.diff(est[:, :3, 3], axis=0), axis=1).sum() / np.linalg.norm(np.diff(gt[:, :3, 3], axis=0), axis=1).sum()
     assert scale_range[0] < ratio < scale_range[1], ratio
+    first = np.linalg.norm(np.diff(est[:3, :3, 3], axis=0), axis=1) / np.linalg.norm(np.diff(gt[:3, :3, 3], axis=0), axis=1)
+    assert ((0.7 < first) & (first < 1.3)).all(), first
     rows = list(csv.DictReader(open(tmp_path / f"{seq}_log.csv")))
     assert len(rows) == 51 and set(rows[0]) == {"frame", "features", "inliers", "state", "scale", "time_s"}
 

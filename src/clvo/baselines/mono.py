@@ -86,6 +86,7 @@ class MonoVO:
         self._scale_k: list[int] = []
         self._rejected: list[float] = []
         self._rejected_k: list[int] = []
+        self._accepted: list[float] = []  # every accepted per-frame step, in order
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
@@ -97,8 +98,8 @@ class MonoVO:
         from tqdm import tqdm
 
         cfg = self.cfg
-        self._scales, self._scale_k, self._rejected, self._rejected_k = [], [], [], []
-        poses, log = [np.eye(4)], []
+        self._scales, self._scale_k, self._rejected, self._rejected_k, self._accepted = [], [], [], [], []
+        poses, log, unscaled = [np.eye(4)], [], []
         prev, pts, ref_pts, ref_k = None, None, None, 0
         last_rel = np.eye(4)
         for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame", total=total)):
@@ -140,6 +141,9 @@ class MonoVO:
                             rel_key = np.linalg.inv(T)
                         else:
                             rel_key = np.linalg.inv(T)
+                            if not self._accepted:
+                                T[:3, 3] = t.ravel()
+                                unscaled.append((k, gap, np.linalg.inv(T)))
                             rel_key[:3, 3] = last_rel[:3, 3] * gap
             if state == "wait_parallax":
                 poses.append(poses[-1] @ last_rel)
@@ -158,7 +162,7 @@ class MonoVO:
                 prev, pts = grey, p1.astype(np.float32)
                 ref_pts, ref_k = pts, k
             log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale / gap, "time_s": time.perf_counter() - t0})
-        return np.stack(poses), log
+        return _rescale_start(np.stack(poses), unscaled, self._accepted[:3]), log
 
     def _translation_parallax(self, p0, p1, R) -> float:
         """Median image motion left once the rotation ``R`` is undone: what the translation alone moved the tracks."""
@@ -200,6 +204,7 @@ class MonoVO:
         self._rejected, self._rejected_k = [], []
         self._scales.append(s)
         self._scale_k.append(k)
+        self._accepted.append(s)
         return float(np.median(self._scales[-cfg.smooth :])) * gap, "ok"
 
     def _plausible(self, s: float, k: int) -> bool:
@@ -215,6 +220,25 @@ class MonoVO:
 
     def _fallback(self):
         return float(np.median(self._scales[-3:])) if self._scales else float("nan")
+
+
+def _rescale_start(poses: np.ndarray, unscaled: list, first: list[float]) -> np.ndarray:
+    """Poses with the motions found before any scale was accepted (``unscaled``: key frame, gap and
+    the motion with a unit translation) given the first accepted scales' median, instead of the
+    standstill they were written with: the history needs three scales that agree, and at a start
+    in motion the frames before them moved too."""
+    if not unscaled or not first:
+        return poses
+    step = float(np.median(first))
+    rel = np.linalg.inv(poses[:-1]) @ poses[1:]
+    for k, gap, unit in unscaled:
+        motion = unit.copy()
+        motion[:3, 3] *= step * gap
+        rel[k - gap : k] = _root(motion, gap)
+    out = [poses[0]]
+    for r in rel:
+        out.append(out[-1] @ r)
+    return np.stack(out)
 
 
 def _root(rel: np.ndarray, n: int) -> np.ndarray:
