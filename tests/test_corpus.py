@@ -215,6 +215,9 @@ CASES = [
     # train
     ("config with an unknown key", lambda b, w: train_args(b / "root", w, "data.batchsize=2"), ["batchsize"]),
     ("config value of a wrong type", lambda b, w: train_args(b / "root", w, "data.batch_size=abc"), ["batch_size"]),
+    ("config with a YAML syntax error", lambda b, w: (w / "c.yaml").write_text("model:\n  name: [clvo\n") and ["train", "--config", str(w / "c.yaml")],
+     ["c.yaml", "line 3", "yaml syntax"]),
+    ("override with a YAML syntax error", lambda b, w: train_args(b / "root", w, "data.train=[00,01"), ["data.train=[00,01", "not valid yaml"]),
     ("config file missing", lambda b, w: ["train", "--config", str(w / "none.yaml")], ["none.yaml"]),
     ("training sequence missing", lambda b, w: train_args(b / "root", w, 'data.train=["05"]'), ["05"]),
     ("truncated PNG in a training sequence", _broken_png, ["000005.png", "decoded"]),
@@ -249,6 +252,7 @@ CASES = [
     # reproduce
     ("plan with an unknown key", _plan("name: x\ndata: {test: ['01']}\nmethods: [{name: a, kind: mono}]\nseedz: [0]\n"), ["p.yaml", "seedz"]),
     ("plan whose test sequences train", _plan("name: x\ndata: {train: ['01'], test: ['01']}\nmethods: [{name: a, kind: mono}]\n"), ["p.yaml", "also train"]),
+    ("plan with a YAML syntax error", _plan("name: x\nmethods: [{name: a, kind: mono}\n"), ["p.yaml", "line 3", "yaml syntax"]),
     ("plan file missing", lambda b, w: ["reproduce", "--plan", str(w / "none.yaml")], ["none.yaml"]),
     # convert
     ("convert --out a file", lambda b, w: (w / "f").write_text("x") and ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60",

@@ -39,9 +39,25 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"clvo {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
+    except Exception as exc:
+        if not type(exc).__module__.startswith("yaml"):
+            raise
+        print(f"clvo {args.command}: error: {yaml_message(exc)}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"clvo {args.command}: interrupted; a training run resumes with --resume, clvo reproduce skips what finished", file=sys.stderr)
         return 130
+
+
+def yaml_message(exc) -> str:
+    """A YAML syntax error (of a config, a plan or a key=value override) as one line: the file, the
+    line and column (1-based) and what the parser expected."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    if mark is None:
+        return f"YAML: {problem}"
+    name = mark.name if mark.name and not mark.name.startswith("<") else "the YAML text"
+    return f"{name}, line {mark.line + 1}, column {mark.column + 1}: {problem} (a YAML syntax error)"
 
 
 if __name__ == "__main__":

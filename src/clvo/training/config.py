@@ -104,7 +104,7 @@ def _load_config(path, overrides) -> TrainConfig:
         if v == "":
             o = f"{k}=''"  # key= means the empty string (flownet2_css= trains the cascade from scratch)
         dotlist.append(f"curriculum.preset={v}" if k == "curriculum" else o)
-    layers.append(OmegaConf.from_dotlist(dotlist))
+    layers.append(from_dotlist(dotlist))
     merged = OmegaConf.merge(base, *layers)
     size = merged.model.size
     if size not in SIZES:
@@ -124,6 +124,22 @@ def _load_config(path, overrides) -> TrainConfig:
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
     return cfg
+
+
+def from_dotlist(dotlist: list[str]):
+    """``key=value`` overrides as a config; one whose value is not valid YAML is a ValueError naming it."""
+    try:
+        return OmegaConf.from_dotlist(dotlist)
+    except Exception as exc:
+        if not type(exc).__module__.startswith("yaml"):
+            raise
+        for o in dotlist:
+            try:
+                OmegaConf.from_dotlist([o])
+            except Exception:
+                raise ValueError(f"override {o!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); "
+                                 "quote it, or close its brackets") from None
+        raise
 
 
 def sequence_names(names: list) -> list[str]:
