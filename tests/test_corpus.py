@@ -253,6 +253,8 @@ CASES = [
     ("plan with an unknown key", _plan("name: x\ndata: {test: ['01']}\nmethods: [{name: a, kind: mono}]\nseedz: [0]\n"), ["p.yaml", "seedz"]),
     ("plan whose test sequences train", _plan("name: x\ndata: {train: ['01'], test: ['01']}\nmethods: [{name: a, kind: mono}]\n"), ["p.yaml", "also train"]),
     ("plan with a YAML syntax error", _plan("name: x\nmethods: [{name: a, kind: mono}\n"), ["p.yaml", "line 3", "yaml syntax"]),
+    ("reproduce --collect of a folder that is not there", lambda b, w: ["reproduce", "--plan", "configs/reproduce/demo.yaml", "--out", str(w / "none"),
+                                                                          "--collect"], ["none", "no such folder", "without --collect"]),
     ("plan file missing", lambda b, w: ["reproduce", "--plan", str(w / "none.yaml")], ["none.yaml"]),
     # convert
     ("convert --out a file", lambda b, w: (w / "f").write_text("x") and ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60",

@@ -104,6 +104,8 @@ def run(args) -> int:
     out = Path(args.out or f"runs/reproduce/{plan.name}")
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"--out {out} is a file; give a folder")
+    if args.collect and not out.is_dir():
+        raise FileNotFoundError(f"--out {out}: no such folder, so no runs to collect; run the plan first (without --collect), or give the --out it ran into")
     runs = plan_runs(plan, out, args.only)
     common = ["--plan", str(plan_file), "--data", root, *(["--test-data", plan.data.test_root] if plan.data.test_root else []),
               "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]

@@ -57,6 +57,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed of the worlds, paths and noise (the same seed renders the same bytes)")
     p.add_argument("--workers", type=int, default=1, help="processes rendering in parallel")
     p.add_argument("--overwrite", action="store_true", help="replace data already in --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
@@ -79,7 +80,7 @@ def run(args) -> int:
     changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or PRESETS[args.preset].flow, flow_format=args.flow_format,
                    photometric=not args.no_photometric, vignetting=args.vignetting, seed=args.seed)
     cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
-    manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite)
+    manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite, progress=not args.no_progress)
     total = sum(s["frames"] for s in manifest["sequences"].values())
     print(f"wrote {len(manifest['sequences'])} sequences, {total} frames at {cfg.height}x{cfg.width} to {args.out}")
     return 0
