@@ -5,6 +5,7 @@ Every reader ends bad input with one :class:`FormatError` that names the file an
 
 from .errors import FormatError
 from .euroc import read_euroc_csv
+from .formats import read_trajectory, write_trajectory
 from .kitti import (
     check_pose_count,
     read_kitti_calib,
@@ -13,7 +14,7 @@ from .kitti import (
     write_kitti_poses,
     write_kitti_times,
 )
-from .trajectory import Trajectory, read_trajectory, write_trajectory
+from .trajectory import Trajectory
 from .tum import read_tum, write_tum
 
 __all__ = [

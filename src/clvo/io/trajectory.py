@@ -1,7 +1,6 @@
 """The in-memory trajectory shared by every reader, writer and metric."""
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -44,28 +43,3 @@ class Trajectory:
             None if self.frame_ids is None else self.frame_ids[index],
             self.path,
         )
-
-
-def read_trajectory(path, fmt: str = "kitti") -> Trajectory:
-    """Read a trajectory file in one of ``FORMATS``."""
-    from .euroc import read_euroc_csv
-    from .kitti import read_kitti_poses
-    from .tum import read_tum
-
-    readers = {"kitti": read_kitti_poses, "tum": read_tum, "euroc": read_euroc_csv}
-    if fmt not in readers:
-        raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
-    return readers[fmt](path)
-
-
-def write_trajectory(path, traj: Trajectory, fmt: str = "kitti") -> Path:
-    """Write ``traj`` as KITTI (12 numbers a line, or 13 with frame ids) or TUM."""
-    from .kitti import write_kitti_poses
-    from .tum import write_tum
-
-    if fmt == "kitti":
-        return write_kitti_poses(path, traj.poses, frame_ids=traj.frame_ids)
-    if fmt == "tum":
-        stamps = traj.stamps if traj.stamps is not None else np.arange(len(traj), dtype=np.float64)
-        return write_tum(path, traj.poses, stamps)
-    raise ValueError(f"can write 'kitti' or 'tum', got {fmt!r}")

@@ -129,7 +129,7 @@ def save_flownet2(model: torch.nn.Module, path: str | Path, epoch: int = 0, best
     """A checkpoint in NVIDIA's layout (``{'arch', 'epoch', 'state_dict', 'best_EPE'}``, the keys
     flownet2-pytorch writes and reads), plus a ``clvo`` entry with the constructor settings that
     NVIDIA's loader ignores. ``half`` stores float16 weights (``load_flownet2`` returns float32)."""
-    from ..training.checkpoint import atomic_torch_save
+    from ..io.atomic import atomic_torch_save
 
     state = {k: (v.detach().half() if half else v.detach().float()).cpu().contiguous() for k, v in model.state_dict().items()}
     geo = flownet2_geometry(state)

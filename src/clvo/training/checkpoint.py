@@ -2,36 +2,9 @@
 
 from pathlib import Path
 
-import torch
-
 from ..data.subtrajectories import Normalizer
 from ..models import ModelConfig, build_model
 from ..models.checkpoints import safe_load  # noqa: F401  (re-exported for callers of training.checkpoint)
-
-
-def atomic_torch_save(obj, path: str | Path) -> Path:
-    """``torch.save`` to a temporary file, then rename: a kill never leaves a half-written file,
-    and a failed write (a full disk) leaves the previous file as it was and says so."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        torch.save(obj, tmp)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        kept = "the previous one is intact" if path.exists() else "there was none before"
-        raise OSError(exc.errno, f"could not be written ({exc.strerror or exc}); {kept}. Free space, then resume with --resume",
-                      str(path)) from None
-    tmp.replace(path)
-    return path
-
-
-def remove_stale_temporaries(folder: str | Path) -> list[Path]:
-    """``*.tmp`` files a kill left in the middle of a write (never read: the renamed file is)."""
-    stale = sorted(Path(folder).glob("*.tmp")) if Path(folder).is_dir() else []
-    for p in stale:
-        p.unlink()
-    return stale
 
 
 def load_trained(path: str | Path, device: str = "cpu"):

@@ -9,9 +9,9 @@ import torch
 
 from ..curriculum import Curriculum, preset
 from ..evaluation.kitti_devkit import mean_errors, segment_errors
+from ..io.atomic import atomic_torch_save
 from ..losses import bounded_pose_loss_terms
 from ..models import build_model
-from .checkpoint import atomic_torch_save
 from .config import TrainConfig
 from .predict import predict_relative, trajectory_from_relative
 

@@ -13,7 +13,8 @@ from torch.utils.data import DataLoader
 
 from ..data.sampling import EpochSampler
 from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
-from .checkpoint import atomic_torch_save, remove_stale_temporaries, safe_load
+from ..io.atomic import atomic_torch_save, remove_stale_temporaries
+from .checkpoint import safe_load
 from .config import TrainConfig, save_config
 from .data import fit_normalizer, load_sequences, split_tails
 from .logs import keep_earlier_log
