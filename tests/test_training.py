@@ -183,12 +183,21 @@ def devkit_t_err(gt_list, est_list):
 
 
 def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
-    """``clvo synth --preset demo``, then ``clvo train --config configs/deepvo_demo.yaml`` (tiny
-    DeepVO, about three minutes here) and ``clvo eval`` of ``best.ckpt`` (chosen on the
-    validation streets 04 and 05) on the test streets 06 and 07, which nothing was chosen on:
-    t_err is clearly below that of predicting no motion and of predicting the training set's mean
-    motion (seed 0 with a fresh optimizer per stage: 11.1 % against 22.5 and 98.9 %), and the
-    frame-to-frame translation error is below both too."""
+    """``clvo synth --preset demo``, then the demo plan's CL-VO row as one ``clvo train`` (tiny
+    CL-VO, its cascade the committed flow prior, frozen; 3 epochs a GA-CL stage of 320
+    sub-trajectories) and ``clvo eval`` of ``best.ckpt`` (chosen on the validation streets 04 and
+    05) on the test streets 06 and 07, which nothing was chosen on: t_err and the frame-to-frame
+    translation error are clearly below those of predicting no motion and of predicting the
+    training set's mean motion.
+
+    The margins come from seeds 0-3 on one machine of this kind (AMD EPYC, AVX2, 158 GFLOP/s):
+    t_err 11.6, 9.1, 12.8 and 16.2 % (0.40-0.72 of mean motion's 22.5, 0.09-0.16 of zero motion's
+    98.9), frame RMSE 0.134, 0.123, 0.128 and 0.138 m (0.31-0.35 of mean motion's 0.394 m, under
+    0.15 of zero motion's 0.937). t_err, which compounds heading errors, spreads over seeds much
+    more than the frame error does, so its bound is the looser. Tiny DeepVO, which this test trained
+    before, moved between machines with the same seed (11.1 % on one, 19.4 on another, with mean
+    motion at 22.5): without the flow prior a short training is not far enough past mean motion
+    for a bound that holds everywhere, and it took 12.6 min here against about 5 for this run."""
     from clvo.cli.main import main
     from clvo.data.kitti import find_sequence, relative_targets
     from clvo.evaluation import frame_pairs, rpe
@@ -196,11 +205,12 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     from clvo.training.predict import trajectory_from_relative
 
     root, out, ev = tmp_path / "synth-demo", tmp_path / "run", tmp_path / "eval"
-    assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2"]) == 0
-    ov = [f"data.root={root}", f"out={out}", f"data.cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1"]
-    assert main(["train", "--config", str(ROOT / "configs" / "deepvo_demo.yaml"), *ov]) == 0
+    assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2", "--no-progress"]) == 0
+    ov = [f"data.root={root}", f"out={out}", f"data.cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1",
+          "model.freeze_flow=true", "curriculum.max_epochs=3", "data.per_sequence=80"]
+    assert main(["train", "--config", str(ROOT / "configs" / "clvo_demo.yaml"), *ov]) == 0
     assert main(["eval", "--checkpoint", str(out / "checkpoints" / "best.ckpt"), "--data", str(root), "--sequences", "06", "07", "--out", str(ev),
-                 "--no-plots"]) == 0
+                 "--cache-dir", str(tmp_path / "cache"), "--no-plots"]) == 0
     names = ["06", "07"]
     gt = [find_sequence(root, n).poses for n in names]
     est = [read_kitti_poses(ev / f"{n}.txt").poses for n in names]
@@ -208,11 +218,11 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     zero = [trajectory_from_relative(np.zeros((len(g) - 1, 6))) for g in gt]
     mean_traj = [trajectory_from_relative(np.tile(mean, (len(g) - 1, 1))) for g in gt]
     learned, by_zero, by_mean = devkit_t_err(gt, est), devkit_t_err(gt, zero), devkit_t_err(gt, mean_traj)
-    assert learned < 0.6 * by_mean and learned < 0.2 * by_zero, (learned, by_mean, by_zero)
+    assert learned < 0.9 * by_mean and learned < 0.25 * by_zero, (learned, by_mean, by_zero)
     m = json.loads((ev / "metrics.json").read_text())
     assert m["pooled"]["t_err_pct"] == pytest.approx(learned, rel=1e-6)
 
     def frame_rmse(trajs):
         return np.mean([rpe(g, e, frame_pairs(len(g), 1)).trans_rmse for g, e in zip(gt, trajs)])
 
-    assert frame_rmse(est) < 0.9 * frame_rmse(mean_traj) and frame_rmse(est) < 0.4 * frame_rmse(zero)
+    assert frame_rmse(est) < 0.5 * frame_rmse(mean_traj) and frame_rmse(est) < 0.2 * frame_rmse(zero), (frame_rmse(est), frame_rmse(mean_traj))
