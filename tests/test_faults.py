@@ -118,8 +118,6 @@ def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
 def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, capsys):
     import errno
 
-    import clvo.training.checkpoint as ck
-
     calls = {"n": 0}
     real = torch.save
 
@@ -131,7 +129,7 @@ def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, 
                 raise OSError(errno.ENOSPC, "No space left on device")
         return real(obj, f, *a, **k)
 
-    monkeypatch.setattr(ck.torch, "save", full_after_three)
+    monkeypatch.setattr(torch, "save", full_after_three)  # clvo.io.atomic saves through torch.save
     assert main(["train", *overrides(data, tmp_path / "r", epochs=2)]) == 2
     err = capsys.readouterr().err
     assert "last.ckpt: could not be written (No space left on device); the previous one is intact" in err and "Traceback" not in err
