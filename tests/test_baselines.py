@@ -74,7 +74,7 @@ def test_mono_survives_bad_frames(rendered):
 @pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.6, (0.85, 1.18)), ("01", 1.0, (0.85, 1.18))])
 def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
     """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway; the path
-    length within the real-images issue's 0.85-1.18 of the ground truth's (measured 1.006 and 0.887;
+    length within the real-images issue's 0.85-1.18 of the ground truth's (measured 1.001 and 0.885;
     0.964 and 0.852 while the first frames, before three scales agree, were written standing still).
     Those first steps now move at the first accepted scale."""
     root = shared("kitti_mini")

@@ -87,6 +87,7 @@ class MonoVO:
         self._rejected: list[float] = []
         self._rejected_k: list[int] = []
         self._accepted: list[float] = []  # every accepted per-frame step, in order
+        self._raw = float("nan")  # the last frame's step from the ground before any gate
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
@@ -133,6 +134,7 @@ class MonoVO:
                     elif can_wait and self._translation_parallax(p0, p1, R) < cfg.key_parallax_px:
                         state = "wait_parallax"
                     else:
+                        self._raw = float("nan")
                         scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k)
                         T = np.eye(4)
                         T[:3, :3] = R
@@ -143,7 +145,7 @@ class MonoVO:
                             rel_key = np.linalg.inv(T)
                             if not self._accepted:
                                 T[:3, 3] = t.ravel()
-                                unscaled.append((k, gap, np.linalg.inv(T)))
+                                unscaled.append((k, gap, np.linalg.inv(T), self._raw))
                             rel_key[:3, 3] = last_rel[:3, 3] * gap
             if state == "wait_parallax":
                 poses.append(poses[-1] @ last_rel)
@@ -188,6 +190,7 @@ class MonoVO:
         if h is None or h <= 0:
             return self._fallback() * gap, "no_ground"
         s = cfg.camera_height / h / gap
+        self._raw = s
         if not s < cfg.max_step_m:
             return self._fallback() * gap, "scale_implausible"
         if not self._plausible(s, k):
@@ -223,15 +226,18 @@ class MonoVO:
 
 
 def _rescale_start(poses: np.ndarray, unscaled: list, first: list[float]) -> np.ndarray:
-    """Poses with the motions found before any scale was accepted (``unscaled``: key frame, gap and
-    the motion with a unit translation) given the first accepted scales' median, instead of the
-    standstill they were written with: the history needs three scales that agree, and at a start
-    in motion the frames before them moved too."""
+    """Poses with the motions found before any scale was accepted (``unscaled``: key frame, gap,
+    the motion with a unit translation and the frame's own ungated step, NaN where the ground gave
+    none) instead of the standstill they were written with: the history needs three scales that
+    agree, and before them the camera moved too. Each takes its own step where that is below the
+    first accepted scales' median (a start from rest is slower than what follows), else that
+    median."""
     if not unscaled or not first:
         return poses
-    step = float(np.median(first))
+    cap = float(np.median(first))
     rel = np.linalg.inv(poses[:-1]) @ poses[1:]
-    for k, gap, unit in unscaled:
+    for k, gap, unit, own in unscaled:
+        step = min(own, cap) if np.isfinite(own) and own > 0 else cap
         motion = unit.copy()
         motion[:3, 3] *= step * gap
         rel[k - gap : k] = _root(motion, gap)
