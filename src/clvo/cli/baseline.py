@@ -3,13 +3,14 @@ any layout, ``--from FORMAT SRC``), written as KITTI trajectories with a per-fra
 
 import argparse
 
+from .helpformat import HelpFormatter
 from .sources import add_source_options, read_source
 
 HELP = "run a classical VO baseline (VISO2-M-like mono with camera-height scale, or VISO2-S-like stereo)"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("baseline", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = sub.add_parser("baseline", help=HELP, description=HELP, formatter_class=HelpFormatter)
     p.add_argument("method", choices=["mono", "stereo"], help="mono: VISO2-M-like (scale from the camera height); stereo: VISO2-S-like")
     p.add_argument("--data", help="KITTI-layout root (or name one recording of any layout with --from FORMAT SRC)")
     p.add_argument("--sequences", nargs="+", help="sequences of --data")

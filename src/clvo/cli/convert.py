@@ -3,13 +3,14 @@ KITTI layout that every other command reads."""
 
 import argparse
 
+from .helpformat import HelpFormatter
 from .sources import add_source_options, read_source
 
 HELP = "convert a recording (kitti, tum, euroc, malaga, mocap, folder, video) into a KITTI-layout sequence"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("convert", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = sub.add_parser("convert", help=HELP, description=HELP, formatter_class=HelpFormatter)
     add_source_options(p, required=True)
     p.add_argument("--to", default="kitti", choices=["kitti"], help="layout to write")
     p.add_argument("--out", required=True, help="KITTI root to write into (sequences/NN/..., poses/NN.txt)")

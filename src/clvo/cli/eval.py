@@ -2,11 +2,13 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "run a trained model on sequences and evaluate it (KITTI trajectories, metrics.json, plots)"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("eval", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = sub.add_parser("eval", help=HELP, description=HELP, formatter_class=HelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
     p.add_argument("--data", required=True, help="KITTI-layout root")
     p.add_argument("--sequences", nargs="+", required=True, metavar="NN", help="sequences of --data to run and evaluate")

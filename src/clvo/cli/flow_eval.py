@@ -3,12 +3,14 @@ OpenCV DIS and Farneback on the same rendered pairs; flow_metrics.json and colou
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "evaluate a FlowNet2 checkpoint's optical flow per stage against zero flow, OpenCV DIS and Farneback"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("flow-eval", help=HELP, description=HELP + ". Pairs come from clvo synth --flow data (KITTI flow PNGs).",
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=HelpFormatter)
     p.add_argument("--checkpoint", help="FlowNet2-C/-S/-CS/-CSS .pth.tar (NVIDIA's layout); without it only the classical rows")
     p.add_argument("--data", required=True, help="KITTI-layout root with sequences/NN/flow/")
     p.add_argument("--sequences", nargs="+", required=True, metavar="NN", help="sequences of --data whose flow pairs to evaluate")

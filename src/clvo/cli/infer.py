@@ -2,6 +2,7 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
 from .sources import add_source_options, read_source
 
 HELP = "estimate the trajectory of an image folder or a video with a trained model"
@@ -9,7 +10,7 @@ HELP = "estimate the trajectory of an image folder or a video with a trained mod
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)",
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=HelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")

@@ -2,11 +2,13 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "evaluate estimated trajectories against ground truth (KITTI devkit t_err/r_err, ATE, RPE)"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("metrics", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = sub.add_parser("metrics", help=HELP, description=HELP, formatter_class=HelpFormatter)
     p.add_argument("--gt", help="ground-truth file, or a folder of NN.txt")
     p.add_argument("--est", required=True, help="estimated file, or a folder of NN.txt")
     p.add_argument("--sequences", "--seqs", dest="seqs", nargs="+", metavar="NN", help="sequences to evaluate (default: every file of --est)")

@@ -2,13 +2,15 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "pretrain the FlowNet2-CSS cascade on rendered optical flow (FlowNet2's stacked schedule)"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("pretrain-flow", help=HELP, description=HELP + ". Render pairs first with clvo synth --preset flow "
                        "(and flow-walk); any config key can be overridden as key=value, e.g. size=tiny stages.0.steps=500",
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=HelpFormatter)
     p.add_argument("--config", help="YAML configuration (configs/flownet2_*.yaml)")
     p.add_argument("overrides", nargs="*", help="key=value settings")
     return p

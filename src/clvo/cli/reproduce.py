@@ -3,12 +3,14 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "run a reproduction plan (methods x seeds on one split) and write results.json and the report"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help=HELP, description=HELP + ". Repeating the command skips finished runs and resumes "
-                       "interrupted ones.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       "interrupted ones.", formatter_class=HelpFormatter)
     p.add_argument("--plan", required=True, help="a plan file (configs/reproduce/synthetic.yaml, kitti.yaml, demo.yaml)")
     p.add_argument("--data", help="KITTI-layout root (default: the plan's; rendered first when the plan says how and it is missing)")
     p.add_argument("--test-data", help="KITTI-layout root of the test sequences when they are another recording (the malaga plan: "

@@ -2,6 +2,8 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "render a synthetic data set in the KITTI odometry layout (exact poses, optional depth and flow)"
 
 
@@ -36,7 +38,7 @@ PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("synth", help=HELP, description=HELP, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = sub.add_parser("synth", help=HELP, description=HELP, formatter_class=HelpFormatter)
     p.add_argument("--out", required=True, help="output root (KITTI layout: sequences/NN/..., poses/NN.txt)")
     p.add_argument("--preset", default="demo", choices=PRESET_NAMES,
                    help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "

@@ -2,12 +2,14 @@
 
 import argparse
 
+from .helpformat import HelpFormatter
+
 HELP = "train CL-VO or DeepVO with the geometry-aware curriculum"
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("train", help=HELP, description=HELP + ". Any config key can be overridden as key=value, "
-                       "e.g. data.root=runs/synth-demo model.size=tiny curriculum=ga-cl", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       "e.g. data.root=runs/synth-demo model.size=tiny curriculum=ga-cl", formatter_class=HelpFormatter)
     p.add_argument("--config", help="YAML run configuration (configs/*.yaml)")
     p.add_argument("--resume", action="store_true", help="continue the run in out= from its last checkpoint")
     p.add_argument("overrides", nargs="*", help="key=value settings")
