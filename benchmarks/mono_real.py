@@ -1,0 +1,79 @@
+"""VISO2-M-like where the real-images issue measures it: the shared real KITTI clips
+(``../shared/data/kitti_mini``, 51 frames of 06 and 01) and renders that replay the first 160
+frames of KITTI 00-10 (``clvo synth --preset kitti-like --motion replay:``). Each row twice: scale
+from the camera height (the method) and from the ground truth (a diagnosis: what is left is the
+rotation's and the translation direction's error). Sequences 00 01 02 08 09 are KITTI's
+training sequences, on which the method may be developed; the others are test sequences.
+
+Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160]
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared" / "data"
+TRAIN = {"00", "01", "02", "08", "09"}
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import print_table  # noqa: E402
+
+
+def score(root: Path, name: str, scale: str) -> dict:
+    from clvo.baselines.sequence import flagged_frames, run_baseline
+    from clvo.evaluation import ate
+    from clvo.evaluation.absolute import path_length, path_length_ratio
+    from clvo.io import read_kitti_poses
+
+    t0 = time.perf_counter()
+    poses, log = run_baseline("mono", root, name, scale=scale)
+    gt = read_kitti_poses(root / "poses" / f"{name}.txt").poses[: len(poses)]
+    return {"ate": ate(gt, poses, "sim3")[0], "ratio": path_length_ratio(gt, poses), "path": path_length(gt), "flagged": flagged_frames(log),
+            "frames": len(poses), "s": time.perf_counter() - t0}
+
+
+def render_replays(out: Path, frames: int) -> list[tuple[Path, str]]:
+    from clvo.cli.main import main
+
+    done = []
+    for n in (f"{i:02d}" for i in range(11)):
+        poses = SHARED / "kitti_poses" / f"{n}.txt"
+        if not poses.exists():
+            continue
+        root = out / n
+        if not (root / "poses" / f"{n}.txt").exists():
+            assert main(["synth", "--preset", "kitti-like", "--sequences", n, "--frames", str(frames), "--size", "192x640", "--motion", f"replay:{poses}",
+                         "--out", str(root), "--no-progress", "--overwrite"]) == 0
+        done.append((root, n))
+    return done
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--replays", default=str(ROOT / "runs" / "mono-replays"), help="where the replays are rendered (once)")
+    ap.add_argument("--frames", type=int, default=160)
+    args = ap.parse_args()
+    jobs = []
+    if (SHARED / "kitti_mini").is_dir():
+        jobs += [("real clip", SHARED / "kitti_mini", n) for n in ("06", "01")]
+    else:
+        print(f"{SHARED / 'kitti_mini'} is absent: the real clips are skipped")
+    jobs += [("replay", root, n) for root, n in render_replays(Path(args.replays), args.frames)]
+    rows = []
+    for kind, root, n in jobs:
+        h, g = score(root, n, "height"), score(root, n, "gt")
+        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", f"{h['ate']:.3f}", f"{h['ratio']:.3f}",
+                     str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
+    print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
+                ["sequence", "KITTI split", "frames", "path m", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
+    ate_h = np.array([float(r[4]) for r in rows])
+    ok = [(float(r[4]) <= 1.0) and (0.85 <= float(r[5]) <= 1.18) for r in rows]
+    print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m")
+
+
+if __name__ == "__main__":
+    main()
