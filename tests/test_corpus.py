@@ -332,7 +332,7 @@ def test_every_option_has_a_help_text_and_shows_its_default():
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     assert len(sub.choices) == 10
     for name, parser in sub.choices.items():
-        assert parser.formatter_class is argparse.ArgumentDefaultsHelpFormatter, name
+        assert issubclass(parser.formatter_class, argparse.ArgumentDefaultsHelpFormatter), name
         for action in parser._actions:
             assert action.help, f"clvo {name} {action.option_strings or action.dest} has no help text"
         assert "default:" in parser.format_help(), name
