@@ -335,4 +335,7 @@ def test_every_option_has_a_help_text_and_shows_its_default():
         assert issubclass(parser.formatter_class, argparse.ArgumentDefaultsHelpFormatter), name
         for action in parser._actions:
             assert action.help, f"clvo {name} {action.option_strings or action.dest} has no help text"
-        assert "default:" in parser.format_help(), name
+        fmt = parser.formatter_class(name)
+        for action in parser._actions:
+            if action.default not in (None, False, [], argparse.SUPPRESS) and not action.required:
+                assert "default" in fmt._get_help_string(action), f"clvo {name} {action.option_strings} hides its default {action.default!r}"
