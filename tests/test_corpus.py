@@ -255,6 +255,8 @@ CASES = [
     ("plan with a YAML syntax error", _plan("name: x\nmethods: [{name: a, kind: mono}\n"), ["p.yaml", "line 3", "yaml syntax"]),
     ("reproduce --collect of a folder that is not there", lambda b, w: ["reproduce", "--plan", "configs/reproduce/demo.yaml", "--out", str(w / "none"),
                                                                           "--collect"], ["none", "no such folder", "without --collect"]),
+    ("reproduce --data on a KITTI root without the plan's sequences", lambda b, w: (w / "kitti" / "sequences" / "05").mkdir(parents=True) or [
+        "reproduce", "--plan", "configs/reproduce/demo.yaml", "--data", str(w / "kitti"), "--out", str(w / "out")], ["kitti", "00 01", "not rendered"]),
     ("plan file missing", lambda b, w: ["reproduce", "--plan", str(w / "none.yaml")], ["none.yaml"]),
     # convert
     ("convert --out a file", lambda b, w: (w / "f").write_text("x") and ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60",

@@ -51,9 +51,14 @@ def render_if_missing(plan, root: str) -> None:
         raise FileNotFoundError(f"{root}: sequences {' '.join(missing)} are missing and plan {plan.name} does not say how to render them; "
                                 "give --data ROOT (KITTI layout)")
     target = Path(root) / "rendered" if spec.every > 1 else Path(root)
+    missing = " ".join(sorted(set(wanted) - set(have)))
     if (target / "manifest.json").exists():
-        raise FileExistsError(f"{target} holds rendered data without sequences {' '.join(sorted(set(wanted) - set(have)))}; "
-                              "choose another --data or remove it")
+        raise FileExistsError(f"{target} holds rendered data without sequences {missing}; choose another --data or remove it")
+    held = sorted(p.name for p in (target / "sequences").iterdir()) if (target / "sequences").is_dir() else []
+    if held:
+        raise FileNotFoundError(f"{target}: sequences {missing} (with poses/NN.txt) are missing; the folder holds {' '.join(held[:12])}"
+                                f"{' ...' if len(held) > 12 else ''} and was not rendered by clvo, so nothing is rendered into it: "
+                                "give a --data root that holds every sequence the plan names, or an empty or new folder to render into")
     changes = {"seed": spec.seed, "stereo": spec.stereo}
     if spec.size:
         changes["height"], changes["width"] = parse_size(spec.size, False)
