@@ -4,6 +4,7 @@ few steps): results.json against ``clvo metrics`` on the files it names, repeats
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,8 @@ from clvo.experiments.report import reading, table_i
 from clvo.experiments.results import _stats, validation_curve
 
 from .helpers import tiny_budget
+
+ROOT = Path(__file__).resolve().parents[1]
 
 PLAN = """
 name: tiny
@@ -361,3 +364,18 @@ def test_no_two_rows_of_a_plans_figures_share_a_colour(name):
     col = figure_colours(plan)
     drawn = [m.name for m in plan.methods if m.group != "alpha-sweep"]
     assert sorted(col) == sorted(drawn) and len(set(col.values())) == len(drawn)
+
+
+@pytest.mark.parametrize("plan_file", sorted((ROOT / "configs" / "reproduce").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_learned_run_of_every_shipped_plan_builds_its_training_config(plan_file):
+    """The training config of each learned run is what ``clvo reproduce`` would start (the Malaga
+    plan's could not: its Malaga test names 03 04 09 were checked against KITTI's training names)."""
+    from clvo.experiments.runs import plan_runs, run_config
+
+    plan = load_plan(plan_file)
+    learned = [r for r in plan_runs(plan, "runs/x") if r.method.config]
+    assert learned
+    for r in learned:
+        cfg = run_config(plan, plan_file, r, plan.data.root)
+        assert cfg.data.train == plan.data.train and cfg.seed == r.seed
+        assert cfg.data.test == ([] if plan.data.test_root else plan.data.test)

@@ -11,15 +11,16 @@ from clvo.data.synthetic.generate import generate_dataset, preset_config
 
 from .helpers import malaga_tree_from_kitti, tiny_budget
 
+# As the Malaga plan: the test recording's sequence 03 is another recording than the training root's 03.
 PLAN = """
 name: tiny-malaga
 data:
   root: {root}
-  train: ["00", "01"]
+  train: ["00", "01", "03"]
   val: ["02"]
   test: ["03"]
   test_root: {test_root}
-  synth: {{preset: demo, seed: 5, stereo: false, frames: 150, size: 64x192, sequences: ["00", "01", "02"]}}
+  synth: {{preset: demo, seed: 5, stereo: false, frames: 150, size: 64x192, sequences: ["00", "01", "02", "03"]}}
 table: gps
 seeds: [0]
 {budget}methods:

@@ -77,10 +77,13 @@ def resolve(path: str, plan_file: Path) -> str:
 
 
 def train_overrides(plan: Plan, run: Run, root: str, factor: float, progress: bool) -> list[str]:
+    """``clvo train`` overrides of a learned run. Test sequences of another recording (``test_root``,
+    Malaga after KITTI) are not this root's, so the training config names none: their names may
+    well be training names here."""
     d = plan.data
     seqs = lambda names: "[" + ",".join(f'"{n}"' for n in names) + "]"
     return [*run.method.overrides, f"data.root={root}", f"data.train={seqs(d.train)}", f"data.val={seqs(d.val)}",
-            f"data.val_from_train={d.val_from_train}", f"data.test={seqs(d.test)}", *plan.budget.overrides,
+            f"data.val_from_train={d.val_from_train}", f"data.test={seqs([] if d.test_root else d.test)}", *plan.budget.overrides,
             f"curriculum.max_epochs={plan.budget.scaled(factor)}", f"seed={run.seed}", f"out={run.dir}", f"progress={str(progress).lower()}"]
 
 
