@@ -226,3 +226,36 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
         return np.mean([rpe(g, e, frame_pairs(len(g), 1)).trans_rmse for g, e in zip(gt, trajs)])
 
     assert frame_rmse(est) < 0.5 * frame_rmse(mean_traj) and frame_rmse(est) < 0.2 * frame_rmse(zero), (frame_rmse(est), frame_rmse(mean_traj))
+
+
+@pytest.mark.parametrize("mode, enabled, warn_only", [("warn", True, True), ("true", True, False), ("false", False, False)])
+def test_deterministic_setting_reaches_torch(data, tmp_path, mode, enabled, warn_only):
+    """``deterministic`` as the config says, seen from inside training: ``warn`` (the default)
+    keeps deterministic kernels and only warns where CUDA has none, so a GPU run of the fine-tuned
+    cascade (bilinear upsampling's backward) goes on instead of stopping at its first backward."""
+    from lightning.pytorch.callbacks import Callback
+
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    seen = {}
+
+    class Probe(Callback):
+        def on_train_start(self, trainer, module):
+            seen["flags"] = (torch.are_deterministic_algorithms_enabled(), torch.is_deterministic_algorithms_warn_only_enabled())
+
+    before = (torch.are_deterministic_algorithms_enabled(), torch.is_deterministic_algorithms_warn_only_enabled())
+    try:
+        cfg = load_config(None, overrides(data, tmp_path / "r", **{"deterministic": mode, "max_batches_per_epoch": 1, "curriculum.max_epochs": 1}))
+        assert load_config(None, overrides(data, tmp_path / "d")).deterministic == "warn"
+        train(cfg, callbacks=[Probe()])
+    finally:
+        torch.use_deterministic_algorithms(before[0], warn_only=before[1])
+    assert seen["flags"] == (enabled, warn_only)
+
+
+def test_deterministic_setting_is_checked(data, tmp_path):
+    from clvo.training.config import load_config
+
+    with pytest.raises(ValueError, match="deterministic must be true, warn or false"):
+        load_config(None, overrides(data, tmp_path / "r", deterministic="sometimes"))

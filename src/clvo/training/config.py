@@ -74,6 +74,7 @@ class TrainConfig:
     max_batches_per_epoch: int = 0  # 0 = all
     flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
     progress: bool = True
+    deterministic: str = "warn"  # true | warn | false: torch.use_deterministic_algorithms; warn runs on where CUDA has no deterministic kernel
     audit: bool = False  # each rank writes the sub-trajectories it trained on and a digest of its final weights
 
 
@@ -121,6 +122,7 @@ def _load_config(path, overrides) -> TrainConfig:
         raise ValueError(f"data.val_from_train must be in [0, 0.5), got {d.val_from_train}")
     if not d.val and d.val_from_train == 0:
         raise ValueError("no validation data: give data.val sequences or a data.val_from_train share")
+    deterministic_mode(cfg.deterministic)
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
     return cfg
@@ -140,6 +142,20 @@ def from_dotlist(dotlist: list[str]):
                 raise ValueError(f"override {o!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); "
                                  "quote it, or close its brackets") from None
         raise
+
+
+DETERMINISTIC = {"true": True, "warn": "warn", "false": False}
+
+
+def deterministic_mode(value) -> bool | str:
+    """Lightning's ``deterministic`` from a config's ``true``, ``warn`` or ``false``. ``warn`` (the
+    default) selects deterministic kernels where there are any and warns, naming the op, where
+    there are none (the bilinear upsampling's backward on CUDA, on the fine-tuned cascade's path),
+    instead of stopping at the first backward step; on a CPU the three are the same."""
+    key = str(value).lower()
+    if key not in DETERMINISTIC:
+        raise ValueError(f"deterministic must be true, warn or false, got {value!r}")
+    return DETERMINISTIC[key]
 
 
 def sequence_names(names: list) -> list[str]:

@@ -54,6 +54,7 @@ class FlowPretrainConfig:
     accelerator: str = "auto"
     devices: str = "auto"
     progress: bool = True
+    deterministic: str = "warn"  # true | warn | false, as in a training config
     half: bool = False  # store the final checkpoint's weights in float16
 
     def geometry(self) -> dict:
@@ -87,6 +88,9 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
         raise ValueError(f"config{' ' + str(path) if path else ''}{', key ' + str(key) if key else ''}: {str(exc).splitlines()[0]}") from None
     if cfg.size not in SIZES:
         raise ValueError(f"size must be one of {sorted(SIZES)}, got {cfg.size!r}")
+    from .config import deterministic_mode
+
+    deterministic_mode(cfg.deterministic)
     names = [s.name for s in cfg.stages]
     if not names or names != ["C", "CS", "CSS"][: len(names)]:
         raise ValueError(f"stages must be C, then CS, then CSS (a prefix of them), got {names}")

@@ -23,6 +23,7 @@ from ..data.sampling import EpochSampler
 from ..losses.multiscale import multiscale_epe_loss
 from ..models.checkpoints import load_flownet2, save_flownet2
 from ..models.flownet import DIV_FLOW, FlowNet2CSS, nvidia_normalize, upsample4
+from .config import deterministic_mode
 from .flow_config import FlowPretrainConfig, FlowStage, save_flow_config
 from .run import AtomicCheckpointIO
 
@@ -156,7 +157,8 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS, tr
         accelerator=cfg.accelerator, devices=cfg.devices if cfg.devices == "auto" else int(cfg.devices),
         callbacks=[ModelCheckpoint(dirpath=d / "checkpoints", filename="last", monitor=None, save_top_k=1, enable_version_counter=False)],
         logger=CSVLogger(str(d), name="csv", version=""), plugins=[AtomicCheckpointIO()], enable_progress_bar=cfg.progress,
-        num_sanity_val_steps=0, deterministic=True, log_every_n_steps=10, enable_model_summary=False, use_distributed_sampler=False,
+        num_sanity_val_steps=0, deterministic=deterministic_mode(cfg.deterministic), log_every_n_steps=10, enable_model_summary=False,
+        use_distributed_sampler=False,
     )
     loader.sampler.epoch_source = lambda: trainer.fit_loop.epoch_progress.current.processed
     trainer.fit(module, loader, _val_loader(val, cfg.batch_size), ckpt_path=str(last) if last.exists() else None)

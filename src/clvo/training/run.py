@@ -15,7 +15,7 @@ from ..data.sampling import EpochSampler
 from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
 from ..io.atomic import atomic_torch_save, remove_stale_temporaries
 from .checkpoint import safe_load
-from .config import TrainConfig, save_config
+from .config import TrainConfig, deterministic_mode, save_config
 from .data import fit_normalizer, load_sequences, split_tails
 from .logs import keep_earlier_log
 from .module import VOModule
@@ -128,7 +128,7 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
         enable_progress_bar=cfg.progress,
         limit_train_batches=cfg.max_batches_per_epoch or 1.0,
         num_sanity_val_steps=0,
-        deterministic=True,
+        deterministic=deterministic_mode(cfg.deterministic),
         log_every_n_steps=1,
         enable_model_summary=False,
         use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
