@@ -24,6 +24,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_train.py
 	$(BIN)/python benchmarks/bench_baselines.py
 	$(BIN)/python benchmarks/bench_flow.py
+	$(BIN)/python benchmarks/bench_flow_memory.py
 
 # The main job on a laptop: render the demo streets, train tiny CL-VO and DeepVO (with and without
 # the curriculum), run the classical baselines, evaluate on test streets no run trained or

@@ -86,6 +86,30 @@ def test_flow_pngs_round_trip_and_downsample_to_the_network_size(flow_data, tmp_
     assert isinstance(again.flow, np.memmap) and np.array_equal(again.flow, pairs.flow)
     with pytest.raises(ValueError, match="integer multiple"):
         load_flow_pairs(flow_data, ["00"], 48, 192, None, progress=False)
+
+
+def test_flow_pairs_are_written_to_and_read_from_their_cache_and_sets_are_not_concatenated(flow_data, tmp_path):
+    """Built straight into memory-mapped cache files (the first call as well as the second), no
+    partial folder left; two sets read as one without copying (benchmarks/bench_flow_memory.py
+    measures the memory), pair for pair equal to the in-memory arrays."""
+    from clvo.data.flow import FlowPairs, concat_pairs
+
+    a = load_flow_pairs(flow_data, ["00"], 64, 192, tmp_path / "cache", progress=False)
+    b = load_flow_pairs(flow_data, ["01"], 64, 192, tmp_path / "cache", progress=False)
+    assert isinstance(a.images, np.memmap) and isinstance(b.flow, np.memmap)
+    assert not list((tmp_path / "cache").glob("*.partial"))
+    ref = load_flow_pairs(flow_data, ["00", "01"], 64, 192, None, progress=False)
+    both = concat_pairs([a, b])
+    assert len(both) == len(ref) == 18 and both.index == ref.index
+    for i in (0, 10, 11, 17, -1):
+        np.testing.assert_array_equal(both.images[i], ref.images[i])
+        np.testing.assert_array_equal(both.valid[i], ref.valid[i])
+    idx = np.array([3, 12, 0])
+    np.testing.assert_array_equal(both.flow[idx], ref.flow[idx])
+    for x, y in zip(FlowPairs(both)[12], FlowPairs(ref)[12]):
+        assert torch.equal(x, y)
+    with pytest.raises(IndexError):
+        both.images[18]
     bad = tmp_path / "bad.png"
     cv2.imwrite(str(bad), np.zeros((4, 4, 3), np.uint8))
     with pytest.raises(ValueError, match="bad.png: not a KITTI flow PNG"):

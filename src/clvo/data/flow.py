@@ -68,6 +68,7 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
     times, so that a second run reads them memory-mapped."""
     import hashlib
     import json
+    import shutil
 
     import cv2
     from tqdm import tqdm
@@ -95,9 +96,16 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
         if (key / "done").exists():
             return FlowPairSet(np.load(key / "images.npy", mmap_mode="r"), np.load(key / "flow.npy", mmap_mode="r"),
                                np.load(key / "valid.npy", mmap_mode="r"), [tuple(x) for x in json.loads((key / "index.json").read_text())])
-    images = np.empty((len(items), 2, height, width, 3), np.uint8)
-    flow = np.empty((len(items), height, width, 2), np.float32)
-    valid = np.empty((len(items), height, width), bool)
+    shapes = {"images": ((len(items), 2, height, width, 3), np.uint8), "flow": ((len(items), height, width, 2), np.float32),
+              "valid": ((len(items), height, width), bool)}
+    if key is not None:  # written straight into the cache files: memory does not grow with the number of pairs
+        partial = key.with_name(key.name + ".partial")
+        shutil.rmtree(partial, ignore_errors=True)
+        partial.mkdir(parents=True)
+        arrays = {n: np.lib.format.open_memmap(partial / f"{n}.npy", mode="w+", dtype=t, shape=sh) for n, (sh, t) in shapes.items()}
+    else:
+        arrays = {n: np.empty(sh, t) for n, (sh, t) in shapes.items()}
+    images, flow, valid = arrays["images"], arrays["flow"], arrays["valid"]
     for i, (name, k) in enumerate(tqdm(items, desc="flow pairs", unit="pair", disable=not progress, mininterval=1.0)):
         d = root / "sequences" / name
         f, v = read_kitti_flow(d / "flow" / f"{k:06d}.png")
@@ -111,13 +119,45 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
             if img is None:
                 raise ValueError(f"{p}: missing or unreadable image")
             images[i, j] = downsample_image(img[..., ::-1], factor)
-    if key is not None:
-        key.mkdir(parents=True, exist_ok=True)
-        for n, a in (("images", images), ("flow", flow), ("valid", valid)):
-            np.save(key / f"{n}.npy", a)
-        (key / "index.json").write_text(json.dumps(items))
-        (key / "done").write_text("")
-    return FlowPairSet(images, flow, valid, items)
+    if key is None:
+        return FlowPairSet(images, flow, valid, items)
+    for a in arrays.values():
+        a.flush()
+    del images, flow, valid, arrays
+    (partial / "index.json").write_text(json.dumps(items))
+    (partial / "done").write_text("")
+    shutil.rmtree(key, ignore_errors=True)
+    partial.rename(key)
+    return FlowPairSet(*(np.load(key / f"{n}.npy", mmap_mode="r") for n in ("images", "flow", "valid")), [tuple(x) for x in items])
+
+
+class ConcatRows:
+    """The rows of several arrays (memory maps) read as one, without copying them into memory:
+    ``x[i]`` is one row, ``x[index_array]`` stacks the rows asked for."""
+
+    def __init__(self, parts: list):
+        self.parts = parts
+        self.starts = np.cumsum([0] + [len(p) for p in parts])
+
+    def __len__(self) -> int:
+        return int(self.starts[-1])
+
+    def __getitem__(self, i):
+        if isinstance(i, (int, np.integer)):
+            if not -len(self) <= i < len(self):
+                raise IndexError(f"row {i} of {len(self)}")
+            i = int(i) % len(self)
+            j = int(np.searchsorted(self.starts, i, side="right")) - 1
+            return self.parts[j][i - self.starts[j]]
+        return np.stack([self[int(k)] for k in np.arange(len(self))[i]])
+
+
+def concat_pairs(sets: list[FlowPairSet]) -> FlowPairSet:
+    """Several sets as one, each read from where it lies (its cache's memory map)."""
+    if len(sets) == 1:
+        return sets[0]
+    return FlowPairSet(ConcatRows([s.images for s in sets]), ConcatRows([s.flow for s in sets]), ConcatRows([s.valid for s in sets]),
+                       [x for s in sets for x in s.index])
 
 
 @dataclass

@@ -18,7 +18,7 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger
 from torch.utils.data import DataLoader, Dataset
 
-from ..data.flow import FlowPairs, FlowPairSet, load_flow_pairs
+from ..data.flow import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
 from ..data.sampling import EpochSampler
 from ..losses.multiscale import multiscale_epe_loss
 from ..models.checkpoints import load_flownet2, save_flownet2
@@ -105,10 +105,7 @@ def _pairs(cfg: FlowPretrainConfig, which: str) -> FlowPairSet:
     sets = [load_flow_pairs(s.root, getattr(s, which), h, w, cfg.cache_dir, cfg.progress) for s in cfg.sets if getattr(s, which)]
     if not sets:
         raise ValueError(f"no {which} sequences in the config's sets")
-    if len(sets) == 1:
-        return sets[0]
-    return FlowPairSet(np.concatenate([s.images for s in sets]), np.concatenate([s.flow for s in sets]), np.concatenate([s.valid for s in sets]),
-                       [x for s in sets for x in s.index])
+    return concat_pairs(sets)
 
 
 def _subset(p: FlowPairSet, n: int) -> FlowPairSet:
