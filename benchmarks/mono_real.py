@@ -66,12 +66,13 @@ def main() -> None:
     rows = []
     for kind, root, n in jobs:
         h, g = score(root, n, "height"), score(root, n, "gt")
-        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", f"{h['ate']:.3f}", f"{h['ratio']:.3f}",
+        ratio = "-" if h["ratio"] is None else f"{h['ratio']:.3f}"
+        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", f"{h['ate']:.3f}", ratio,
                      str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
     print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
                 ["sequence", "KITTI split", "frames", "path m", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
     ate_h = np.array([float(r[4]) for r in rows])
-    ok = [(float(r[4]) <= 1.0) and (0.85 <= float(r[5]) <= 1.18) for r in rows]
+    ok = [r[5] != "-" and float(r[4]) <= 1.0 and 0.85 <= float(r[5]) <= 1.18 for r in rows]
     print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m")
 
 

@@ -76,7 +76,7 @@ def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
     """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway; the path
     length within the real-images issue's 0.85-1.18 of the ground truth's (measured 1.001 and 0.885;
     0.964 and 0.852 while the first frames, before three scales agree, were written standing still).
-    Those first steps now move at the first accepted scale."""
+    Those first steps now move (at their own ground step, capped by the first agreeing scales)."""
     root = shared("kitti_mini")
     assert main(["baseline", "mono", "--data", str(root), "--sequences", seq, "--out", str(tmp_path)]) == 0
     gt = read_kitti_poses(root / "poses" / f"{seq}.txt").poses

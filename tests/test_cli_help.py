@@ -4,7 +4,7 @@ import argparse
 
 import pytest
 
-from clvo.cli.helpformat import HelpFormatter
+from clvo.cli.helpformat import HelpFormatter, no_default
 from clvo.cli.main import COMMANDS, build_parser
 
 
@@ -20,11 +20,12 @@ def test_help_shows_each_default_once_and_never_none(command):
     fmt = HelpFormatter(command)
     for action in p._actions:
         shown = fmt._get_help_string(action) or ""
-        if "default" in (action.help or "") or action.required or action.default in (None, False):
+        if "default" in (action.help or "") or action.required or no_default(action):
             assert shown == (action.help or ""), (action.option_strings, shown)
     text = " ".join(p.format_help().split())
     assert "(default: None)" not in text and "(default: False)" not in text
 
 
-def test_a_plain_default_is_still_shown():
+def test_a_plain_default_is_still_shown_zero_included():
     assert "(default: kitti)" in " ".join(subparser("metrics").format_help().split())
+    assert "(default: 0)" in " ".join(subparser("synth").format_help().split())  # --seed 0: 0 == False, but it is a default

@@ -243,6 +243,8 @@ CASES = [
     ("calib without P2", _calib_without_p2, ["calib.txt", "P2"]),
     ("stereo without a right camera", _stereo_without_right, ["image_3"]),
     # pretrain-flow, flow-eval
+    ("pretrain-flow override with a YAML syntax error", lambda b, w: ["pretrain-flow", "--config", "configs/flownet2_tiny_synth.yaml", "batch_size=[8"],
+     ["batch_size=[8", "not valid yaml"]),
     ("pretrain-flow config with an unknown key", lambda b, w: ["pretrain-flow", "--config", "configs/flownet2_tiny_synth.yaml", "sizee=tiny"], ["sizee"]),
     ("pretrain-flow on data without flow", lambda b, w: ["pretrain-flow", "--config", "configs/flownet2_tiny_synth.yaml", f"data.root={b / 'root'}",
                                                         f"out={w / 'f'}"], ["flow"]),
@@ -256,7 +258,7 @@ CASES = [
     ("reproduce --collect of a folder that is not there", lambda b, w: ["reproduce", "--plan", "configs/reproduce/demo.yaml", "--out", str(w / "none"),
                                                                           "--collect"], ["none", "no such folder", "without --collect"]),
     ("reproduce --data on a KITTI root without the plan's sequences", lambda b, w: (w / "kitti" / "sequences" / "05").mkdir(parents=True) or [
-        "reproduce", "--plan", "configs/reproduce/demo.yaml", "--data", str(w / "kitti"), "--out", str(w / "out")], ["kitti", "00 01", "not rendered"]),
+        "reproduce", "--plan", "configs/reproduce/demo.yaml", "--data", str(w / "kitti"), "--out", str(w / "out")], ["kitti", "00 01", "not a complete"]),
     ("plan file missing", lambda b, w: ["reproduce", "--plan", str(w / "none.yaml")], ["none.yaml"]),
     # convert
     ("convert --out a file", lambda b, w: (w / "f").write_text("x") and ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60",
@@ -339,5 +341,6 @@ def test_every_option_has_a_help_text_and_shows_its_default():
             assert action.help, f"clvo {name} {action.option_strings or action.dest} has no help text"
         fmt = parser.formatter_class(name)
         for action in parser._actions:
-            if action.default not in (None, False, [], argparse.SUPPRESS) and not action.required:
+            if not (action.default is None or action.default is False or action.default is argparse.SUPPRESS or action.default == []
+                    or action.required):
                 assert "default" in fmt._get_help_string(action), f"clvo {name} {action.option_strings} hides its default {action.default!r}"

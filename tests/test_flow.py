@@ -97,7 +97,7 @@ def test_flow_pairs_are_written_to_and_read_from_their_cache_and_sets_are_not_co
     a = load_flow_pairs(flow_data, ["00"], 64, 192, tmp_path / "cache", progress=False)
     b = load_flow_pairs(flow_data, ["01"], 64, 192, tmp_path / "cache", progress=False)
     assert isinstance(a.images, np.memmap) and isinstance(b.flow, np.memmap)
-    assert not list((tmp_path / "cache").glob("*.partial"))
+    assert not list((tmp_path / "cache").glob("*.partial*"))
     ref = load_flow_pairs(flow_data, ["00", "01"], 64, 192, None, progress=False)
     both = concat_pairs([a, b])
     assert len(both) == len(ref) == 18 and both.index == ref.index

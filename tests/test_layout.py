@@ -21,7 +21,7 @@ def import_graph() -> dict[str, set[str]]:
                 parts = pkg.split(".")
                 target = ".".join(parts[: len(parts) - node.level + 1] + ([node.module] if node.module else []))
                 for name in [target, *(f"{target}.{a.name}" for a in node.names)]:
-                    if name in mods and name != m and mods[name].name != "__init__.py":
+                    if name in mods and name != m and not m.startswith(name + "."):  # a package's own __init__ is not a dependency
                         graph[m].add(name)
     return graph
 

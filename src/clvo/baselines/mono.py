@@ -86,7 +86,7 @@ class MonoVO:
         self._scale_k: list[int] = []
         self._rejected: list[float] = []
         self._rejected_k: list[int] = []
-        self._accepted: list[float] = []  # every accepted per-frame step, in order
+        self._accepted: list[float] = []  # the agreeing scales that started the history, then every accepted step
         self._raw = float("nan")  # the last frame's step from the ground before any gate
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
@@ -207,7 +207,7 @@ class MonoVO:
         self._rejected, self._rejected_k = [], []
         self._scales.append(s)
         self._scale_k.append(k)
-        self._accepted.append(s)
+        self._accepted = self._accepted + [s] if self._accepted else list(self._scales)  # the first: the scales that agreed
         return float(np.median(self._scales[-cfg.smooth :])) * gap, "ok"
 
     def _plausible(self, s: float, k: int) -> bool:
@@ -230,8 +230,9 @@ def _rescale_start(poses: np.ndarray, unscaled: list, first: list[float]) -> np.
     the motion with a unit translation and the frame's own ungated step, NaN where the ground gave
     none) instead of the standstill they were written with: the history needs three scales that
     agree, and before them the camera moved too. Each takes its own step where that is below the
-    first accepted scales' median (a start from rest is slower than what follows), else that
-    median."""
+    median of the three that started the history (a start from rest is slower than what follows),
+    else that median. Frames with no motion found at all (too few tracks, no essential matrix) keep
+    the constant-velocity guess they got."""
     if not unscaled or not first:
         return poses
     cap = float(np.median(first))

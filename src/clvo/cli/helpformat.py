@@ -9,6 +9,11 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        if "default" in text or action.required or action.default in (None, False, argparse.SUPPRESS) or action.nargs == 0:
+        if "default" in text or action.required or no_default(action) or action.nargs == 0:
             return text
         return super()._get_help_string(action)
+
+
+def no_default(action) -> bool:
+    """None, False or SUPPRESS by identity: a default of 0 or 0.0 equals False, and is a default."""
+    return action.default is None or action.default is False or action.default is argparse.SUPPRESS

@@ -54,11 +54,12 @@ def render_if_missing(plan, root: str) -> None:
     missing = " ".join(sorted(set(wanted) - set(have)))
     if (target / "manifest.json").exists():
         raise FileExistsError(f"{target} holds rendered data without sequences {missing}; choose another --data or remove it")
-    held = sorted(p.name for p in (target / "sequences").iterdir()) if (target / "sequences").is_dir() else []
+    held = sorted(p.name for p in target.iterdir()) if target.is_dir() else []
     if held:
         raise FileNotFoundError(f"{target}: sequences {missing} (with poses/NN.txt) are missing; the folder holds {' '.join(held[:12])}"
-                                f"{' ...' if len(held) > 12 else ''} and was not rendered by clvo, so nothing is rendered into it: "
-                                "give a --data root that holds every sequence the plan names, or an empty or new folder to render into")
+                                f"{' ...' if len(held) > 12 else ''} and is not a complete clvo render, so nothing is rendered into it: "
+                                "give a --data root that holds every sequence the plan names, or an empty or new folder to render into "
+                                "(an interrupted render: delete it and run again)")
     changes = {"seed": spec.seed, "stereo": spec.stereo}
     if spec.size:
         changes["height"], changes["width"] = parse_size(spec.size, False)

@@ -68,10 +68,8 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
     times, so that a second run reads them memory-mapped."""
     import hashlib
     import json
+    import os
     import shutil
-
-    import cv2
-    from tqdm import tqdm
 
     root = Path(root)
     items = []
@@ -99,13 +97,42 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
     shapes = {"images": ((len(items), 2, height, width, 3), np.uint8), "flow": ((len(items), height, width, 2), np.float32),
               "valid": ((len(items), height, width), bool)}
     if key is not None:  # written straight into the cache files: memory does not grow with the number of pairs
-        partial = key.with_name(key.name + ".partial")
+        partial = key.with_name(f"{key.name}.partial{os.getpid()}")  # one per builder: two runs may build the same cache
         shutil.rmtree(partial, ignore_errors=True)
         partial.mkdir(parents=True)
         arrays = {n: np.lib.format.open_memmap(partial / f"{n}.npy", mode="w+", dtype=t, shape=sh) for n, (sh, t) in shapes.items()}
     else:
         arrays = {n: np.empty(sh, t) for n, (sh, t) in shapes.items()}
     images, flow, valid = arrays["images"], arrays["flow"], arrays["valid"]
+    try:
+        _fill(root, items, height, width, images, flow, valid, progress)
+    except BaseException:
+        if key is not None:
+            del images, flow, valid, arrays
+            shutil.rmtree(partial, ignore_errors=True)
+        raise
+    if key is None:
+        return FlowPairSet(images, flow, valid, items)
+    for a in arrays.values():
+        a.flush()
+    del images, flow, valid, arrays
+    (partial / "index.json").write_text(json.dumps(items))
+    (partial / "done").write_text("")
+    if key.exists() and not (key / "done").exists():  # left half-built by a run that was killed
+        shutil.rmtree(key, ignore_errors=True)
+    try:
+        partial.rename(key)
+    except OSError:  # another process finished the same cache first: its files are the same pairs
+        shutil.rmtree(partial, ignore_errors=True)
+        if not (key / "done").exists():
+            raise
+    return FlowPairSet(*(np.load(key / f"{n}.npy", mmap_mode="r") for n in ("images", "flow", "valid")), [tuple(x) for x in items])
+
+
+def _fill(root: Path, items, height: int, width: int, images, flow, valid, progress: bool) -> None:
+    import cv2
+    from tqdm import tqdm
+
     for i, (name, k) in enumerate(tqdm(items, desc="flow pairs", unit="pair", disable=not progress, mininterval=1.0)):
         d = root / "sequences" / name
         f, v = read_kitti_flow(d / "flow" / f"{k:06d}.png")
@@ -119,16 +146,6 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
             if img is None:
                 raise ValueError(f"{p}: missing or unreadable image")
             images[i, j] = downsample_image(img[..., ::-1], factor)
-    if key is None:
-        return FlowPairSet(images, flow, valid, items)
-    for a in arrays.values():
-        a.flush()
-    del images, flow, valid, arrays
-    (partial / "index.json").write_text(json.dumps(items))
-    (partial / "done").write_text("")
-    shutil.rmtree(key, ignore_errors=True)
-    partial.rename(key)
-    return FlowPairSet(*(np.load(key / f"{n}.npy", mmap_mode="r") for n in ("images", "flow", "valid")), [tuple(x) for x in items])
 
 
 class ConcatRows:

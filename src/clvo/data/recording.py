@@ -219,7 +219,7 @@ def with_poses_at_frames(rec: Recording, gt_stamps: np.ndarray, gt_poses: np.nda
     out.dropped = rec.dropped + int((~keep).sum())
     if out.dropped:
         out.notes.append(f"dropped {out.dropped} of {len(rec)} frames outside the ground truth's time span or its gaps over {max_gap} s")
-    out.jumps = time_jumps(kept, out.stamps)
+    out.jumps = _merged_jumps(out.jumps, time_jumps(kept, out.stamps))  # out.jumps: rec's own, remapped by select
     return out
 
 
@@ -232,6 +232,18 @@ def _selected_jumps(jumps: list[dict], index: np.ndarray, stamps: np.ndarray) ->
         if 0 <= pos < len(index) - 1:
             merged[pos] = merged.get(pos, 0) + j["dropped"]
     return [{"after": p, "seconds": float(stamps[index[p + 1]] - stamps[index[p]]), "dropped": d} for p, d in sorted(merged.items())]
+
+
+def _merged_jumps(a: list[dict], b: list[dict]) -> list[dict]:
+    """Two lists of jumps over the same frames as one: a jump between the same two frames counts the
+    frames dropped by both."""
+    merged: dict[int, dict] = {}
+    for j in a + b:
+        if j["after"] in merged:
+            merged[j["after"]] = {**merged[j["after"]], "dropped": merged[j["after"]]["dropped"] + j["dropped"]}
+        else:
+            merged[j["after"]] = dict(j)
+    return [merged[k] for k in sorted(merged)]
 
 
 def time_jumps(kept: np.ndarray, stamps: np.ndarray) -> list[dict]:

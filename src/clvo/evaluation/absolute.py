@@ -52,12 +52,15 @@ def collapse_warning(gt: np.ndarray, aligned: np.ndarray, what: str) -> str | No
     """A sentence where an alignment with scale has shrunk the estimate towards a point. Under Sim(3)
     the aligned spread over the ground truth's is the correlation of the two shapes (Umeyama's
     trace(DS) / (sigma_x sigma_y)): a small one means the motion did not match, and the ATE is then
-    near that of one point at the ground truth's mean, however small it looks."""
+    near that of one point (where the aligned estimate lies: the ground truth's mean under Sim(3),
+    the origin under a scale alone), however small it looks."""
     g, a = spread(gt), spread(aligned)
     if g <= 0 or a >= COLLAPSE * g:
         return None
+    centre = aligned[:, :3, 3].mean(0)
+    point = float(np.sqrt(np.mean(np.sum((gt[:, :3, 3] - centre) ** 2, axis=1))))
     if a <= 1e-9 * g:
-        return (f"the estimate stands still, so {what} leaves it a point; its ATE is that of a single point at the ground truth's "
-                f"mean ({g:.3f} m) and says nothing about the motion")
+        return (f"the estimate stands still, so {what} leaves it a point; its ATE is that of a single point ({point:.3f} m) "
+                "and says nothing about the motion")
     return (f"{what} shrinks the estimate to {a / g:.1%} of the ground truth's extent; its ATE is close to that of a single "
-            f"point at the ground truth's mean ({g:.3f} m) and says little about the motion")
+            f"point where it lies ({point:.3f} m) and says little about the motion")

@@ -81,7 +81,12 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
             key, value = o.split("=", 1)
             if OmegaConf.select(merged, key, default=_MISSING) is _MISSING:
                 raise ValueError(f"config{' ' + str(path) if path else ''}: no key {key}")
-            OmegaConf.update(merged, key, yaml.safe_load(value), merge=True)
+            try:
+                parsed = yaml.safe_load(value)
+            except yaml.YAMLError as exc:
+                raise ValueError(f"override {o!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); "
+                                 "quote it, or close its brackets") from None
+            OmegaConf.update(merged, key, parsed, merge=True)
         cfg: FlowPretrainConfig = OmegaConf.to_object(merged)
     except OmegaConfBaseException as exc:
         key = getattr(exc, "full_key", None)
