@@ -78,7 +78,7 @@ class VOModule(L.LightningModule):
     def training_step(self, batch, batch_idx):
         terms = self._loss(batch)
         if not torch.isfinite(terms.total):
-            raise NonFiniteLoss(f"training loss is {float(terms.total)} at step {self.global_step} (epoch {self.current_epoch}, batch {batch_idx}); "
+            raise NonFiniteLoss(f"training loss is {float(terms.total.detach())} at step {self.global_step} (epoch {self.current_epoch}, batch {batch_idx}); "
                                 f"stopped before the weights took it. The last good checkpoint is {self.trainer.default_root_dir}/checkpoints/"
                                 "last.ckpt: lower lr, check the data, then resume with --resume")
         self.log_dict({"train/loss": terms.total, "train/rel": terms.rel, "train/com": terms.com}, prog_bar=False, on_epoch=True, on_step=False,

@@ -113,7 +113,8 @@ class Renderer:
         if occluder is not None:
             center_c, radius = occluder
             self._sphere(np.asarray(center_c, np.float32), radius, self.rays, depth, obj, material, -2, BLOB)
-        points = o + depth[..., None] * d
+        with np.errstate(invalid="ignore"):  # rays that hit nothing: inf depth x 0 components, NaN points no shader reads
+            points = o + depth[..., None] * d
         return Hits(depth, material, obj, points, d, self.inv_norm)
 
     def _planes(self, d, o, depth, material):
