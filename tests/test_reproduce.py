@@ -48,13 +48,16 @@ def reproduced(tmp_path_factory):
 
 
 def test_every_number_equals_clvo_metrics_on_the_file_it_names(reproduced, tmp_path):
-    _, _, results = reproduced
+    """results.json names each file relative to itself; clvo metrics on those files gives the numbers."""
+    _, folder, results = reproduced
     checked = 0
     for name in ("DeepVO (GA-CL)", "VISO2-M-like"):
         for seed in results["methods"][name]["seeds"].values():
             for seq, s in seed["sequences"].items():
                 out = tmp_path / f"{slug(name)}_{seq}"
-                assert main(["metrics", "--gt", s["ground_truth"], "--est", s["trajectory"], "--out", str(out), "--no-plots"]) == 0
+                assert not Path(s["ground_truth"]).is_absolute() and not Path(s["trajectory"]).is_absolute()
+                assert main(["metrics", "--gt", str(folder / s["ground_truth"]), "--est", str(folder / s["trajectory"]), "--out", str(out),
+                             "--no-plots"]) == 0
                 ref = json.loads((out / "metrics.json").read_text())["sequences"][seq]
                 assert s["t_err_pct"] is not None and s["t_err_pct"] == ref["t_err_pct"]
                 assert s["r_err_deg_per_100m"] == ref["r_err_deg_per_100m"]
@@ -327,7 +330,7 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     results = json.loads((out / "results.json").read_text())
     s = results["methods"]["DeepVO"]["seeds"]["0"]["sequences"]["03"]
     assert s["t_err_pct"] is None  # a few metres of walking: no 100 m segment
-    assert main(["metrics", "--gt", s["ground_truth"], "--est", s["trajectory"], "--out", str(tmp_path / "m"), "--no-plots"]) == 0
+    assert main(["metrics", "--gt", str(out / s["ground_truth"]), "--est", str(out / s["trajectory"]), "--out", str(tmp_path / "m"), "--no-plots"]) == 0
     ref = json.loads((tmp_path / "m" / "metrics.json").read_text())["sequences"]["03"]
     assert s["ate_rmse_m"] == ref["ate_rmse_m"] and s["rpe_rot_rmse_deg"] == ref["rpe_rot_rmse_deg"]
     report = (out / "report.md").read_text()
@@ -379,3 +382,13 @@ def test_every_learned_run_of_every_shipped_plan_builds_its_training_config(plan
         cfg = run_config(plan, plan_file, r, plan.data.root)
         assert cfg.data.train == plan.data.train and cfg.seed == r.seed
         assert cfg.data.test == ([] if plan.data.test_root else plan.data.test)
+
+
+@pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)
+def test_committed_results_name_their_files_relative_to_themselves(results_file):
+    from clvo.experiments.build import FILE_KEYS
+
+    results = json.loads(results_file.read_text())
+    named = [s[k] for e in results["methods"].values() for seed in e["seeds"].values() for s in seed["sequences"].values()
+             for k in FILE_KEYS if s.get(k)]
+    assert named and not [p for p in named if Path(p).is_absolute()]

@@ -49,7 +49,8 @@ def test_rows_are_measured_against_gps_as_clvo_metrics_does(transferred, tmp_pat
         s = results["methods"][name]["seeds"]["0"]["sequences"]["03"]
         assert s["ground_truth"] is None and s["t_err_pct"] is None
         out = tmp_path / name.replace(" ", "_")
-        assert main(["metrics", "--gps", s["gps"], "--est", s["trajectory"], "--times", s["times"], "--out", str(out), "--no-plots"]) == 0
+        files = {k: str(d / "out" / s[k]) for k in ("gps", "trajectory", "times")}  # relative to results.json's folder
+        assert main(["metrics", "--gps", files["gps"], "--est", files["trajectory"], "--times", files["times"], "--out", str(out), "--no-plots"]) == 0
         ref = json.loads((out / "gps_metrics.json").read_text())["03"]
         assert s["gps_rmse_m"] == ref["rmse_m"] and s["gps_median_m"] == ref["median_m"]
     rmse = {n: results["methods"][n]["mean"]["avg"]["gps_rmse_m"] for n in ("VISO2-S-like", "mean motion")}
@@ -81,7 +82,7 @@ def test_baseline_runs_on_the_malaga_layout_directly(transferred, tmp_path, caps
     tree = d / "malaga-urban-dataset-extract-03"
     assert main(["baseline", "stereo", "--from", "malaga", str(tree), "--name", "03", "--out", str(tmp_path)]) == 0
     row = results["methods"]["VISO2-S-like"]["seeds"]["0"]["sequences"]["03"]
-    assert main(["metrics", "--gps", row["gps"], "--est", str(tmp_path / "03.txt"), "--times", row["times"], "--out", str(tmp_path / "m"),
-                 "--no-plots"]) == 0
+    assert main(["metrics", "--gps", str(d / "out" / row["gps"]), "--est", str(tmp_path / "03.txt"), "--times", str(d / "out" / row["times"]),
+                 "--out", str(tmp_path / "m"), "--no-plots"]) == 0
     direct = json.loads((tmp_path / "m" / "gps_metrics.json").read_text())["03"]["rmse_m"]
     assert direct == pytest.approx(row["gps_rmse_m"], abs=0.1)

@@ -76,13 +76,32 @@ def figure_colours(plan: Plan) -> dict[str, str]:
     return figures.colours([m.name for m in plan.methods if m.group != "alpha-sweep"])
 
 
+FILE_KEYS = ("trajectory", "ground_truth", "gps", "times")
+
+
+def relative_files(results: dict, folder: Path) -> dict:
+    """``results`` with every file a sequence names (trajectory, ground truth, GPS, times) as a path
+    relative to ``folder``, where results.json lies: the folder can move, or be copied with its
+    files beside it, and a reader still finds what each number was computed from."""
+    import os
+
+    out = json.loads(json.dumps(results))
+    for entry in out["methods"].values():
+        for seed in entry["seeds"].values():
+            for s in seed["sequences"].values():
+                for k in FILE_KEYS:
+                    if s.get(k) and os.path.isabs(s[k]):
+                        s[k] = os.path.relpath(s[k], Path(folder).resolve())
+    return out
+
+
 def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
     """Write everything; returns (results, report.md, report.html)."""
     results, arrays = collect(plan, out, root)
     cfgs = run_configs(plan, out)
     results["budget"] = {"epochs_per_stage": plan.budget.scaled(factor), "factor": factor, "overrides": plan.budget.overrides}
     results["command"] = command
-    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    (out / "results.json").write_text(json.dumps(relative_files(results, out), indent=2) + "\n")
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     main = [m.name for m in plan.methods if m.group not in ("ablation", "alpha-sweep")]
