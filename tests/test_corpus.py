@@ -11,6 +11,7 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from clvo.cli.helpformat import no_default
 from clvo.cli.main import main
 from clvo.data.synthetic import SynthConfig, generate_dataset
 from clvo.models import build_model, model_config
@@ -341,6 +342,5 @@ def test_every_option_has_a_help_text_and_shows_its_default():
             assert action.help, f"clvo {name} {action.option_strings or action.dest} has no help text"
         fmt = parser.formatter_class(name)
         for action in parser._actions:
-            if not (action.default is None or action.default is False or action.default is argparse.SUPPRESS or action.default == []
-                    or action.required):
+            if not (no_default(action) or action.default == [] or action.required):
                 assert "default" in fmt._get_help_string(action), f"clvo {name} {action.option_strings} hides its default {action.default!r}"

@@ -40,7 +40,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"clvo {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except Exception as exc:
-        if not type(exc).__module__.startswith("yaml"):
+        import yaml  # here, not at start-up: every command parses its YAML after argparse
+
+        if not isinstance(exc, yaml.YAMLError):
             raise
         print(f"clvo {args.command}: error: {yaml_message(exc)}", file=sys.stderr)
         return 2

@@ -46,12 +46,11 @@ def render_if_missing(plan, root: str) -> None:
     if len(have) == len(wanted):
         return
     spec = plan.data.synth
+    missing = " ".join(sorted(set(wanted) - set(have)))
     if spec is None:
-        missing = sorted(set(wanted) - set(have))
-        raise FileNotFoundError(f"{root}: sequences {' '.join(missing)} are missing and plan {plan.name} does not say how to render them; "
+        raise FileNotFoundError(f"{root}: sequences {missing} are missing and plan {plan.name} does not say how to render them; "
                                 "give --data ROOT (KITTI layout)")
     target = Path(root) / "rendered" if spec.every > 1 else Path(root)
-    missing = " ".join(sorted(set(wanted) - set(have)))
     if (target / "manifest.json").exists():
         raise FileExistsError(f"{target} holds rendered data without sequences {missing}; choose another --data or remove it")
     held = sorted(p.name for p in target.iterdir()) if target.is_dir() else []

@@ -8,6 +8,7 @@ curriculum alpha 1 -> 0.5 -> 0.1 with w = 2 and up to 200 epochs a stage.
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from omegaconf import OmegaConf
 
 from ..data.subtrajectories import Augment
@@ -132,16 +133,18 @@ def from_dotlist(dotlist: list[str]):
     """``key=value`` overrides as a config; one whose value is not valid YAML is a ValueError naming it."""
     try:
         return OmegaConf.from_dotlist(dotlist)
-    except Exception as exc:
-        if not type(exc).__module__.startswith("yaml"):
-            raise
+    except yaml.YAMLError as exc:
         for o in dotlist:
             try:
                 OmegaConf.from_dotlist([o])
-            except Exception:
-                raise ValueError(f"override {o!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); "
-                                 "quote it, or close its brackets") from None
+            except yaml.YAMLError:
+                raise bad_override(o, exc) from None
         raise
+
+
+def bad_override(override: str, exc: Exception) -> ValueError:
+    """The error of a ``key=value`` override whose value YAML cannot read (train and pretrain-flow)."""
+    return ValueError(f"override {override!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); quote it, or close its brackets")
 
 
 DETERMINISTIC = {"true": True, "warn": "warn", "false": False}

@@ -13,8 +13,8 @@ from omegaconf import OmegaConf
 
 from ..data.flow import FlowAugment
 from ..models.config import SIZES
+from .config import bad_override, deterministic_mode, sequence_names
 from .config import save_config as save_flow_config  # noqa: F401  (one YAML writer for every run config)
-from .config import sequence_names
 
 _MISSING = object()
 
@@ -84,8 +84,7 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
             try:
                 parsed = yaml.safe_load(value)
             except yaml.YAMLError as exc:
-                raise ValueError(f"override {o!r}: its value is not valid YAML ({getattr(exc, 'problem', exc)}); "
-                                 "quote it, or close its brackets") from None
+                raise bad_override(o, exc) from None
             OmegaConf.update(merged, key, parsed, merge=True)
         cfg: FlowPretrainConfig = OmegaConf.to_object(merged)
     except OmegaConfBaseException as exc:
@@ -93,8 +92,6 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
         raise ValueError(f"config{' ' + str(path) if path else ''}{', key ' + str(key) if key else ''}: {str(exc).splitlines()[0]}") from None
     if cfg.size not in SIZES:
         raise ValueError(f"size must be one of {sorted(SIZES)}, got {cfg.size!r}")
-    from .config import deterministic_mode
-
     deterministic_mode(cfg.deterministic)
     names = [s.name for s in cfg.stages]
     if not names or names != ["C", "CS", "CSS"][: len(names)]:
