@@ -26,13 +26,15 @@ from _timing import print_table  # noqa: E402
 def score(root: Path, name: str, scale: str) -> dict:
     from clvo.baselines.sequence import flagged_frames, run_baseline
     from clvo.evaluation import ate
-    from clvo.evaluation.absolute import path_length, path_length_ratio
+    from clvo.evaluation.absolute import path_length_ratio
+    from clvo.evaluation.kitti_devkit import trajectory_distances
     from clvo.io import read_kitti_poses
 
     t0 = time.perf_counter()
     poses, log = run_baseline("mono", root, name, scale=scale)
     gt = read_kitti_poses(root / "poses" / f"{name}.txt").poses[: len(poses)]
-    return {"ate": ate(gt, poses, "sim3")[0], "ratio": path_length_ratio(gt, poses), "path": path_length(gt), "flagged": flagged_frames(log),
+    path = float(trajectory_distances(gt, "float64")[-1])
+    return {"ate": ate(gt, poses, "sim3")[0], "ratio": path_length_ratio(gt, poses), "path": path, "flagged": flagged_frames(log),
             "frames": len(poses), "s": time.perf_counter() - t0}
 
 

@@ -3,6 +3,7 @@
 import numpy as np
 
 from .align import align_trajectory
+from .kitti_devkit import trajectory_distances
 
 ATE_ALIGNMENTS = {"none": "none", "se3": "6dof", "sim3": "7dof"}
 
@@ -30,22 +31,21 @@ def cdf(errors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 COLLAPSE = 0.25  # an aligned estimate spread over less than this share of the ground truth's extent has shrunk
 
 
-def path_length(poses: np.ndarray) -> float:
-    """Metres travelled along (N, 4, 4) poses (float64)."""
-    return float(np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1).sum())
-
-
 def path_length_ratio(gt: np.ndarray, est: np.ndarray) -> float | None:
     """The estimate's path length over the ground truth's, before any alignment: 1 where the metric
     scale holds; None where the ground truth does not move."""
-    g = path_length(gt)
-    return path_length(est) / g if g > 0 else None
+    g = float(trajectory_distances(gt, "float64")[-1])
+    return float(trajectory_distances(est, "float64")[-1]) / g if g > 0 else None
+
+
+def rms_distance(poses: np.ndarray, point: np.ndarray) -> float:
+    """RMS distance of the positions from ``point``: the ATE of an estimate standing at it."""
+    return float(np.sqrt(np.mean(np.sum((poses[:, :3, 3] - point) ** 2, axis=1))))
 
 
 def spread(poses: np.ndarray) -> float:
-    """RMS distance of the positions from their mean: the ATE of one point at the mean."""
-    p = poses[:, :3, 3]
-    return float(np.sqrt(np.mean(np.sum((p - p.mean(0)) ** 2, axis=1))))
+    """RMS distance of the positions from their mean."""
+    return rms_distance(poses, poses[:, :3, 3].mean(0))
 
 
 def collapse_warning(gt: np.ndarray, aligned: np.ndarray, what: str) -> str | None:
@@ -57,8 +57,7 @@ def collapse_warning(gt: np.ndarray, aligned: np.ndarray, what: str) -> str | No
     g, a = spread(gt), spread(aligned)
     if g <= 0 or a >= COLLAPSE * g:
         return None
-    centre = aligned[:, :3, 3].mean(0)
-    point = float(np.sqrt(np.mean(np.sum((gt[:, :3, 3] - centre) ** 2, axis=1))))
+    point = rms_distance(gt, aligned[:, :3, 3].mean(0))
     if a <= 1e-9 * g:
         return (f"the estimate stands still, so {what} leaves it a point; its ATE is that of a single point ({point:.3f} m) "
                 "and says nothing about the motion")

@@ -25,6 +25,7 @@ class OdomEvalResult:
     segments: SegmentErrors
     gt: np.ndarray  # (N_est, 4, 4) rebased ground truth at the estimated frames
     est: np.ndarray  # (N_est, 4, 4) rebased, aligned estimate
+    rebased: np.ndarray  # (N_est, 4, 4) the estimate rebased on its first pose, before the alignment
     frame_ids: np.ndarray
     alignment: dict
 
@@ -38,8 +39,8 @@ def evaluate(gt: np.ndarray, est: np.ndarray, frame_ids: np.ndarray | None = Non
         raise ValueError("estimate holds fewer than 2 poses")
     gt_all = gt.copy()
     gt_all[ids] = np.linalg.inv(gt[ids[0]]) @ gt[ids]
-    est = np.linalg.inv(est[0]) @ est
-    est, transform = align_trajectory(est, gt_all[ids], alignment)
+    rebased = np.linalg.inv(est[0]) @ est
+    est, transform = align_trajectory(rebased, gt_all[ids], alignment)
 
     est_full = np.full((len(gt), 4, 4), np.nan)
     est_full[ids] = est
@@ -82,4 +83,4 @@ def evaluate(gt: np.ndarray, est: np.ndarray, frame_ids: np.ndarray | None = Non
     rel_err = np.linalg.inv(gt_rel) @ est_rel
     rpe_m = float(np.mean(translation_error(rel_err, "float64")))
     rpe_deg = float(np.mean(rotation_error(rel_err, "float64"))) * 180 / np.pi
-    return OdomEvalResult(t_err, r_err, ate, rpe_m, rpe_deg, seg, gt_at, est, ids, transform)
+    return OdomEvalResult(t_err, r_err, ate, rpe_m, rpe_deg, seg, gt_at, est, rebased, ids, transform)

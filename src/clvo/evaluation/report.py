@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import kitti_odom_eval
-from .absolute import ATE_ALIGNMENTS, ate, collapse_warning, path_length_ratio, position_errors
+from .absolute import ATE_ALIGNMENTS, collapse_warning, path_length_ratio, position_errors
 from .align import align_trajectory
 from .kitti_devkit import SegmentErrors, errors_by_length, errors_by_speed, mean_errors, segment_errors, trajectory_distances
 from .relative import frame_pairs, rpe
@@ -47,7 +47,7 @@ def evaluate_sequence(pair: SequencePair, protocol: str = "devkit", alignment: s
         seg = r.segments
         m = None if r.t_err_pct is None else (r.t_err_pct / 100.0, r.r_err_deg_per_100m / 100.0 / DEG)
         gt_used, est_used = r.gt, r.est
-        est_raw = np.linalg.inv(est[0]) @ est  # rebased as the tool does, not yet aligned
+        est_raw = r.rebased
         extra = {"ate_m": r.ate_m, "rpe_mean_m": r.rpe_m, "rpe_mean_deg": r.rpe_deg}
         aligned_transform = r.alignment
     elif protocol == "devkit":
@@ -64,15 +64,15 @@ def evaluate_sequence(pair: SequencePair, protocol: str = "devkit", alignment: s
     out["path_length_m"] = float(trajectory_distances(gt_used, "float64")[-1])
     errors = position_errors(gt_used, est_used)
     out["ate_rmse_m"] = float(np.sqrt(np.mean(errors**2)))
-    for name in ("none", "se3", "sim3"):  # of the estimate as given, whatever --align did to ate_rmse_m
-        out[f"ate_rmse_{name}_m"] = ate(gt_used, est_raw, name)[0]
+    by_ate = {name: align_trajectory(est_raw, gt_used, mode)[0] for name, mode in ATE_ALIGNMENTS.items()}  # of the estimate as given (evo_ape)
+    for name, aligned in by_ate.items():
+        out[f"ate_rmse_{name}_m"] = float(np.sqrt(np.mean(position_errors(gt_used, aligned) ** 2)))
     out["path_length_ratio"] = path_length_ratio(gt_used, est_raw)
     warnings = []
     if alignment in ("scale", "scale_7dof", "7dof"):
         warnings.append(collapse_warning(gt_used, est_used, f"the {alignment} alignment (scale {aligned_transform['scale']:.4g})"))
     if alignment != "7dof":
-        sim3, _ = align_trajectory(est_raw, gt_used, ATE_ALIGNMENTS["sim3"])
-        warnings.append(collapse_warning(gt_used, sim3, "the Sim(3) alignment of ate_rmse_sim3_m"))
+        warnings.append(collapse_warning(gt_used, by_ate["sim3"], "the Sim(3) alignment of ate_rmse_sim3_m"))
     warnings = [w for w in warnings if w]
     if warnings:
         out["warnings"] = warnings
