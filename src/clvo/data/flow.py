@@ -92,8 +92,7 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
                 h.update(f"{p.name}{st.st_size}{st.st_mtime_ns}".encode())
         key = Path(cache_dir) / f"flowpairs_{h.hexdigest()[:16]}"
         if (key / "done").exists():
-            return FlowPairSet(np.load(key / "images.npy", mmap_mode="r"), np.load(key / "flow.npy", mmap_mode="r"),
-                               np.load(key / "valid.npy", mmap_mode="r"), [tuple(x) for x in json.loads((key / "index.json").read_text())])
+            return _cached(key)
     shapes = {"images": ((len(items), 2, height, width, 3), np.uint8), "flow": ((len(items), height, width, 2), np.float32),
               "valid": ((len(items), height, width), bool)}
     if key is not None:  # written straight into the cache files: memory does not grow with the number of pairs
@@ -126,7 +125,15 @@ def load_flow_pairs(root: str | Path, sequences: list[str], height: int, width: 
         shutil.rmtree(partial, ignore_errors=True)
         if not (key / "done").exists():
             raise
-    return FlowPairSet(*(np.load(key / f"{n}.npy", mmap_mode="r") for n in ("images", "flow", "valid")), [tuple(x) for x in items])
+    return _cached(key)
+
+
+def _cached(key: Path) -> FlowPairSet:
+    """A finished cache folder's pairs, memory-mapped."""
+    import json
+
+    index = [tuple(x) for x in json.loads((key / "index.json").read_text())]
+    return FlowPairSet(*(np.load(key / f"{n}.npy", mmap_mode="r") for n in ("images", "flow", "valid")), index)
 
 
 def _fill(root: Path, items, height: int, width: int, images, flow, valid, progress: bool) -> None:

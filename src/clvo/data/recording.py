@@ -226,12 +226,12 @@ def with_poses_at_frames(rec: Recording, gt_stamps: np.ndarray, gt_poses: np.nda
 def _selected_jumps(jumps: list[dict], index: np.ndarray, stamps: np.ndarray) -> list[dict]:
     """``jumps`` of a recording after keeping frames ``index`` (increasing) of it: each falls between
     the two kept frames around it (jumps between the same two merge)."""
-    merged: dict[int, int] = {}
+    moved = []
     for j in jumps:
         pos = int(np.searchsorted(index, j["after"], side="right")) - 1
         if 0 <= pos < len(index) - 1:
-            merged[pos] = merged.get(pos, 0) + j["dropped"]
-    return [{"after": p, "seconds": float(stamps[index[p + 1]] - stamps[index[p]]), "dropped": d} for p, d in sorted(merged.items())]
+            moved.append({"after": pos, "seconds": float(stamps[index[pos + 1]] - stamps[index[pos]]), "dropped": j["dropped"]})
+    return _merged_jumps(moved, [])
 
 
 def _merged_jumps(a: list[dict], b: list[dict]) -> list[dict]:
