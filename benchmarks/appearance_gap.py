@@ -1,7 +1,7 @@
 """How rendered frames differ from real ones at the models' input size: intensity and gradient
 histograms and radially averaged power spectra of grey 64x192 frames (tiny models' input), for
-the shared real KITTI clips and for renders (the demo streets, and a replay of KITTI 06's first
-poses at KITTI's aspect). Writes one figure and prints a table of summary numbers.
+the shared real KITTI clips and for renders (the demo streets, the randomized look's twelve
+streets, and a replay of KITTI 06's first poses at KITTI's aspect). Writes one figure and prints a table of summary numbers.
 
 Run: .venv/bin/python benchmarks/appearance_gap.py [--out docs/figures/appearance_gap.png]
 """
@@ -61,6 +61,9 @@ def sources(tmp: Path) -> list[tuple[str, np.ndarray]]:
         print(f"{SHARED / 'kitti_mini'} is absent: no real frames to compare with")
     assert main(["synth", "--preset", "demo", "--sequences", "00", "--frames", "51", "--out", str(tmp / "demo"), "--no-progress"]) == 0
     out.append(("rendered demo street", grey_frames(tmp / "demo" / "sequences" / "00" / "image_2")))
+    assert main(["synth", "--preset", "randomized", "--frames", "20", "--out", str(tmp / "rand"), "--workers", "2", "--no-progress"]) == 0
+    rand = [grey_frames(d / "image_2")[10:] for d in sorted((tmp / "rand" / "sequences").iterdir())]
+    out.append(("rendered randomized streets", np.concatenate(rand)))
     poses = SHARED / "kitti_poses" / "06.txt"
     if poses.exists():
         assert main(["synth", "--preset", "kitti-like", "--sequences", "06", "--frames", "51", "--size", "192x640", "--motion", f"replay:{poses}",

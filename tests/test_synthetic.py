@@ -132,24 +132,27 @@ def test_layout_and_files_read_back(small_dataset):
     assert json.loads((a / "manifest.json").read_text())["config"]["stereo"] is True
 
 
-def test_flow_ground_truth_agrees_with_depth_and_pose(small_dataset):
-    root, cfg, _ = small_dataset
-    d = root / "a" / "sequences" / "00"
-    k = 5
+def written_and_expected_flow(root: Path, name: str, k: int):
+    """(the flow PNG of frame ``k``, the flow its depth PNG, poses and calib.txt imply, the pixels
+    valid in both), all read back from the written files."""
+    d = root / "sequences" / name
     depth = cv2.imread(str(d / "depth" / f"{k:06d}.png"), cv2.IMREAD_UNCHANGED).astype(np.float64) / 1000.0
     enc = cv2.imread(str(d / "flow" / f"{k:06d}.png"), cv2.IMREAD_UNCHANGED).astype(np.float64)
     flow = np.stack([(enc[..., 2] - 2**15) / 64.0, (enc[..., 1] - 2**15) / 64.0], -1)
-    valid = enc[..., 0] > 0
-    poses = read_kitti_poses(root / "a" / "poses" / "00.txt").poses
+    poses = read_kitti_poses(root / "poses" / f"{name}.txt").poses
     K = read_kitti_calib(d / "calib.txt")["P2"][:, :3]
     H, W = depth.shape
     v, u = np.mgrid[0:H, 0:W].astype(np.float64)
     X = np.stack([(u - K[0, 2]) / K[0, 0] * depth, (v - K[1, 2]) / K[1, 1] * depth, depth, np.ones_like(depth)], -1)
     Xn = X @ (np.linalg.inv(poses[k + 1]) @ poses[k]).T
     expected = np.stack([K[0, 0] * Xn[..., 0] / Xn[..., 2] + K[0, 2] - u, K[1, 1] * Xn[..., 1] / Xn[..., 2] + K[1, 2] - v], -1)
-    both = valid & (depth > 0)
+    return flow, expected, (enc[..., 0] > 0) & (depth > 0)
+
+
+def test_flow_ground_truth_agrees_with_depth_and_pose(small_dataset):
+    root, cfg, _ = small_dataset
+    flow, expected, both = written_and_expected_flow(root / "a", "00", 5)
     assert both.mean() > 0.5
-    assert np.array_equal(valid & (depth > 0), valid & (depth > 0))
     err = np.linalg.norm(flow - expected, axis=-1)[both]
     assert np.percentile(err, 99) < 0.05 and err.max() < 0.5
     assert np.abs(flow[both]).max() > 1.0  # the camera moves: the flow is not trivially zero

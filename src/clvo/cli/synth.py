@@ -34,7 +34,7 @@ def parse_size(text: str, round_size: bool) -> tuple[int, int]:
 
 
 # generate.PRESETS's keys, named here so that parsing does not import the renderer (a test keeps them equal)
-PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor"]
+PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor", "randomized"]
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -44,7 +44,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="demo: 8 x 250 frames at 128x384 (train 00-03, validate 04-05, test 06-07); "
                    "kitti-like: 11 sequences of KITTI's lengths at 192x640; walk: helmet camera, 30 Hz; "
                    "flow, flow-walk: flow pretraining pairs from random 6-DoF steps along streets or corridors; "
-                   "flow-street, flow-corridor: flow pairs of plain driving or walking")
+                   "flow-street, flow-corridor: flow pairs of plain driving or walking; "
+                   "randomized: 12 x 250 street frames, each sequence with its own sun, sky, materials, camera "
+                   "(focal length, pixel aspect, height, pitch) and sensor (exposure, contrast, white balance, grey, noise, blur)")
     p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02")
     p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
     p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")
@@ -55,7 +57,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--flow", action="store_true", help="write flow/NNNNNN.png: forward optical flow to the next frame")
     p.add_argument("--flow-format", default="png", choices=["png", "npy"], help="KITTI flow PNG or float32 .npy")
     p.add_argument("--no-photometric", action="store_true", help="no exposure/gamma drift and no sensor noise")
-    p.add_argument("--vignetting", type=float, default=0.0, help="vignetting strength at the corners (0 = none)")
+    p.add_argument("--vignetting", type=float, help="vignetting strength at the corners (0 = none; default: the preset's look)")
+    p.add_argument("--grey", action="store_const", const=True, help="one grey channel, as KITTI's image_0 (default: the preset's look)")
+    p.add_argument("--colour", dest="grey", action="store_const", const=False, help="colour in every sequence, also under --preset randomized")
+    p.add_argument("--motion-blur", type=float, metavar="FRACTION",
+                   help="shutter open for this fraction of the frame interval (0 = none; renders twice per frame)")
+    p.add_argument("--textures", metavar="DIR", help="cut the surfaces' textures from the photos in DIR (.png, .jpg)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the worlds, paths and noise (the same seed renders the same bytes)")
     p.add_argument("--workers", type=int, default=1, help="processes rendering in parallel")
     p.add_argument("--overwrite", action="store_true", help="replace data already in --out")
@@ -80,7 +87,8 @@ def run(args) -> int:
         if args.motion.startswith("replay:") and not args.frames:
             frames = 0
     changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or PRESETS[args.preset].flow, flow_format=args.flow_format,
-                   photometric=not args.no_photometric, vignetting=args.vignetting, seed=args.seed)
+                   photometric=not args.no_photometric, vignetting=args.vignetting, grey=args.grey, motion_blur=args.motion_blur,
+                   textures=args.textures, seed=args.seed)
     cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite, progress=not args.no_progress)
     total = sum(s["frames"] for s in manifest["sequences"].values())

@@ -34,8 +34,9 @@ class Camera:
         return {"P0": left, "P1": right, "P2": left, "P3": right}
 
 
-def kitti_camera(height: int, width: int) -> Camera:
-    """KITTI's left colour camera scaled to ``width`` pixels across, square pixels kept.
+def kitti_camera(height: int, width: int, focal_scale: float = 1.0, aspect: float = 1.0) -> Camera:
+    """KITTI's left colour camera scaled to ``width`` pixels across, square pixels kept (or the
+    focal length times ``focal_scale`` and fy = ``aspect`` fx, for cameras unlike KITTI's).
 
     Focal length and principal point scale by width / 1241; where the aspect ratio differs from
     KITTI's, the field of view grows or shrinks vertically about the same optical centre.
@@ -43,7 +44,8 @@ def kitti_camera(height: int, width: int) -> Camera:
     """
     s = width / KITTI_SIZE[1]
     K = KITTI_K.copy()
-    K[0, 0] = K[1, 1] = KITTI_K[0, 0] * s
+    K[0, 0] = K[1, 1] = KITTI_K[0, 0] * s * focal_scale
+    K[1, 1] *= aspect
     K[0, 2] = (KITTI_K[0, 2] + 0.5) * s - 0.5
     K[1, 2] = (KITTI_K[1, 2] + 0.5) * s - 0.5 + (height - KITTI_SIZE[0] * s) / 2
     return Camera(height, width, K)

@@ -16,6 +16,7 @@ import numpy as np
 from ... import __version__
 from ...io import read_kitti_poses, write_kitti_poses, write_kitti_times
 from .camera import Camera, kitti_camera
+from .look import PLAIN, Look, draw_look, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, walk_path
 from .photometric import Photometric, vignette
 from .render import NEAR, Renderer
@@ -38,7 +39,11 @@ class SynthConfig:
     flow: bool = False
     flow_format: str = "png"  # png (KITTI flow encoding) | npy
     photometric: bool = True
-    vignetting: float = 0.0
+    look: str = "plain"  # plain | randomized (one look drawn per sequence; see look.py)
+    vignetting: float | None = None  # None: the look's own (plain: none)
+    grey: bool | None = None  # None: the look's own (plain: colour; randomized: half the sequences grey)
+    motion_blur: float | None = None  # shutter fraction; None: the look's own (plain: none)
+    textures: str | None = None  # a folder of photos to cut the surfaces' textures from
     seed: int = 0
 
     def frame_counts(self) -> list[int]:
@@ -59,6 +64,8 @@ PRESETS = {
     # ... and plain driving and walking, whose small flow is what CL-VO's cascade sees in use.
     "flow-street": SynthConfig(sequences=[f"{i:02d}" for i in range(8)], frames=400, motion="car", flow=True),
     "flow-corridor": SynthConfig(sequences=[f"{i:02d}" for i in range(4)], frames=400, motion="walk", flow=True),
+    # Streets whose look, camera and sensor are drawn per sequence, wide enough to cover real cameras.
+    "randomized": SynthConfig(sequences=[f"{i:02d}" for i in range(12)], look="randomized"),
 }
 
 
@@ -82,18 +89,52 @@ def sequence_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
-def make_path(config: SynthConfig, index: int, n_frames: int) -> CameraPath:
+def sequence_look(config: SynthConfig, index: int) -> Look:
+    """The look of sequence ``index``: plain, or drawn from the sequence's seed; the config's
+    vignetting, grey and motion blur, where given, override it."""
+    look = PLAIN
+    if config.look == "randomized":
+        look = draw_look(np.random.default_rng([sequence_seed(config.seed, index), 3]))
+    elif config.look != "plain":
+        raise ValueError(f"look must be plain or randomized, got {config.look!r}")
+    return with_overrides(look, vignetting=config.vignetting, grey=config.grey, motion_blur=config.motion_blur)
+
+
+def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN) -> CameraPath:
+    """The camera path of sequence ``index``, the camera ``look.height_m`` above the road where
+    given (car and replayed paths)."""
     seed = sequence_seed(config.seed, index)
+    height = {} if look.height_m is None else {"camera_height": look.height_m}
     if config.motion == "car":
-        return car_path(n_frames, seed=seed)
+        speed = {} if look.max_speed_ms is None else {"max_speed": look.max_speed_ms}
+        return car_path(n_frames, seed=seed, **height, **speed)
     if config.motion == "walk":
         return walk_path(n_frames, seed=seed)
     if config.motion in ("car-jitter", "walk-jitter"):
         return jitter_path(n_frames, seed=seed, base=config.motion.split("-")[0])
     if config.motion.startswith("replay:"):
         poses = read_kitti_poses(config.motion.split(":", 1)[1]).poses
-        return replay_path(poses[:n_frames] if n_frames else poses)
+        return replay_path(poses[:n_frames] if n_frames else poses, **height)
     raise ValueError(f"motion must be car, walk, car-jitter, walk-jitter or replay:PATH, got {config.motion!r}")
+
+
+def mount(pitch_deg: float) -> np.ndarray:
+    """Camera-to-vehicle rotation (4x4) of a camera pitched ``pitch_deg`` down."""
+    p = np.radians(pitch_deg)
+    M = np.eye(4)
+    M[1:3, 1:3] = [[np.cos(p), np.sin(p)], [-np.sin(p), np.cos(p)]]
+    return M
+
+
+def interpolate_pose(A: np.ndarray, B: np.ndarray, t: float) -> np.ndarray:
+    """The pose a fraction ``t`` of the way from ``A`` to ``B`` (geodesic in rotation, linear in position)."""
+    from scipy.spatial.transform import Rotation
+
+    rel = Rotation.from_matrix(A[:3, :3].T @ B[:3, :3]).as_rotvec()
+    T = np.eye(4)
+    T[:3, :3] = A[:3, :3] @ Rotation.from_rotvec(t * rel).as_matrix()
+    T[:3, 3] = A[:3, 3] + t * (B[:3, 3] - A[:3, 3])
+    return T
 
 
 def occluder_at(path: CameraPath, k: int):
@@ -148,14 +189,18 @@ class SequenceRenderer:
     def __init__(self, config: SynthConfig, index: int, n_frames: int, root: Path):
         self.config, self.root = config, root
         self.name = config.sequences[index]
-        self.path = make_path(config, index, n_frames)
+        self.look = look = sequence_look(config, index)
+        self.path = make_path(config, index, n_frames, look)
         seed = sequence_seed(config.seed, index)
-        self.world = build_world(self.path, seed=seed + 1)
-        self.camera = kitti_camera(config.height, config.width)
+        textures = texture_files(config.textures) if config.textures else None
+        self.world = build_world(self.path, seed=seed + 1, look=look, textures=textures)
+        if look.pitch_deg:
+            self.path.poses = self.path.poses @ mount(look.pitch_deg)  # rendered poses; the written ones start at identity
+        self.camera = kitti_camera(config.height, config.width, look.focal_scale, look.aspect)
         self.renderer = Renderer(self.world, self.camera)
         n = len(self.path)
-        self.photo = Photometric.drift(n, seed + 2, vignetting=config.vignetting) if config.photometric else Photometric.none(n)
-        self.vignette = vignette(config.height, config.width, config.vignetting) if config.vignetting > 0 else None
+        self.photo = Photometric.drift(n, seed + 2, look=look) if config.photometric else Photometric.none(n, grey=look.grey)
+        self.vignette = vignette(config.height, config.width, look.vignetting) if look.vignetting > 0 else None
         self.right = np.eye(4)
         self.right[0, 3] = self.camera.baseline
         self.dir = root / "sequences" / self.name
@@ -166,10 +211,10 @@ class SequenceRenderer:
         cfg, T = self.config, self.path.poses[k]
         rgb, hits = self.renderer.render(T, occluder_at(self.path, k))
         name = f"{k:06d}"
-        cv2.imwrite(str(self.dir / "image_2" / f"{name}.png"), self.photo.apply(rgb, k, self.vignette)[..., ::-1])
+        cv2.imwrite(str(self.dir / "image_2" / f"{name}.png"), self._encode(self._blurred(rgb, k, np.eye(4)), k))
         if cfg.stereo:
             rgb_r, _ = self.renderer.render(T @ self.right)
-            cv2.imwrite(str(self.dir / "image_3" / f"{name}.png"), self.photo.apply(rgb_r, k, self.vignette)[..., ::-1])
+            cv2.imwrite(str(self.dir / "image_3" / f"{name}.png"), self._encode(self._blurred(rgb_r, k, self.right), k))
         if cfg.depth:
             cv2.imwrite(str(self.dir / "depth" / f"{name}.png"), encode_depth_mm(hits.depth))
         if cfg.flow and k + 1 < len(self.path):
@@ -181,6 +226,20 @@ class SequenceRenderer:
             else:
                 cv2.imwrite(str(self.dir / "flow" / f"{name}.png"), encode_kitti_flow(flow, valid))
 
+    def _blurred(self, rgb: np.ndarray, k: int, offset: np.ndarray) -> np.ndarray:
+        """Motion blur: the mean of the frame and of the camera ``look.motion_blur`` of the way to
+        the next frame (``offset``: the right camera's place on the rig)."""
+        if not self.look.motion_blur or k + 1 >= len(self.path):
+            return rgb
+        T = interpolate_pose(self.path.poses[k], self.path.poses[k + 1], self.look.motion_blur) @ offset
+        late, _ = self.renderer.render(T, occluder_at(self.path, k))
+        return 0.5 * (rgb + late)
+
+    def _encode(self, rgb: np.ndarray, k: int) -> np.ndarray:
+        """8-bit BGR (or grey) as cv2 writes it."""
+        out = self.photo.apply(rgb, k, self.vignette)
+        return out if out.ndim == 2 else out[..., ::-1]
+
     def write_metadata(self) -> None:
         c = self.config
         for sub in ["image_2"] + ["image_3"] * c.stereo + ["depth"] * c.depth + ["flow"] * c.flow:
@@ -188,7 +247,16 @@ class SequenceRenderer:
         calib = self.camera.projection_matrices()
         (self.dir / "calib.txt").write_text("".join(f"{k}: " + " ".join(f"{v:.12e}" for v in P.ravel()) + "\n" for k, P in calib.items()))
         write_kitti_times(self.dir / "times.txt", self.path.stamps)
-        write_kitti_poses(self.root / "poses" / f"{self.name}.txt", self.path.poses)
+        write_kitti_poses(self.root / "poses" / f"{self.name}.txt", self.poses())
+
+    def poses(self) -> np.ndarray:
+        """The ground truth as written: the rendered poses in the first camera's frame."""
+        P = self.path.poses
+        if not self.look.pitch_deg:
+            return P
+        out = np.linalg.inv(P[0]) @ P
+        out[0] = np.eye(4)
+        return out
 
 
 _SEQUENCES: dict = {}
@@ -215,10 +283,25 @@ def check_config(config: SynthConfig) -> None:
     bad = [n for n in counts if n < 2 and not (replay and n == 0)]
     if bad:
         raise ValueError(f"--frames must be at least 2 (a sequence needs two frames for one relative pose), got {bad[0]}")
-    if not 0.0 <= config.vignetting <= 1.0:
+    if config.vignetting is not None and not 0.0 <= config.vignetting <= 1.0:
         raise ValueError(f"--vignetting is the darkening at the corners, between 0 (none) and 1, got {config.vignetting}")
+    if config.motion_blur is not None and not 0.0 <= config.motion_blur <= 1.0:
+        raise ValueError(f"--motion-blur is the fraction of the frame interval the shutter is open, between 0 and 1, got {config.motion_blur}")
     if replay:
         read_kitti_poses(config.motion.split(":", 1)[1])
+    if config.textures:
+        texture_files(config.textures)
+
+
+def texture_files(folder: str) -> list[Path]:
+    """The photos of ``--textures``: .png/.jpg/.jpeg files in the folder, in name order."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise FileNotFoundError(f"--textures {folder}: not a folder (give a folder of photos)")
+    files = sorted(p for p in root.iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+    if not files:
+        raise FileNotFoundError(f"--textures {folder}: no .png or .jpg photos in it")
+    return files
 
 
 def prepare_output(out: Path, overwrite: bool) -> None:
@@ -252,6 +335,8 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
         n = len(seq.path)
         steps = np.linalg.norm(np.diff(seq.path.poses[:, :3, 3], axis=0), axis=1)
         manifest["sequences"][name] = {"frames": n, "motion": seq.path.kind, "path_length_m": round(float(steps.sum()), 3)}
+        if seq.look != PLAIN:
+            manifest["sequences"][name]["look"] = asdict(seq.look)
         tasks += [(config, i, n, str(out), s, min(s + chunk, n)) for s in range(0, n, chunk)]
     total = sum(t[5] - t[4] for t in tasks)
     bar = tqdm(total=total, unit="frame", desc="clvo synth", disable=not progress, mininterval=1.0)

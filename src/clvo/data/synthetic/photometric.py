@@ -1,4 +1,5 @@
-"""Camera effects per frame: exposure and gamma that drift, sensor noise, optional vignetting.
+"""Camera effects per frame: white balance, defocus, vignetting, exposure and gamma that drift,
+contrast, grey output and sensor noise.
 
 The drifts are seeded per sequence and computed up front; the noise is seeded per frame, so a
 frame's bytes do not depend on which worker renders it.
@@ -11,6 +12,8 @@ from scipy.ndimage import gaussian_filter1d
 
 LUT_SIZE = 4096
 NOISE_POOL = 1 << 21
+LUMA = np.array([0.2126, 0.7152, 0.0722], np.float32)  # Rec. 709, of linear RGB
+MID_GREY = 0.45  # contrast pivots about this encoded level
 
 
 @dataclass
@@ -20,9 +23,16 @@ class Photometric:
     noise_std: float  # in 8-bit grey levels
     vignetting: float  # 0 = none; intensity falls by this fraction at the image corners
     seed: int
+    contrast: float = 1.0
+    white_balance: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    grey: bool = False
+    defocus_px: float = 0.0
 
     @staticmethod
-    def drift(n: int, seed: int, exposure_std: float = 0.08, gamma_std: float = 0.04, noise_std: float = 1.5, vignetting: float = 0.0) -> "Photometric":
+    def drift(n: int, seed: int, exposure_std: float = 0.08, gamma_std: float = 0.04, noise_std: float = 1.5, vignetting: float = 0.0,
+              look=None) -> "Photometric":
+        """Exposure and gamma drifting smoothly over ``n`` frames; ``look`` (a
+        :class:`~clvo.data.synthetic.look.Look`) sets the sensor's other effects."""
         rng = np.random.default_rng(seed)
         sigma = 12.0
         unit = np.sqrt(2 * np.sqrt(np.pi) * sigma)  # 1 / std of white noise smoothed by a Gaussian of sigma
@@ -32,25 +42,43 @@ class Photometric:
 
         exposure = np.clip(1.0 + smooth(exposure_std), 0.6, 1.4)
         gamma = np.clip(1.0 + smooth(gamma_std), 0.8, 1.2)
-        return Photometric(exposure, gamma, noise_std, vignetting, seed)
+        if look is None:
+            return Photometric(exposure, gamma, noise_std, vignetting, seed)
+        if look.exposure != 1.0:
+            exposure = exposure * look.exposure
+        return Photometric(exposure, gamma, look.noise_std, look.vignetting, seed, look.contrast, look.white_balance, look.grey, look.defocus_px)
 
     @staticmethod
-    def none(n: int) -> "Photometric":
-        return Photometric(np.ones(n), np.ones(n), 0.0, 0.0, 0)
+    def none(n: int, grey: bool = False) -> "Photometric":
+        return Photometric(np.ones(n), np.ones(n), 0.0, 0.0, 0, grey=grey)
+
+    def lut(self, frame: int) -> np.ndarray:
+        """Linear intensity (LUT_SIZE steps over [0, 1]) -> 8-bit level, as float32."""
+        lin = np.linspace(0.0, 1.0, LUT_SIZE, dtype=np.float64)
+        encoded = np.clip(lin * self.exposure[frame], 0, 1) ** (1.0 / (2.2 * self.gamma[frame]))
+        if self.contrast != 1.0:
+            encoded = np.clip(MID_GREY + self.contrast * (encoded - MID_GREY), 0, 1)
+        return (encoded * 255.0 + 0.5).astype(np.float32)
 
     def apply(self, linear_rgb: np.ndarray, frame: int, vignette: np.ndarray | None = None) -> np.ndarray:
-        """(H, W, 3) linear RGB in [0, 1] -> uint8 RGB of frame ``frame``.
+        """(H, W, 3) linear RGB in [0, 1] -> uint8 RGB (H, W, 3), or grey (H, W), of frame ``frame``.
 
-        Exposure and gamma go through a 4096-entry table; the sensor noise is a window, at a
-        per-frame seeded offset, into a pool of Gaussian samples drawn once per sequence.
+        Exposure, gamma and contrast go through a 4096-entry table; the sensor noise is a window,
+        at a per-frame seeded offset, into a pool of Gaussian samples drawn once per sequence.
         """
         img = linear_rgb
+        if self.white_balance != (1.0, 1.0, 1.0):
+            img = img * np.asarray(self.white_balance, np.float32)
+        if self.defocus_px > 0:
+            import cv2
+
+            img = cv2.GaussianBlur(np.ascontiguousarray(img, np.float32), (0, 0), self.defocus_px, borderType=cv2.BORDER_REFLECT)
+        if self.grey:
+            img = img @ LUMA
         if vignette is not None and self.vignetting > 0:
-            img = img * vignette[..., None]
-        lin = np.linspace(0.0, 1.0, LUT_SIZE, dtype=np.float64)
-        lut = (np.clip(lin * self.exposure[frame], 0, 1) ** (1.0 / (2.2 * self.gamma[frame])) * 255.0 + 0.5).astype(np.float32)
+            img = img * (vignette[..., None] if img.ndim == 3 else vignette)
         idx = np.clip(img * np.float32(LUT_SIZE - 1) + np.float32(0.5), 0, LUT_SIZE - 1).astype(np.int16)
-        out = lut[idx]
+        out = self.lut(frame)[idx]
         if self.noise_std > 0:
             pool = self._pool()
             start = int(np.random.default_rng([self.seed, frame]).integers(0, len(pool) - out.size))

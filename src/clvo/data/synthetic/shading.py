@@ -9,8 +9,6 @@ import numpy as np
 from . import textures as tx
 from .world import BLOB, CAR, CEILING, FACADE, FOLIAGE, GROUND, POLE, SKY, TRUNK, WALL
 
-SUN = np.array([-0.4, -0.8, 0.45]) / np.linalg.norm([-0.4, -0.8, 0.45])
-
 
 def _mix(a, b, t):
     return a + (b - a) * t[..., None]
@@ -22,8 +20,15 @@ def _blend(col, b, t):
     return col
 
 
-def _lambert(normal: np.ndarray) -> np.ndarray:
-    return (0.55 + 0.45 * np.clip(normal @ SUN.astype(np.float32), 0, None)).astype(np.float32)
+def _lambert(world, normal: np.ndarray) -> np.ndarray:
+    return (world.ambient + world.direct * np.clip(normal @ world.sun.astype(np.float32), 0, None)).astype(np.float32)
+
+
+def _shade_matte(world, X, fp):
+    """Shadows cast on the ground by trees and buildings, as blobs of a few metres fixed in the
+    world (a cheap stand-in for shadow rays): 1 in the light, ``1 - world.shade`` in shade."""
+    m = tx.sample(world.tiles[3], X[:, 0] * (1 / 3.0) + 71.0, X[:, 2] * (1 / 3.0) + 23.0)
+    return 1.0 - world.shade * tx.step(m - 0.35, np.maximum(fp * (1 / 3.0), 0.03))
 
 
 def _ground_street(world, X, fp):
@@ -31,8 +36,8 @@ def _ground_street(world, X, fp):
     s, d = s.astype(np.float32), d.astype(np.float32)
     ad = np.abs(d)
     hw, pv = world.half_width, world.pavement
-    n = tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)
-    asphalt = 0.30 + 0.08 * n
+    n = world.noise(X[:, 0], X[:, 2], fp)
+    asphalt = world.asphalt + 0.08 * n
     col = np.repeat(asphalt[:, None], 3, 1)
     lane = tx.step(0.07 - np.abs(ad - hw / 2), fp) * tx.stripes(s, 9.0, 0.4, fp)
     edge = tx.step(0.08 - np.abs(ad - (hw - 0.35)), fp)
@@ -48,11 +53,13 @@ def _ground_street(world, X, fp):
         col[pav] = ((0.50 + 0.07 * n[pav]) * (0.75 + 0.25 * t))[:, None] * np.array([1.0, 0.97, 0.93], np.float32)
     if grass.any():
         col[grass] = np.array([0.26, 0.34, 0.16], np.float32) * (0.8 + 0.35 * n[grass])[:, None]
+    if world.shade > 0:
+        col *= _shade_matte(world, X, fp)[:, None]
     return col
 
 
 def _ground_floor(world, X, fp):
-    n = tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)
+    n = world.noise(X[:, 0], X[:, 2], fp)
     t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.015, fp)
     t = 1 - (1 - t) * tx.fade(fp, 0.12)
     return np.array([0.55, 0.5, 0.44], np.float32) * ((0.85 + 0.12 * n) * (0.7 + 0.3 * t))[:, None]
@@ -62,11 +69,11 @@ def _ceiling(world, X, fp):
     t = tx.tiles_pattern(X[:, 0], X[:, 2], 0.6, 0.02, fp)
     t = 1 - (1 - t) * tx.fade(fp, 0.12)
     panel = tx.tiles_pattern(X[:, 0] + 0.3, X[:, 2] + 0.3, 2.4, 1.8, fp)
-    v = (0.72 + 0.05 * tx.fbm(world.tiles, X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
+    v = (0.72 + 0.05 * world.noise(X[:, 0], X[:, 2], fp)) * (0.8 + 0.2 * t) + 0.2 * panel
     return np.repeat(v[:, None], 3, 1)
 
 
-def _box_local(row, X, view):
+def _box_local(world, row, X, view):
     """Face coordinates of box hits (``row``: the box table gathered per pixel, one row per
     field): u along the face, v height above the box's bottom, the face axis, its Lambert term
     and |cos| to the view ray (``view``, unit directions). Boxes turn about the vertical only, so
@@ -81,9 +88,9 @@ def _box_local(row, X, view):
     on_x = (ax >= ay) & (ax >= az)
     axis = np.where(on_x, 0, np.where(ay >= az, 1, 2)).astype(np.int8)
     sign = np.sign(np.choose(axis, (px, ry, pz)))
-    sun = SUN.astype(np.float32)
+    sun = world.sun.astype(np.float32)
     sun_box = np.choose(axis, (c * sun[0] - s * sun[2], sun[1], s * sun[0] + c * sun[2]))
-    lam = 0.55 + 0.45 * np.clip(sign * sun_box, 0, None)
+    lam = world.ambient + world.direct * np.clip(sign * sun_box, 0, None)
     v0, v2 = view[:, 0], view[:, 2]
     cos = np.abs(np.choose(axis, (c * v0 - s * v2, view[:, 1], s * v0 + c * v2)))
     u = np.where(on_x, pz + hz, px + hx)
@@ -95,7 +102,7 @@ def _facade(world, row, u, v, axis, fp):
     base = row[8:11].T
     spacing, floor_h, kind, off = row[11], row[12], row[13], row[14]
     uo = u + off
-    n = tx.fbm(world.tiles, uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
+    n = world.noise(uo, v, fp, scales=(0.06, 0.6), weights=(0.55, 0.45))
     tone = np.ones_like(u)
     b = np.flatnonzero(kind == 0)  # brick: only where a facade is brick
     if len(b):
@@ -132,7 +139,7 @@ def _car(world, row, u, v, fp):
     """Body (param 0 = 0: wheels and sills below 0.35 m) or cabin (param 0 = 1: side windows)."""
     base = row[8:11].T
     cabin = row[11] > 0.5
-    n = tx.fbm(world.tiles, u, v, fp)
+    n = world.noise(u, v, fp)
     col = base * (0.9 + 0.08 * n)[:, None]
     window = cabin * tx.box_coverage(v, 0.08, 0.55, fp) * tx.box_coverage(tx._frac(u / 1.1) * 1.1, 0.09, 1.1, fp)
     wheel = ~cabin * tx.step(0.35 - v, fp)
@@ -144,7 +151,7 @@ def _car(world, row, u, v, fp):
 def _wall(world, row, u, v, fp):
     base = row[8:11].T
     kind, off = row[12], row[13]
-    n = tx.fbm(world.tiles, u + off, v, fp)
+    n = world.noise(u + off, v, fp)
     col = base * (0.88 + 0.12 * n)[:, None]
     skirt = tx.step(0.12 - v, fp)
     _blend(col, (0.22 + 0.05 * n)[:, None], skirt)
@@ -164,14 +171,14 @@ _BOX_SHADERS = {CAR: _car, WALL: _wall}
 def _box_segment(world, code, obj, X, view, depth, f):
     """Colours of the hits on boxes of one material (``obj``: their box ids)."""
     row = np.take(world.box_table(), obj, axis=1)
-    u, v, axis, lam, cos = _box_local(row, X, view)
+    u, v, axis, lam, cos = _box_local(world, row, X, view)
     fp = depth / f / np.maximum(cos, 0.08)
     if code == FACADE:
         col = _facade(world, row, u, v, axis, fp)
     elif code in _BOX_SHADERS:
         col = _BOX_SHADERS[code](world, row, u, v, fp)
     else:  # poles and trunks
-        col = row[8:11].T * (0.8 + 0.2 * tx.fbm(world.tiles, u * 3, v, fp))[:, None]
+        col = row[8:11].T * (0.8 + 0.2 * world.noise(u * 3, v, fp))[:, None]
     return col * lam[:, None]
 
 
@@ -208,7 +215,7 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
             col[s] = _ceiling(world, X[s], fp) * 0.9
         else:
             ground = _ground_street if world.style == "street" else _ground_floor
-            col[s] = ground(world, X[s], fp) * _lambert(np.array([[0.0, -1.0, 0.0]], np.float32))[0]
+            col[s] = ground(world, X[s], fp) * _lambert(world, np.array([[0.0, -1.0, 0.0]], np.float32))[0]
 
     for m in (FACADE, CAR, POLE, TRUNK, WALL):
         s = segment(m)
@@ -219,19 +226,19 @@ def shade(world, camera, hits, T_wc) -> np.ndarray:
     if s.stop > s.start:
         k = obj[s] - len(world.box_yaw)
         Xs = X[s]
-        n = tx.fbm(world.tiles, Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], depth[s] / f, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
+        n = world.noise(Xs[:, 0] + 0.7 * Xs[:, 2], Xs[:, 1], depth[s] / f, scales=(0.05, 0.18, 0.6), weights=(0.6, 0.5, 0.3))
         normal = (Xs - np.take(world.sphere_center, k, axis=0)) / np.take(world.sphere_radius, k)[:, None]
         base = np.take(world.sphere_color, k, axis=0).astype(np.float32)
-        col[s] = base * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None] * _lambert(normal.astype(np.float32))[:, None]
+        col[s] = base * np.clip(0.55 + 0.5 * n, 0.15, 1.4)[:, None] * _lambert(world, normal.astype(np.float32))[:, None]
 
     s = segment(BLOB)
     if s.stop > s.start:
         vv, uu = np.divmod(order[s], W)
-        n = tx.fbm(world.tiles, uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(vv), np.float32))
+        n = world.noise(uu.astype(np.float32) * 0.004, vv.astype(np.float32) * 0.004, np.zeros(len(vv), np.float32))
         col[s] = np.array([0.78, 0.58, 0.48], np.float32) * (0.85 + 0.12 * n)[:, None]
 
     lit = slice(bounds[GROUND], bounds[BLOB])  # every surface but sky and the hand takes haze
-    _blend(col[lit], sky_hor, 1.0 - np.exp(depth[lit] * np.float32(-1 / 400.0)))
+    _blend(col[lit], sky_hor, 1.0 - np.exp(depth[lit] * np.float32(-1 / world.haze_m)))
     inverse = np.empty_like(order)
     inverse[order] = np.arange(len(order), dtype=order.dtype)
     return np.take(col, inverse, axis=0).reshape(H, W, 3)

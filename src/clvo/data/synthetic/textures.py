@@ -21,6 +21,33 @@ def make_tiles(rng: np.random.Generator, count: int = 4) -> np.ndarray:
     return np.pad(t, ((0, 0), (0, 1), (0, 1)), mode="wrap").astype(np.float32)
 
 
+def photo_tiles(files: list, rng: np.random.Generator, count: int = 4) -> np.ndarray:
+    """Tiles as :func:`make_tiles` returns them, cut from the user's photos (``clvo synth
+    --textures DIR``): a random grey TILE x TILE patch of a random photo for each, at a random
+    scale, normalised to zero mean and unit std. The patches do not wrap seamlessly; their seams
+    repeat with the tile period like any texture's."""
+    import cv2
+
+    out = np.empty((count, TILE, TILE), np.float32)
+    for k in range(count):
+        path = files[int(rng.integers(len(files)))]
+        img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        if img is None:
+            from ...io import FormatError
+
+            raise FormatError(path, None, "cannot be decoded as an image (--textures takes a folder of photos)")
+        scale = rng.uniform(0.5, 1.0) * min(img.shape) / TILE
+        if scale > 1:
+            img = cv2.resize(img, (max(TILE, int(img.shape[1] / scale)), max(TILE, int(img.shape[0] / scale))), interpolation=cv2.INTER_AREA)
+        if min(img.shape) < TILE:
+            img = cv2.resize(img, (max(TILE, img.shape[1]), max(TILE, img.shape[0])), interpolation=cv2.INTER_LINEAR)
+        y = int(rng.integers(img.shape[0] - TILE + 1))
+        x = int(rng.integers(img.shape[1] - TILE + 1))
+        t = img[y : y + TILE, x : x + TILE].astype(np.float32)
+        out[k] = (t - t.mean()) / max(float(t.std()), 1e-3)
+    return np.pad(out, ((0, 0), (0, 1), (0, 1)), mode="wrap").astype(np.float32)
+
+
 def sample(tile: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Bilinear lookup of a periodic (padded) tile at texel coordinates (u, v)."""
     x0, y0 = np.floor(u), np.floor(v)

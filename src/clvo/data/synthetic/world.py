@@ -11,8 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from .look import PLAIN, Look
 from .motion import CameraPath
-from .textures import make_tiles
+from .textures import fbm, make_tiles, photo_tiles
 
 # Materials.
 SKY, GROUND, FACADE, CAR, POLE, TRUNK, FOLIAGE, CEILING, WALL, BLOB = range(10)
@@ -44,6 +45,17 @@ class World:
     tiles: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1), np.float32))
     sky_top: np.ndarray = field(default_factory=lambda: np.array([0.35, 0.55, 0.85]))
     sky_horizon: np.ndarray = field(default_factory=lambda: np.array([0.85, 0.88, 0.92]))
+    # light and materials (look.Look's world part; these defaults are the plain look)
+    sun: np.ndarray = field(default_factory=lambda: np.asarray(PLAIN.sun))
+    ambient: float = PLAIN.ambient
+    direct: float = PLAIN.direct
+    haze_m: float = PLAIN.haze_m
+    asphalt: float = PLAIN.asphalt
+    grain: float = PLAIN.grain
+    shade: float = PLAIN.shade
+    open_share: float = PLAIN.open_share
+    setback_m: float = PLAIN.setback_m
+    parked: float = PLAIN.parked
 
     def __post_init__(self):
         self.flat = bool(np.ptp(self.centre[:, 1]) == 0)
@@ -62,6 +74,11 @@ class World:
                                                           self.box_color, self.box_param]).astype(np.float32).reshape(-1, 15).T)
             self._box_table = table
         return table
+
+    def noise(self, u: np.ndarray, v: np.ndarray, fp: np.ndarray, **octaves) -> np.ndarray:
+        """The surfaces' multi-octave noise (textures.fbm) times the look's grain."""
+        n = fbm(self.tiles, u, v, fp, **octaves)
+        return n * self.grain if self.grain != 1.0 else n
 
     def nearest_sample(self, x: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Index of the nearest centreline sample for world points (x, z), from the 1 m grid."""
@@ -155,20 +172,21 @@ def _street(world: World, rng: np.random.Generator):
                 break
             depth = rng.uniform(8, 16)
             height = rng.uniform(6, 22)
-            setback = hw + pv + rng.choice([0.0, 0.0, rng.uniform(0.5, 6.0)])
+            setback = hw + pv + rng.choice([0.0, 0.0, rng.uniform(0.5, 6.0)]) + world.setback_m
             base = world.centre[i] + side * world.normal[i] * (setback + depth / 2)
             center = base - np.array([0, height / 2, 0])
             color = rng.uniform(0.35, 0.85, 3) * rng.uniform(0.7, 1.0)
             kind = rng.integers(0, 3)  # 0 brick, 1 plaster, 2 siding
             param = (rng.uniform(2.2, 3.8), rng.uniform(2.8, 3.4), kind, rng.uniform(0, 100))
-            _place(world, boxes, center, _heading(world.tangent[i]), (depth / 2, height / 2, width / 2), FACADE, color, param, hw + pv - 0.2)
+            if not (world.open_share and rng.random() < world.open_share):
+                _place(world, boxes, center, _heading(world.tangent[i]), (depth / 2, height / 2, width / 2), FACADE, color, param, hw + pv - 0.2)
             s += width + rng.choice([rng.uniform(0, 1.5), rng.uniform(4, 12)])
         s = rng.uniform(0, 10)
         while s < total:  # parked cars
             i = _sample_at(world, s)
             if i is None:
                 break
-            if rng.random() < 0.55:
+            if rng.random() < world.parked:
                 half = np.array([0.9, 0.45, 2.1])
                 foot = world.centre[i] + side * world.normal[i] * (hw - 1.3)
                 color = rng.uniform(0.1, 0.9, 3)
@@ -227,8 +245,10 @@ def _corridor(world: World, rng: np.random.Generator):
     return boxes, []
 
 
-def build_world(path: CameraPath, seed: int = 0, style: str | None = None) -> World:
-    """The world around ``path``: ``street`` for car and replay paths, ``corridor`` for walks."""
+def build_world(path: CameraPath, seed: int = 0, style: str | None = None, look: Look = PLAIN, textures: list | None = None) -> World:
+    """The world around ``path``: ``street`` for car and replay paths, ``corridor`` for walks, lit
+    and coloured as ``look`` says; ``textures`` (image files) replace the noise tiles by patches
+    of the user's photos. The layout depends on ``seed`` only."""
     style = style or ("corridor" if path.kind.startswith("walk") else "street")
     rng = np.random.default_rng(seed)
     centre, tangent = path.centre, path.tangent
@@ -243,6 +263,12 @@ def build_world(path: CameraPath, seed: int = 0, style: str | None = None) -> Wo
                       ceiling_y=float(centre[0, 1] - rng.uniform(2.6, 3.0)))
         builder = _corridor
     world.tiles = make_tiles(rng)
+    if textures:
+        world.tiles = photo_tiles(textures, np.random.default_rng([seed, 7]), len(world.tiles))
+    world.sun, world.ambient, world.direct = np.asarray(look.sun), look.ambient, look.direct
+    world.sky_top, world.sky_horizon = np.asarray(look.sky_top), np.asarray(look.sky_horizon)
+    world.haze_m, world.asphalt, world.grain, world.shade = look.haze_m, look.asphalt, look.grain, look.shade
+    world.open_share, world.setback_m, world.parked = look.open_share, look.setback_m, look.parked
     boxes, spheres = builder(world, rng)
     (world.box_center, world.box_yaw, world.box_half, world.box_material, world.box_color, world.box_param) = boxes.arrays()
     if spheres:
