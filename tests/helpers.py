@@ -85,3 +85,22 @@ def tiny_budget(cache, *overrides: str) -> str:
   overrides: [data.per_sequence=4, data.batch_size=2, data.min_len=3, data.max_len=5, data.val_len=10, "data.cache_dir={cache}",
               max_batches_per_epoch=2, accelerator=cpu, devices=1{extra}]
 """
+
+
+def tiny_checkpoint(path, seed: int = 0, cache_dir: str = "runs/cache"):
+    """A tiny CL-VO checkpoint as ``clvo train`` writes its slim form (untrained weights: for tests
+    of the commands that read checkpoints, not of a model)."""
+    import dataclasses
+
+    import torch
+
+    from clvo.data.subtrajectories import Normalizer
+    from clvo.models import build_model, model_config
+    from clvo.training.checkpoint import slim
+
+    torch.manual_seed(seed)
+    model = build_model(model_config("clvo", "tiny", freeze_flow=True))
+    config = {"model": dataclasses.asdict(model.config), "data": {"cache_dir": str(cache_dir)}}
+    ck = {"clvo": {"config": config, "normalizer": Normalizer(np.full(3, 0.45, np.float32)).state()}}
+    torch.save(slim(ck, model.state_dict()), path)
+    return path

@@ -243,6 +243,12 @@ CASES = [
     ("baseline into an earlier result", _baseline_existing_out, ["00.txt", "--overwrite"]),
     ("calib without P2", _calib_without_p2, ["calib.txt", "P2"]),
     ("stereo without a right camera", _stereo_without_right, ["image_3"]),
+    # adapt
+    ("adapt a DeepVO checkpoint", lambda b, w: ["adapt", "--checkpoint", str(b / "m.ckpt"), "--from", "kitti", str(b / "root" / "sequences" / "00"),
+                                                "--out", str(w / "a"), "--no-progress"], ["CL-VO", "DeepVO"]),
+    ("adapt with a camera height that is not a number", lambda b, w: ["adapt", "--checkpoint", str(b / "m.ckpt"), "--from", "kitti",
+                                                                       str(b / "root" / "sequences" / "00"), "--out", str(w / "a"),
+                                                                       "--camera-height", "tall"], ["--camera-height", "tall"]),
     # pretrain-flow, flow-eval
     ("pretrain-flow override with a YAML syntax error", lambda b, w: ["pretrain-flow", "--config", "configs/flownet2_tiny_synth.yaml", "batch_size=[8"],
      ["batch_size=[8", "not valid yaml"]),
@@ -300,7 +306,7 @@ def test_bad_input(base, tmp_path, capsys, monkeypatch, case, build, words):
 
 def test_the_corpus_covers_every_command(base, tmp_path, monkeypatch):
     monkeypatch.chdir(Path(__file__).resolve().parents[1])
-    named = {"metrics", "synth", "train", "eval", "infer", "baseline", "pretrain-flow", "flow-eval", "reproduce", "convert"}
+    named = {"metrics", "synth", "train", "eval", "infer", "baseline", "pretrain-flow", "flow-eval", "reproduce", "convert", "adapt"}
     covered = set()
     for i, (_, build, _) in enumerate(CASES):
         (tmp_path / str(i)).mkdir()
@@ -335,7 +341,7 @@ def test_every_option_has_a_help_text_and_shows_its_default():
     from clvo.cli.main import build_parser
 
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    assert len(sub.choices) == 10
+    assert len(sub.choices) == 11
     for name, parser in sub.choices.items():
         assert issubclass(parser.formatter_class, argparse.ArgumentDefaultsHelpFormatter), name
         for action in parser._actions:

@@ -84,9 +84,14 @@ class CLVO(_SequenceVO):
             m.requires_grad_(not frozen)
 
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
+        return self.flow_and_features(pairs)[1]
+
+    def flow_and_features(self, pairs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(FlowNet2-CS's flow (B, 2, H, W) in pixels, the features the LSTM reads (B, F)) of
+        stacked pairs (B, 6, H, W): the cascade's one pass, for ``clvo adapt`` as for the pose."""
         flow = upsample4(self.flownetc(pairs)[0] * DIV_FLOW)
         flow = upsample4(self.flownets_1(self.stage_input(pairs, flow))[0] * DIV_FLOW)
-        return self.flownets_2.encode(self.stage_input(pairs, flow)).flatten(1)
+        return flow, self.flownets_2.encode(self.stage_input(pairs, flow)).flatten(1)
 
 
 class DeepVO(_SequenceVO):

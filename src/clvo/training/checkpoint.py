@@ -27,3 +27,21 @@ def load_trained(path: str | Path, device: str = "cpu"):
         detail = next((ln.strip() for ln in str(exc).splitlines()[1:] if ln.strip()), str(exc))
         raise FormatError(path, None, f"holds weights of another model or size than its config says ({detail[:200]})") from None
     return model.eval().to(device), Normalizer.from_state(ckpt["clvo"]["normalizer"]), cfg
+
+
+def slim(source: dict, state: dict, half: bool = False, **extra) -> dict:
+    """A checkpoint dict holding ``source``'s clvo entry (config, normaliser; ``extra`` added to it)
+    and ``state`` as the model's weights, without optimiser or Lightning state; float16 weights
+    with ``half`` (``load_trained`` returns float32 either way)."""
+    cast = (lambda v: v.half() if v.is_floating_point() else v) if half else (lambda v: v)
+    return {"clvo": {**source["clvo"], **extra}, "state_dict": {f"model.{k}": cast(v.detach().cpu()) for k, v in state.items()}}
+
+
+def export_checkpoint(source_path: str | Path, out: str | Path, half: bool = True, **extra) -> Path:
+    """``source_path`` (a clvo train checkpoint) as a slim checkpoint (see :func:`slim`), e.g. the
+    shipped ``weights/clvo_tiny_synth.ckpt``."""
+    from ..io.atomic import atomic_torch_save
+
+    source = safe_load(source_path)
+    state = {k.removeprefix("model."): v for k, v in source["state_dict"].items() if k.startswith("model.")}
+    return atomic_torch_save(slim(source, state, half, **extra), out)

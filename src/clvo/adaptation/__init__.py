@@ -1,0 +1,1 @@
+"""Self-supervised adaptation of a trained CL-VO to a camera's own unlabeled frames (``clvo adapt``)."""

@@ -1,0 +1,263 @@
+"""Fine-tune CL-VO's pose head on a camera's own frames, with losses that need no poses.
+
+The cascade (frozen) gives each consecutive pair the features the LSTM reads; the
+correspondences come from optical flow, forwards and backwards: DIS (OpenCV) on the frames at
+twice the model's size by default, or the cascade's own FlowNet2-CS flow. Flow that is not
+forward-backward consistent (occlusions, the image border, moving objects that break it) is left
+out, as unsupervised flow methods do. The LSTM and regressor are then trained to predict relative
+poses that explain the remaining flow: the Sampson error of every correspondence (rotation and
+direction, see ``geometry``) and, given the camera's height above the road, the road homography's
+error below the horizon (the metric scale); the camera is taken as level over the road unless
+``fit_tilt``. A weight pull to the checkpoint (L2-SP) keeps what the model learned elsewhere;
+without a road term the checkpoint's speed is kept instead.
+
+Chosen on rendered validation replays (KITTI 00, 02 and 08's first 160 poses under a randomized
+look, never the real test clips): DIS over the cascade's flow (which under-reads the road's
+motion by up to a third on frames unlike its training renders) and a level camera over a fitted
+tilt (which drifts to degrees and biases the scale).
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from ..geometry import pose_to_matrix
+from .geometry import cauchy, road_normal, road_px, sampson_px
+
+
+@dataclass
+class AdaptConfig:
+    steps: int = 300
+    lr: float = 1e-4
+    segment: int = 64  # pairs a step: the whole clip when shorter, else a random stretch of it
+    camera_height: float | None = 1.65  # metres above the road; None (handheld): no road term, the model's speed kept
+    road_weight: float = 1.0
+    anchor: float = 1e-2  # weight of the pull of every weight to the checkpoint's value
+    speed_weight: float = 10.0  # without a road term: (|t| - |t| of the checkpoint)^2 in m^2
+    points: int = 2000  # correspondences a pair for the epipolar term
+    road_points: int = 1500
+    robust_px: float = 1.0  # scale of the Cauchy cost
+    road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
+    road_width: float = 0.6  # ... and this central share of the columns
+    fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
+    fb_relative: float = 0.01  # forward-backward check: |fw + bw|^2 < fb_relative (|fw|^2 + |bw|^2) + fb_absolute (px^2)
+    fb_absolute: float = 0.5
+    flow: str = "dis"  # the correspondences' flow: DIS (OpenCV) on the frames at fine_scale x the model's size, or the model's cascade
+    fine_scale: int = 2
+    seed: int = 0
+
+
+@dataclass
+class Correspondences:
+    """Per pair (N-1 of them): LSTM features, epipolar and road correspondences with weights (0 = padding)."""
+
+    features: torch.Tensor  # (P, F)
+    p1: torch.Tensor  # (P, M, 2) pixels of frame t-1
+    p2: torch.Tensor  # (P, M, 2) where the flow takes them in frame t
+    w: torch.Tensor  # (P, M)
+    r1: torch.Tensor  # (P, Mr, 2) road pixels
+    r2: torch.Tensor
+    rw: torch.Tensor
+    consistent: float  # share of pixels whose flow passed the forward-backward check
+
+
+def _sample(points: torch.Tensor, mask: torch.Tensor, n: int, gen: torch.Generator):
+    """Up to ``n`` of the masked points, padded with zero weight."""
+    idx = torch.nonzero(mask).squeeze(1)
+    if len(idx) > n:
+        idx = idx[torch.randperm(len(idx), generator=gen)[:n]]
+    out = torch.zeros(n, points.shape[1])
+    w = torch.zeros(n)
+    out[: len(idx)] = points[idx]
+    w[: len(idx)] = 1.0
+    return out, w
+
+
+def consistent(fw: torch.Tensor, bw: torch.Tensor, cfg: AdaptConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    """(where each pixel's forward flow lands (B, H*W, 2), whether it passes the forward-backward
+    check (B, H*W)) of flows (B, 2, H, W): the backward flow, read where the forward flow lands,
+    must bring it back (UnFlow's test); pixels near the border or landing outside are left out."""
+    B, _, H, W = fw.shape
+    v, u = torch.meshgrid(torch.arange(H, dtype=torch.float32), torch.arange(W, dtype=torch.float32), indexing="ij")
+    grid = torch.stack([u, v], -1).reshape(-1, 2)
+    margin = ((u >= 2) & (u <= W - 3) & (v >= 2) & (v <= H - 3)).reshape(-1)
+    fwf = fw.permute(0, 2, 3, 1).reshape(B, -1, 2)
+    target = grid[None] + fwf
+    norm_t = torch.stack([2 * target[..., 0] / (W - 1) - 1, 2 * target[..., 1] / (H - 1) - 1], -1)
+    bw_at = F.grid_sample(bw, norm_t[:, :, None], align_corners=True).squeeze(-1).transpose(1, 2)
+    err = ((fwf + bw_at) ** 2).sum(-1)
+    ok = (err < cfg.fb_relative * ((fwf**2).sum(-1) + (bw_at**2).sum(-1)) + cfg.fb_absolute) & margin[None]
+    return target, ok & (norm_t.abs() <= 1).all(-1)
+
+
+def dis_flows(grey: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+    """Forward and backward DIS flow (OpenCV, medium preset) of consecutive grey frames (N, H, W)."""
+    import cv2
+
+    dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
+    fw = np.stack([dis.calc(a, b, None) for a, b in zip(grey[:-1], grey[1:])])
+    bw = np.stack([dis.calc(b, a, None) for a, b in zip(grey[:-1], grey[1:])])
+    return torch.from_numpy(fw).permute(0, 3, 1, 2), torch.from_numpy(bw).permute(0, 3, 1, 2)
+
+
+@torch.no_grad()
+def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: AdaptConfig, fine: np.ndarray | None = None,
+                    chunk: int = 16) -> Correspondences:
+    """The features the LSTM reads for every consecutive pair of ``frames`` (N, H, W, 3) uint8 at
+    the model's size, and the correspondences the losses score, in pixels of that size (``K`` its
+    intrinsics): from the cascade's flow, or (``cfg.flow == "dis"``) from DIS on ``fine``, the
+    same frames in grey at a multiple of that size."""
+    if not hasattr(model, "flow_and_features"):
+        raise ValueError("clvo adapt needs a CL-VO checkpoint: it fine-tunes the pose head on CL-VO's cascade features (DeepVO has none)")
+    if cfg.flow not in ("cascade", "dis"):
+        raise ValueError(f"flow must be cascade or dis, got {cfg.flow!r}")
+    if cfg.flow == "dis" and fine is None:
+        raise ValueError("DIS correspondences need the frames at the finer size (fine=)")
+    model.eval()
+    H, W = frames.shape[1:3]
+    gen = torch.Generator().manual_seed(cfg.seed)
+    factor = 1.0 if cfg.flow == "cascade" else fine.shape[2] / W
+    cy = float(K[1, 2])
+    feats, p1s, p2s, ws, r1s, r2s, rws, ok_share = [], [], [], [], [], [], [], []
+    for s in range(0, len(frames) - 1, chunk):
+        x = normalizer(frames[s : s + chunk + 1])
+        fw, f = model.flow_and_features(torch.cat([x[:-1], x[1:]], 1))
+        feats.append(f)
+        if cfg.flow == "cascade":
+            bw, _ = model.flow_and_features(torch.cat([x[1:], x[:-1]], 1))
+        else:
+            fw, bw = dis_flows(fine[s : s + chunk + 1])
+        target, ok = consistent(fw, bw, cfg)
+        h, w = fw.shape[2:]
+        v, u = torch.meshgrid(torch.arange(h, dtype=torch.float32), torch.arange(w, dtype=torch.float32), indexing="ij")
+        # pixel centres of the finer frames in pixels of the model's size (resizing maps corner to corner)
+        grid = (torch.stack([u, v], -1).reshape(-1, 2) + 0.5) / factor - 0.5
+        target = (target + 0.5) / factor - 0.5
+        road = (grid[:, 1] >= cy + cfg.road_top * (H - 1 - cy)) & ((grid[:, 0] - (W - 1) / 2).abs() <= cfg.road_width * W / 2)
+        for k in range(len(fw)):
+            ok_share.append(float(ok[k].float().mean()))
+            pts = torch.cat([grid, target[k]], 1)
+            e, wt = _sample(pts, ok[k], cfg.points, gen)
+            r, rw = _sample(pts, ok[k] & road, cfg.road_points, gen)
+            p1s.append(e[:, :2]), p2s.append(e[:, 2:]), ws.append(wt)
+            r1s.append(r[:, :2]), r2s.append(r[:, 2:]), rws.append(rw)
+    st = torch.stack
+    return Correspondences(torch.cat(feats), st(p1s), st(p2s), st(ws), st(r1s), st(r2s), st(rws), float(np.mean(ok_share)))
+
+
+class PoseLosses(torch.nn.Module):
+    """The adaptation objective of a stretch of pairs; holds the road's tilt as parameters."""
+
+    def __init__(self, K: np.ndarray, cfg: AdaptConfig):
+        super().__init__()
+        self.register_buffer("K", torch.as_tensor(K, dtype=torch.float32))
+        self.cfg = cfg
+        self.pitch = torch.nn.Parameter(torch.zeros(()), requires_grad=cfg.fit_tilt)
+        self.roll = torch.nn.Parameter(torch.zeros(()), requires_grad=cfg.fit_tilt)
+
+    def forward(self, rel: torch.Tensor, c: Correspondences, idx: slice) -> dict[str, torch.Tensor]:
+        """``rel`` (P, 6) predicted poses of the pairs ``idx``."""
+        T = pose_to_matrix(rel)
+        s = self.cfg.robust_px
+        w = c.w[idx]
+        out = {"epipolar": (cauchy(sampson_px(T, c.p1[idx], c.p2[idx], self.K), s) * w).sum() / w.sum().clamp_min(1)}
+        if self.cfg.camera_height is not None:
+            rw = c.rw[idx]
+            r = road_px(T, c.r1[idx], c.r2[idx], self.K, road_normal(self.pitch, self.roll), self.cfg.camera_height)
+            out["road"] = (cauchy(r, s) * rw).sum() / rw.sum().clamp_min(1)
+        return out
+
+
+def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: bool = True) -> dict:
+    """Fine-tune ``model``'s regressor in place on ``c``; returns the log (losses before and after,
+    the fitted road tilt)."""
+    from tqdm import tqdm
+
+    torch.manual_seed(cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    head = model.regressor
+    start = [p.detach().clone() for p in head.parameters()]
+    losses = PoseLosses(K, cfg)
+    n = len(c.features)
+    with torch.no_grad():
+        rel0 = head(c.features[None])[0][0]
+    speed0 = rel0[:, :3].norm(dim=-1)
+
+    def objective(idx: slice, rel: torch.Tensor) -> tuple[torch.Tensor, dict]:
+        terms = losses(rel, c, idx)
+        total = terms["epipolar"] + cfg.road_weight * terms.get("road", 0.0)
+        if "road" not in terms:
+            terms["speed"] = ((rel[:, :3].norm(dim=-1) - speed0[idx]) ** 2).mean()
+            total = total + cfg.speed_weight * terms["speed"]
+        return total, terms
+
+    def whole() -> dict:
+        with torch.no_grad():
+            rel = head(c.features[None])[0][0]
+            total, terms = objective(slice(0, n), rel)
+        return {"total": float(total), **{k: float(v) for k, v in terms.items()}}
+
+    before = whole()
+    opt = torch.optim.Adam([{"params": list(head.parameters()), "lr": cfg.lr}, {"params": list(losses.parameters()), "lr": 10 * cfg.lr}])
+    was_training = head.training
+    head.eval()  # no dropout: the objective, not a regulariser, shapes the poses
+    for _ in tqdm(range(cfg.steps), desc="adapt", unit="step", disable=not progress, mininterval=1.0):
+        s = 0 if n <= cfg.segment else int(rng.integers(0, n - cfg.segment + 1))
+        idx = slice(s, min(n, s + cfg.segment))
+        rel = head(c.features[idx][None])[0][0]
+        total, _ = objective(idx, rel)
+        pull = sum(((p - p0) ** 2).sum() for p, p0 in zip(head.parameters(), start))
+        opt.zero_grad()
+        (total + cfg.anchor * pull).backward()
+        opt.step()
+    head.train(was_training)
+    after = whole()
+    return {"config": asdict(cfg), "pairs": n, "flow_consistent_share": round(c.consistent, 4), "loss_before": before, "loss_after": after,
+            "road_pitch_deg": float(np.degrees(losses.pitch.item())), "road_roll_deg": float(np.degrees(losses.roll.item()))}
+
+
+def config_from_overrides(overrides: list[str], **defaults) -> AdaptConfig:
+    """An AdaptConfig from ``KEY=VALUE`` strings (a plan's adapted rows), types checked by OmegaConf."""
+    from omegaconf import OmegaConf
+
+    base = OmegaConf.structured(AdaptConfig(**defaults))
+    return OmegaConf.to_object(OmegaConf.merge(base, OmegaConf.from_dotlist(list(overrides))))
+
+
+def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) -> dict:
+    """Load ``checkpoint``, adapt it on the Recording ``rec`` (undistorted and cropped as it says,
+    resized to the model's input), and return the model, its normaliser, the relative poses
+    before and after (N-1, 6) and the log. ``rec``'s poses are not read."""
+    from ..data.cache import model_input
+    from ..data.convert import FramePipeline
+    from ..training.checkpoint import load_trained
+    from ..training.predict import predict_relative
+
+    model, norm, train_cfg = load_trained(checkpoint)
+    H, W = train_cfg["model"]["height"], train_cfg["model"]["width"]
+    import time
+
+    import cv2
+
+    pipe = FramePipeline(rec.camera, rec.crop)
+    K = pipe.camera.resized((H, W)).K
+    frames, fine = [], []
+    for name, img in rec.frames.frames():
+        img = pipe(name, img)
+        frames.append(model_input(img, H, W))
+        if cfg.flow == "dis":
+            g = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+            fine.append(cv2.resize(g, (W * cfg.fine_scale, H * cfg.fine_scale), interpolation=cv2.INTER_AREA))
+    frames = np.stack(frames)
+    if len(frames) < 3:
+        raise ValueError(f"{rec.source}: {len(frames)} frames; adaptation needs at least 3")
+    t0 = time.time()
+    c = correspondences(model, frames, norm, K, cfg, np.stack(fine) if fine else None)
+    before = predict_relative(model, frames, norm)
+    log = adapt(model, c, K, cfg, progress=progress)
+    after = predict_relative(model, frames, norm)
+    log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
+               intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])])
+    return {"model": model, "normalizer": norm, "before": before, "after": after, "log": log}

@@ -1,0 +1,91 @@
+"""``clvo adapt``: fine-tune a trained CL-VO on a camera's own unlabeled frames (no poses needed)."""
+
+import argparse
+
+from .helpformat import HelpFormatter
+from .sources import add_source_options, read_source
+
+HELP = "fine-tune a trained CL-VO on unlabeled frames of the target camera (self-supervised: flow, epipolar and road losses)"
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("adapt", help=HELP, description=HELP + ". Writes DIR/adapted.ckpt (for clvo infer and eval), DIR/adapt.json and "
+                       "the trajectories before and after (DIR/before.txt, DIR/after.txt); ground truth, where the recording has it, "
+                       "is only reported.", formatter_class=HelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="a CL-VO checkpoint (clvo train's best.ckpt, or weights/clvo_tiny_synth.ckpt)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
+    src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for adapted.ckpt, adapt.json and the trajectories")
+    p.add_argument("--camera-height", default="1.65", metavar="METRES",
+                   help="the camera's height above the road, which fixes the metric scale; 'none' for handheld data "
+                   "(no road term: rotation and direction adapt, the model's speed is kept)")
+    p.add_argument("--steps", type=int, default=300, help="optimiser steps")
+    p.add_argument("--flow", default="dis", choices=["dis", "cascade"],
+                   help="flow of the correspondences: OpenCV DIS at twice the model's input size, or the model's own cascade")
+    p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
+    p.add_argument("--lr", type=float, default=1e-4, help="Adam's learning rate for the LSTM and regressor")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_source_options(p, required=False)
+    p.set_defaults(fps=None)
+    return p
+
+
+def camera_height(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    try:
+        h = float(text)
+    except ValueError:
+        raise ValueError(f"--camera-height must be metres above the road or 'none', got {text!r}") from None
+    if not h > 0:
+        raise ValueError(f"--camera-height must be positive (metres above the road), got {text}")
+    return h
+
+
+def run(args) -> int:
+    import json
+    from pathlib import Path
+
+    from ..adaptation.adapt import AdaptConfig, adapt_recording
+    from ..adaptation.export import save_adapted
+    from ..io import write_kitti_poses
+    from ..training.predict import trajectory_from_relative
+
+    cfg = AdaptConfig(steps=args.steps, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed, flow=args.flow,
+                      fit_tilt=args.fit_tilt)
+    if cfg.steps < 1:
+        raise ValueError(f"--steps must be at least 1, got {cfg.steps}")
+    out = Path(args.out)
+    if out.is_file():
+        raise FileExistsError(f"--out {out} is a file; give a folder")
+    if args.images or args.video:
+        args.recording = ["folder", args.images] if args.images else ["video", args.video]
+        if args.images and args.fps is None and args.times is None:
+            args.fps = 10.0
+    rec = read_source(args, fov_default=60.0)
+    res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress)
+    log = res["log"]
+    before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
+    out.mkdir(parents=True, exist_ok=True)
+    write_kitti_poses(out / "before.txt", before)
+    write_kitti_poses(out / "after.txt", after)
+    if rec.poses is not None:
+        log["ground_truth"] = {"before": trajectory_scores(rec.poses, before), "after": trajectory_scores(rec.poses, after)}
+    save_adapted(args.checkpoint, res["model"], out / "adapted.ckpt", log)
+    (out / "adapt.json").write_text(json.dumps(log, indent=2) + "\n")
+    lb, la = log["loss_before"], log["loss_after"]
+    print(f"adapted on {log['frames']} frames in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; wrote {out / 'adapted.ckpt'}")
+    if "ground_truth" in log:
+        b, a = log["ground_truth"]["before"], log["ground_truth"]["after"]
+        print(f"against the recording's ground truth (reported only): ATE(Sim3) {b['ate_sim3_m']:.3f} -> {a['ate_sim3_m']:.3f} m, "
+              f"path-length ratio {b['path_length_ratio']:.3f} -> {a['path_length_ratio']:.3f}")
+    return 0
+
+
+def trajectory_scores(gt, est) -> dict:
+    """ATE after Sim(3) and the path-length ratio before alignment, of (N, 4, 4) poses."""
+    from ..evaluation.absolute import ate, path_length_ratio
+
+    return {"ate_sim3_m": round(ate(gt, est, "sim3")[0], 4), "path_length_ratio": round(path_length_ratio(gt, est) or float("nan"), 4)}
