@@ -18,7 +18,62 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--size", help="HEIGHTxWIDTH to evaluate at, an integer division of the rendered size (default: the checkpoint's training size)")
     p.add_argument("--max-pairs", type=int, default=0, help="at most this many pairs (0 = all)")
     p.add_argument("--images", type=int, default=4, help="colour-wheel images of this many pairs")
+    p.add_argument("--unlabeled", action="store_true",
+                   help="real frames without flow ground truth: score consecutive frames of the sequences' images by photometric and "
+                   "census error after warping and by forward-backward consistency (--size needed without a checkpoint)")
     return p
+
+
+def format_unlabeled_table(results: dict, seconds: dict) -> str:
+    lines = ["| method | photometric error | census error | forward-backward consistent | ms / pair |", "|---|---|---|---|---|"]
+    for name, m in results.items():
+        ms = f"{1000 * seconds[name]:.1f}" if name in seconds else "-"
+        fb = f"{100 * m['fb_consistent']:.1f} %" if m["fb_consistent"] is not None else "-"
+        lines.append(f"| {name} | {m['photometric']:.4f} | {m['census']:.4f} | {fb} | {ms} |")
+    return "\n".join(lines)
+
+
+def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, max_pairs: int):
+    """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each sequence's images at the size."""
+    import numpy as np
+
+    from ..data.cache import load_frame
+    from ..data.kitti import find_sequence
+
+    pairs, index = [], []
+    for name in sequences:
+        files = find_sequence(root, name, "auto", need_poses=False).images
+        frames = [load_frame(f, height, width) for f in files]
+        pairs += [np.stack([a, b]) for a, b in zip(frames[:-1], frames[1:])]
+        index += [(name, k) for k in range(len(frames) - 1)]
+    if max_pairs:
+        pairs, index = pairs[:max_pairs], index[:max_pairs]
+    if not pairs:
+        raise ValueError(f"{root}: no consecutive frames in sequences {sequences}")
+    return np.stack(pairs), index
+
+
+def run_unlabeled(args, model, size, seqs) -> int:
+    import json
+    from pathlib import Path
+
+    from ..training.flow_eval import evaluate_unlabeled
+
+    if size is None:
+        raise ValueError("--unlabeled needs --size HEIGHTxWIDTH (or a --checkpoint, whose training size is used)")
+    images, index = unlabeled_pairs(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs)
+    results, seconds = evaluate_unlabeled(model, images)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = format_unlabeled_table(results, seconds)
+    meta = {"checkpoint": args.checkpoint, "data": args.data, "sequences": seqs, "size": [int(size[0]), int(size[1])], "pairs": len(images),
+            "labels": "none: photometric error is mean |I1 - I2 warped| of grey in [0, 1]; census error the share of differing 7x7 census bits"}
+    (out / "flow_metrics.json").write_text(json.dumps(dict(meta, methods=results, seconds_per_pair=seconds), indent=2) + "\n")
+    (out / "flow_metrics.md").write_text(table + "\n")
+    print(f"{len(images)} pairs of real frames at {size[0]}x{size[1]} (no flow labels)")
+    print(table)
+    print(f"written to {out}: flow_metrics.json, flow_metrics.md")
+    return 0
 
 
 def format_flow_table(results: dict, seconds: dict) -> str:
@@ -49,10 +104,12 @@ def run(args) -> int:
     if args.size:
         size = parse_size(args.size, False)
     seqs = parse_sequences(args.sequences)
+    if args.unlabeled:
+        return run_unlabeled(args, model, size, seqs)
     if size is None:
         first = next((Path(args.data) / "sequences" / seqs[0] / "flow").glob("*.png"), None)
         if first is None:
-            raise FileNotFoundError(f"{Path(args.data) / 'sequences' / seqs[0] / 'flow'}: no flow PNGs")
+            raise FileNotFoundError(f"{Path(args.data) / 'sequences' / seqs[0] / 'flow'}: no flow PNGs (real frames: --unlabeled)")
         size = cv2.imread(str(first), cv2.IMREAD_UNCHANGED).shape[:2]
     pairs = load_flow_pairs(args.data, seqs, int(size[0]), int(size[1]), None, True, args.max_pairs)
     results, seconds, flows = evaluate_flow(model, pairs)

@@ -40,3 +40,51 @@ def flow_to_color(flow: np.ndarray, max_magnitude: float | None = None) -> np.nd
     g = np.choose(i, [t, one, one, q, p, p])
     b = np.choose(i, [p, p, t, one, one, q])
     return (np.stack([r, g, b], -1) * 255).round().astype(np.uint8)
+
+
+def warp_back(img2: np.ndarray, flow: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(image 2 sampled where ``flow`` takes each pixel of image 1 (bilinear), and the mask of
+    pixels that land inside image 2) for (H, W) or (H, W, C) images and (H, W, 2) flow."""
+    import cv2
+
+    H, W = flow.shape[:2]
+    v, u = np.mgrid[0:H, 0:W].astype(np.float32)
+    x, y = u + flow[..., 0].astype(np.float32), v + flow[..., 1].astype(np.float32)
+    inside = (x >= 0) & (x <= W - 1) & (y >= 0) & (y <= H - 1)
+    return cv2.remap(np.asarray(img2, np.float32), x, y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), inside
+
+
+def census(img: np.ndarray, radius: int = 3) -> np.ndarray:
+    """(H, W, (2r+1)^2 - 1) bools: is each neighbour in the (2r+1)^2 window brighter than the centre
+    (the census transform; edges replicated). Invariant to any monotonic change of brightness."""
+    p = np.pad(np.asarray(img, np.float32), radius, mode="edge")
+    H, W = img.shape
+    bits = [p[radius + dy : radius + dy + H, radius + dx : radius + dx + W] > img
+            for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1) if dy or dx]
+    return np.stack(bits, -1)
+
+
+def unlabeled_errors(grey1: np.ndarray, grey2: np.ndarray, flow: np.ndarray, back: np.ndarray | None = None) -> dict:
+    """Flow quality without ground truth, for real frames: over the pixels that land inside image 2,
+    the photometric error (mean |I1 - I2(warped)|, grey in [0, 1]) and the census error (share of
+    the 48 census bits of a 7x7 window that differ), and with the backward flow ``back`` the share
+    of pixels that pass the forward-backward check (UnFlow's: |fw + bw|^2 < 0.01 (|fw|^2 + |bw|^2) + 0.5).
+    Returns sums that add up over pairs and their ratios."""
+    g1 = np.asarray(grey1, np.float32) / 255.0
+    g2 = np.asarray(grey2, np.float32) / 255.0
+    warped, inside = warp_back(g2, flow)
+    c1, c2 = census(g1), census(warped)
+    out = {"photo_sum": float(np.abs(g1 - warped)[inside].sum()), "census_sum": float((c1 != c2).mean(-1)[inside].sum()),
+           "pixels": int(inside.sum()), "fb_ok": 0, "fb_pixels": 0}
+    if back is not None:
+        bw, _ = warp_back(back, flow)
+        err = ((flow + bw) ** 2).sum(-1)
+        ok = err < 0.01 * ((flow**2).sum(-1) + (bw**2).sum(-1)) + 0.5
+        out["fb_ok"], out["fb_pixels"] = int((ok & inside).sum()), int(inside.sum())
+    return finish_unlabeled(out)
+
+
+def finish_unlabeled(sums: dict) -> dict:
+    n = max(sums["pixels"], 1)
+    return dict(sums, photometric=sums["photo_sum"] / n, census=sums["census_sum"] / n,
+                fb_consistent=sums["fb_ok"] / sums["fb_pixels"] if sums["fb_pixels"] else None)

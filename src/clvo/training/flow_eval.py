@@ -56,3 +56,38 @@ def evaluate_flow(model, pairs: FlowPairSet, classical: bool = True) -> tuple[di
             flows[name] = est
             results[name] = flow_errors(est, gt, valid)
     return results, seconds, flows
+
+
+def evaluate_unlabeled(model, images: np.ndarray) -> tuple[dict, dict]:
+    """({method: label-free errors}, {method: seconds per pair}) of consecutive-frame pairs
+    (N, 2, H, W, 3) uint8 RGB without flow ground truth (real frames): photometric and census
+    error after warping and the forward-backward consistent share, for zero flow, every stage and
+    the classical methods."""
+    import cv2
+
+    from ..evaluation.flow import finish_unlabeled, unlabeled_errors
+
+    images = np.asarray(images)
+    grey = np.stack([[cv2.cvtColor(np.ascontiguousarray(p), cv2.COLOR_RGB2GRAY) for p in pair] for pair in images])
+    forward, backward, seconds = {}, {}, {}
+    zero = np.zeros(images.shape[:1] + images.shape[2:4] + (2,), np.float32)
+    forward["zero flow"], backward["zero flow"] = zero, zero
+    if model is not None:
+        t = time.perf_counter()
+        forward.update(network_flows(model, images))
+        seconds.update({n: (time.perf_counter() - t) / len(images) for n in stage_names(model)})
+        backward.update(network_flows(model, np.ascontiguousarray(images[:, ::-1])))
+    for name, fn in CLASSICAL.items():
+        t = time.perf_counter()
+        forward[name] = np.stack([fn(a, b) for a, b in images])
+        seconds[name] = (time.perf_counter() - t) / len(images)
+        backward[name] = np.stack([fn(b, a) for a, b in images])
+    results = {}
+    for name in forward:
+        sums = {}
+        for i in range(len(images)):
+            e = unlabeled_errors(grey[i, 0], grey[i, 1], forward[name][i], backward[name][i])
+            for k in ("photo_sum", "census_sum", "pixels", "fb_ok", "fb_pixels"):
+                sums[k] = sums.get(k, 0) + e[k]
+        results[name] = finish_unlabeled(sums)
+    return results, seconds
