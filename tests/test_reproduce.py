@@ -392,3 +392,61 @@ def test_committed_results_name_their_files_relative_to_themselves(results_file)
     named = [s[k] for e in results["methods"].values() for seed in e["seeds"].values() for s in seed["sequences"].values()
              for k in FILE_KEYS if s.get(k)]
     assert named and not [p for p in named if Path(p).is_absolute()]
+
+
+REAL_PLAN = """
+name: real-tiny
+data:
+  root: {root}
+  train: ["00", "01"]
+  val: ["02"]
+  test: ["06"]
+  test_root: {test_root}
+  synth: {{preset: randomized, seed: 5, stereo: false, frames: 20, size: 64x192, sequences: ["00", "01", "02"]}}
+table: real
+seeds: [0, 1]
+methods:
+  - {{name: shipped, kind: checkpoint, checkpoint: {checkpoint}}}
+  - {{name: shipped + adapt, kind: adapted, checkpoint: {checkpoint}, overrides: [steps=3]}}
+  - {{name: mean motion, kind: mean-motion, group: reference}}
+"""
+
+
+def test_real_plan_runs_a_checkpoint_as_it_is_and_after_adaptation(tmp_path):
+    """Trained on renders, tested on real frames of another root: the checkpoint row runs once, the
+    adapted row once per seed (adapting on the test frames, never their poses); results.json's ATE
+    after Sim(3) and path ratio equal clvo metrics on the files it names."""
+    from .conftest import shared
+    from .helpers import tiny_checkpoint
+
+    test_root = shared("kitti_mini")
+    ck = tiny_checkpoint(tmp_path / "tiny.ckpt", cache_dir=tmp_path / "cache")
+    plan = tmp_path / "real.yaml"
+    plan.write_text(REAL_PLAN.format(root=tmp_path / "data", test_root=test_root, checkpoint=ck))
+    out = tmp_path / "out"
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--no-progress"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    m = results["methods"]
+    assert list(m["shipped"]["seeds"]) == ["0"] and list(m["shipped + adapt"]["seeds"]) == ["0", "1"]
+    s = m["shipped + adapt"]["seeds"]["1"]["sequences"]["06"]
+    assert main(["metrics", "--gt", str(out / s["ground_truth"]), "--est", str(out / s["trajectory"]), "--out", str(tmp_path / "m"), "--no-plots"]) == 0
+    ref = json.loads((tmp_path / "m" / "metrics.json").read_text())["sequences"]["06"]
+    assert s["ate_rmse_sim3_m"] == ref["ate_rmse_sim3_m"] and s["path_length_ratio"] == ref["path_length_ratio"]
+    log = json.loads((out / "runs" / "shipped_adapt" / "seed1" / "test" / "06_adapt.json").read_text())
+    assert log["config"]["seed"] == 1 and log["config"]["steps"] == 3 and log["pairs"] == 50
+    shipped = np.loadtxt(out / m["shipped"]["seeds"]["0"]["sequences"]["06"]["trajectory"])
+    assert not np.allclose(shipped, np.loadtxt(out / s["trajectory"]), atol=1e-6)
+    report = (out / "report.md").read_text()
+    assert "ATE Sim(3) (m)" in report and "path ratio" in report and "trained on rendered frames only" in report
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda p: p.replace("kind: checkpoint, checkpoint: X", "kind: checkpoint"), "needs a checkpoint"),
+    (lambda p: p.replace("overrides: [steps=3]", "overrides: [stepz=3]"), "stepz=3"),
+    (lambda p: p.replace("table: real", "table: reel"), "table must be one of"),
+])
+def test_bad_real_plans_are_refused(tmp_path, edit, message):
+    plan = tmp_path / "bad.yaml"
+    plan.write_text(edit(REAL_PLAN.format(root=tmp_path, test_root=tmp_path, checkpoint="X")))
+    with pytest.raises(ValueError, match=message):
+        load_plan(plan)

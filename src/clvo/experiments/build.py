@@ -119,6 +119,11 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
                    ("p", "The test data have no ground truth: each estimate is aligned onto the GPS track (Sim(3), Umeyama on the positions "
                          "associated by time, as clvo metrics --gps) and its distance to the GPS positions measured. GPS itself errs by metres, "
                          "so these are distances to GPS, not errors; mean ± sample standard deviation over seeds.")]
+    elif plan.table == "real":
+        blocks += [("h", "Real test frames: shape, scale and frame-to-frame errors"),
+                   ("p", "ATE after Sim(3) (Umeyama on the positions: the shape of the path, whatever its scale), the path-length ratio "
+                         "before any alignment (the metric scale), and the RMSE of the frame-to-frame relative pose error; mean ± sample "
+                         "standard deviation over seeds; avg is the mean of the sequences.")]
     else:
         blocks += [("h", "Absolute and relative errors on the test sequences"),
                    ("p", "The paths are too short for the devkit's 100-800 m segments, so: ATE, the RMSE of the positions without any alignment "

@@ -14,7 +14,8 @@ from omegaconf import OmegaConf
 
 from ..training.config import sequence_names
 
-KINDS = ("learned", "mono", "stereo", "orbslam3", "mean-motion")
+TABLES = ("kitti", "path", "gps", "real")
+KINDS = ("learned", "checkpoint", "adapted", "mono", "stereo", "orbslam3", "mean-motion")
 
 
 @dataclass
@@ -60,9 +61,12 @@ class Budget:
 @dataclass
 class Method:
     name: str = ""
-    kind: str = "learned"  # learned | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
+    # learned | checkpoint (a trained model as it is) | adapted (a checkpoint after clvo adapt on each test sequence's own
+    # frames, no poses) | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
+    kind: str = "learned"
     config: str = ""  # learned: a clvo train config
-    overrides: list[str] = field(default_factory=list)
+    checkpoint: str = ""  # checkpoint, adapted: the model file (e.g. weights/clvo_tiny_synth.ckpt)
+    overrides: list[str] = field(default_factory=list)  # learned: clvo train overrides; adapted: AdaptConfig fields (steps=300, camera_height=1.65)
     group: str = "main"  # main, classical, reference (Table I) | ablation (its own table, Fig. 9) | alpha-sweep (Fig. 2: curriculum.alphas=[a])
     curve: str = ""  # the Fig. 9 label of an ablation row (its curriculum)
     seeds: int = 0  # run only the first this many of the plan's seeds (0 = all): for a costly figure's rows
@@ -89,9 +93,9 @@ class Plan:
         raise ValueError(f"plan {self.name}: no method {slug_or_name!r}; it has {', '.join(slug(m.name) for m in self.methods)}")
 
     def seeds_of(self, method: Method) -> list[int]:
-        """Classical baselines are deterministic: one run, whatever the seeds; a learned method
-        runs the plan's seeds, or the first ``method.seeds`` of them."""
-        if method.kind != "learned":
+        """Classical baselines and a checkpoint as it is are deterministic: one run, whatever the
+        seeds; a learned or adapted method runs the plan's seeds, or the first ``method.seeds`` of them."""
+        if method.kind not in ("learned", "adapted"):
             return self.seeds[:1]
         return list(self.seeds[: method.seeds] if method.seeds else self.seeds)
 
@@ -99,6 +103,14 @@ class Plan:
 def slug(name: str) -> str:
     """A method's folder name: ``CL-VO (GA-CL)`` -> ``cl-vo_ga-cl``."""
     return re.sub(r"_+", "_", re.sub(r"[^a-z0-9-]+", "_", name.lower())).strip("_")
+
+
+def adapt_override_problems(overrides: list[str]) -> list[str]:
+    from ..adaptation.adapt import AdaptConfig
+
+    fields = AdaptConfig.__dataclass_fields__
+    bad = [o for o in overrides if "=" not in o or o.split("=", 1)[0] not in fields]
+    return [f"overrides {bad} are not KEY=VALUE of clvo adapt's settings ({', '.join(fields)})"] if bad else []
 
 
 def load_plan(path: str | Path) -> Plan:
@@ -124,8 +136,8 @@ def load_plan(path: str | Path) -> Plan:
         problems.append("data.test is empty")
     if not d.test_root and set(d.test) & set(d.train + d.val):
         problems.append(f"test sequences {sorted(set(d.test) & set(d.train + d.val))} also train or validate")
-    if plan.table not in ("kitti", "path", "gps"):
-        problems.append(f"table must be kitti, path or gps, got {plan.table!r}")
+    if plan.table not in TABLES:
+        problems.append(f"table must be one of {', '.join(TABLES)}, got {plan.table!r}")
     names = [slug(m.name) for m in plan.methods]
     if not names:
         problems.append("no methods")
@@ -138,6 +150,10 @@ def load_plan(path: str | Path) -> Plan:
             problems.append(f"method {m.name!r}: seeds must be 0 (all) or a count, got {m.seeds}")
         if m.kind == "learned" and not m.config:
             problems.append(f"method {m.name!r}: a learned method needs a config")
+        if m.kind in ("checkpoint", "adapted") and not m.checkpoint:
+            problems.append(f"method {m.name!r}: a {m.kind} method needs a checkpoint")
+        if m.kind == "adapted":
+            problems += [f"method {m.name!r}: {p}" for p in adapt_override_problems(m.overrides)]
     known = {m.name for m in plan.methods}
     if [c for c in plan.compare if c not in known] or len(plan.compare) not in (0, 2):
         problems.append(f"compare must name two of the methods, got {plan.compare}")

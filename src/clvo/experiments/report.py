@@ -26,10 +26,13 @@ PAPER_TABLE_I = {
 COLUMNS = {
     "kitti": [("t_err_pct", "t_err (%)", 2), ("r_err_deg_per_m", "r_err (deg/m)", 4)],
     "path": [("ate_rmse_m", "ATE (m)", 3), ("rpe_trans_rmse_m", "RPE (m/frame)", 4), ("rpe_rot_rmse_deg", "RPE (deg/frame)", 3)],
+    "real": [("ate_rmse_sim3_m", "ATE Sim(3) (m)", 3), ("path_length_ratio", "path ratio", 3), ("rpe_trans_rmse_m", "RPE (m/frame)", 4),
+             ("rpe_rot_rmse_deg", "RPE (deg/frame)", 3)],
     "gps": [("gps_rmse_m", "RMSE to GPS (m)", 2), ("gps_median_m", "median to GPS (m)", 2), ("gps_scale", "Sim(3) scale", 3)],
 }
 HEADLINE = {"kitti": ("t_err_pct", "average t_err", " %", "the paper reports CL-VO 27.5 % lower than DeepVO on KITTI"),
             "path": ("ate_rmse_m", "average ATE", " m", "the paper's Fig. 8 shows CL-VO within 2 m of the truth all the time and DeepVO drifting further"),
+            "real": ("ate_rmse_sim3_m", "average ATE after Sim(3)", " m", "the paper trains on real KITTI; this table tests models trained on renders"),
             "gps": ("gps_rmse_m", "average RMSE to GPS", " m",
                     "the paper's Fig. 7 shows CL-VO near GPS and VISO2-S, and DeepVO and VISO2-M drifting further, without numbers")}
 
@@ -98,13 +101,16 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
             parts.append(f"{a} has an {what} of {ta:.2f}{unit} against {tb:.2f}{unit} for {b}, {abs(rel):.0f} % {word} "
                          f"({paper}).{spread}")
     refs = [(n, e) for n, e in m.items() if e.get("group") == "reference" and e["seeds"] and e["mean"]["avg"].get(key) is not None]
-    learned = [(n, e) for n, e in m.items() if e.get("kind") == "learned" and e["seeds"] and e["mean"]["avg"].get(key) is not None]
+    learned = [(n, e) for n, e in m.items() if e.get("kind") in ("learned", "checkpoint", "adapted") and e["seeds"] and e["mean"]["avg"].get(key) is not None]
     for ref, r in refs:
         below = [n for n, e in learned if e["mean"]["avg"][key] < r["mean"]["avg"][key]]
         parts.append(f"Predicting the {ref} for every frame gives {r['mean']['avg'][key]:.2f}{unit}; "
                      + (f"of the learned rows, {', '.join(below)} {'is' if len(below) == 1 else 'are'} below it on average."
                         if below else "no learned row is below it on average: at this budget they have not learnt more than that."))
-    if not results["data"]["real"]:
+    if table == "real":
+        parts.append("Every learned row was trained on rendered frames only; the test frames are real. The path ratio is the estimate's "
+                     "path length over the truth's before any alignment: 1 where the metric scale learned from renders holds.")
+    elif not results["data"]["real"]:
         parts.append("The data are rendered, not KITTI: these numbers test the protocol and the relative ordering of the methods on "
                      "synthetic streets, and are not comparable with the paper's values.")
     parts.append(budget_note)

@@ -20,6 +20,7 @@ from .runs import plan_runs
 
 KEYS = ("t_err_pct", "r_err_deg_per_100m", "r_err_deg_per_m")
 PATH_KEYS = ("ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg")  # for paths too short for the devkit (human motion)
+REAL_KEYS = ("ate_rmse_sim3_m", "path_length_ratio")  # for short real clips: the shape after Sim(3), and the metric scale
 GPS_KEYS = ("gps_rmse_m", "gps_median_m", "gps_max_m", "gps_scale")  # for data without ground truth (Malaga)
 
 
@@ -56,16 +57,19 @@ def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
     gps = done.get("gps", {})
     with_gt = [n for n in test if n not in gps]
     seqs, arrays = {}, {}
-    avg = {k: None for k in KEYS + PATH_KEYS}
+    avg = {k: None for k in KEYS + PATH_KEYS + REAL_KEYS}
     pooled = {k: None for k in KEYS}
     if with_gt:
         pairs = [load_pair(n, Path(done["ground_truth"][n]), Path(done["trajectories"][n]), "kitti", "kitti", protocol) for n in with_gt]
         result, arrays = evaluate_sequences(pairs, protocol, alignment)
         for n in with_gt:
             s = result["sequences"][n]
-            seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, "segments": s["segments"], "path_length_m": s["path_length_m"],
-                       "trajectory": done["trajectories"][n], "ground_truth": done["ground_truth"][n]}
+            seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, **{k: s.get(k) for k in REAL_KEYS}, "segments": s["segments"],
+                       "path_length_m": s["path_length_m"], "trajectory": done["trajectories"][n], "ground_truth": done["ground_truth"][n]}
         avg = {k: result["mean_of_sequences"][k] for k in KEYS + PATH_KEYS}
+        for k in REAL_KEYS:
+            vals = [seqs[n][k] for n in with_gt if seqs[n][k] is not None]
+            avg[k] = float(np.mean(vals)) if vals else None
         pooled = {k: result["pooled"][k] for k in KEYS}
     for n in (n for n in test if n in gps):
         cmp = gps_comparison(done["trajectories"][n], done["times"][n], gps[n])
@@ -143,9 +147,9 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
         mean, std = {"sequences": {}, "avg": {}}, {"sequences": {}, "avg": {}}
         for n in plan.data.test:
             mean["sequences"][n], std["sequences"][n] = {}, {}
-            for k in KEYS + PATH_KEYS + GPS_KEYS:
+            for k in KEYS + PATH_KEYS + REAL_KEYS + GPS_KEYS:
                 mean["sequences"][n][k], std["sequences"][n][k] = _stats([s["sequences"][n].get(k) for s in seeds])
-        for k in KEYS + PATH_KEYS + GPS_KEYS:
+        for k in KEYS + PATH_KEYS + REAL_KEYS + GPS_KEYS:
             mean["avg"][k], std["avg"][k] = _stats([s["avg"].get(k) for s in seeds])
         entry["mean"], entry["std"] = mean, std
         methods[m.name] = entry

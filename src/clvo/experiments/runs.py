@@ -2,7 +2,8 @@
 
 A learned run trains (``clvo train``'s code, resumed from ``checkpoints/last.ckpt`` when a
 previous attempt was interrupted), then predicts every test sequence with ``best.ckpt`` (chosen
-on validation data only) into ``test/NN.txt``. A classical run writes ``test/NN.txt`` and the
+on validation data only) into ``test/NN.txt``; a checkpoint run predicts with a given model file,
+an adapted run with that file after ``clvo adapt`` on each test sequence's frames. A classical run writes ``test/NN.txt`` and the
 per-frame logs. ``done.json``, written last, marks a finished run (with the absolute paths of the
 trajectory and ground-truth files); a repeat skips it.
 """
@@ -193,6 +194,10 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         files = _orbslam3(plan, run, test_root)
     elif kind == "learned":
         files, wall = _learned(plan, plan_file, run, root, factor, progress)
+    elif kind == "checkpoint":
+        files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress)
+    elif kind == "adapted":
+        files = _adapted(plan, plan_file, run, test_root, progress)
     elif kind == "mean-motion":
         files = _mean_motion(plan, run, root)
     else:
@@ -241,6 +246,24 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
         seq = find_sequence(root, name, camera, need_poses=False)
         frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
+    return files
+
+
+def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -> dict[str, Path]:
+    """The checkpoint adapted (clvo adapt) on each test sequence's own frames, seeded by the run's
+    seed, then run on them; the sequence's poses are not read. Logs in ``test/NN_adapt.json``."""
+    from ..adaptation.adapt import adapt_recording, config_from_overrides
+    from ..data.readers import read_kitti
+    from ..io import write_kitti_poses
+    from ..training.predict import trajectory_from_relative
+
+    cfg = config_from_overrides(run.method.overrides, seed=run.seed)
+    checkpoint = resolve(run.method.checkpoint, plan_file)
+    files = {}
+    for name in plan.data.test:
+        res = adapt_recording(checkpoint, read_kitti(root, name, "auto"), cfg, progress=progress)
+        files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(res["after"]))
+        (run.dir / "test" / f"{name}_adapt.json").write_text(json.dumps(res["log"], indent=2) + "\n")
     return files
 
 
