@@ -249,6 +249,7 @@ def test_the_shipped_plans_load():
         assert plan.methods and plan.data.test
         for m in plan.methods:
             assert m.kind != "learned" or (root / m.config).is_file(), f"{f}: {m.config}"
+            assert m.kind not in ("checkpoint", "adapted") or (root / m.checkpoint).is_file(), f"{f}: {m.checkpoint}"
 
 
 def test_mean_motion_row_moves_every_frame_by_the_training_frames_mean_step(tmp_path):
@@ -355,7 +356,7 @@ def test_a_method_can_run_fewer_seeds_than_the_plan(tmp_path):
         load_plan(plan_file)
 
 
-@pytest.mark.parametrize("name", ["synthetic", "kitti", "demo", "human"])
+@pytest.mark.parametrize("name", ["synthetic", "kitti", "demo", "human", "real"])
 def test_no_two_rows_of_a_plans_figures_share_a_colour(name):
     """The synthetic plan has 15 rows; with one ten-colour cycle over all of them, Fig. 5 drew
     VISO2-M-like in CL-VO (relative only)'s blue and mean motion in the anti-curriculum's purple."""
