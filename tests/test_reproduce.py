@@ -451,3 +451,25 @@ def test_bad_real_plans_are_refused(tmp_path, edit, message):
     plan.write_text(edit(REAL_PLAN.format(root=tmp_path, test_root=tmp_path, checkpoint="X")))
     with pytest.raises(ValueError, match=message):
         load_plan(plan)
+
+
+def test_committed_real_results_recompute_from_their_committed_trajectories():
+    """docs/results/real commits its trajectories: every ATE after Sim(3) and path ratio in its
+    results.json equals clvo's evaluation of the files it names (ground truth from ../shared)."""
+    from clvo.evaluation.absolute import ate, path_length_ratio
+    from clvo.io import read_kitti_poses
+
+    folder = ROOT / "docs" / "results" / "real"
+    results = json.loads((folder / "results.json").read_text())
+    checked = 0
+    for entry in results["methods"].values():
+        for seed in entry["seeds"].values():
+            for s in seed["sequences"].values():
+                gt_file = folder / s["ground_truth"]
+                if not gt_file.is_file():
+                    pytest.skip(f"{gt_file} is absent: the ground truth lives in ../shared/data beside the clone")
+                gt, est = read_kitti_poses(gt_file).poses, read_kitti_poses(folder / s["trajectory"]).poses
+                assert ate(gt, est, "sim3")[0] == pytest.approx(s["ate_rmse_sim3_m"], rel=1e-9)
+                assert path_length_ratio(gt, est) == pytest.approx(s["path_length_ratio"], rel=1e-9)
+                checked += 1
+    assert checked == 14  # 7 runs x 2 clips
