@@ -270,3 +270,20 @@ def test_committed_prior_beats_farneback_on_pairs_it_never_saw(tmp_path, motion,
     assert epe["FlowNet2-CSS"] < 0.5 * epe["zero flow"], epe
     assert epe["FlowNet2-CSS"] < (1.0 if motion == "car" else 1.15) * epe["Farneback"], epe
     assert PRIOR.stat().st_size <= 16 * 2**20
+
+
+def test_pretrain_flow_can_start_from_a_prior_of_its_size(pretrained, tmp_path, capsys):
+    """init= fine-tunes a prior: the first stage starts from its weights (the stages after C keep
+    them until trained), and a prior of another size is refused by name."""
+    out, ov = pretrained
+    prior = out / "FlowNet2-CSS_checkpoint.pth.tar"
+    run = [o for o in ov if not o.startswith("out=")] + [f"out={tmp_path / 'ft'}", f"init={prior}", "stages.0.steps=1", "stages.1.steps=1",
+                                                          "stages.2.steps=1"]
+    assert main(["pretrain-flow", "--config", str(ROOT / "configs" / "flownet2_tiny_synth.yaml"), *run]) == 0
+    start, c = load_flownet2(prior), load_flownet2(tmp_path / "ft" / "C" / "FlowNet2-CSS_checkpoint.pth.tar")
+    w0, w1 = start.state_dict(), c.state_dict()
+    assert all(torch.equal(w0[k].float(), w1[k]) for k in w0 if k.startswith("flownets_2"))  # untouched by stage C
+    assert not all(torch.equal(w0[k].float(), w1[k]) for k in w0 if k.startswith("flownetc"))
+    small = [o for o in run if not o.startswith(("out=", "size="))] + [f"out={tmp_path / 'full'}", "size=full"]
+    assert main(["pretrain-flow", "--config", str(ROOT / "configs" / "flownet2_tiny_synth.yaml"), *small]) == 2
+    assert "not a FlowNet2-CSS of size=full" in capsys.readouterr().err

@@ -128,3 +128,7 @@ def test_grey_and_colour_override_the_look(tmp_path):
                  "--no-progress"]) == 0
     assert all(cv2.imread(str(f), cv2.IMREAD_UNCHANGED).ndim == 2 for f in out.glob("sequences/*/image_2/*.png"))
     assert PRESETS["randomized"].look == "randomized"
+    assert main(["synth", "--out", str(out), "--preset", "flow-street", "--look", "randomized", "--sequences", "00", "--frames", "2",
+                 "--size", "64x128", "--overwrite", "--no-progress"]) == 0
+    look = json.loads((out / "manifest.json").read_text())["sequences"]["00"]["look"]
+    assert look["focal_scale"] != 1.0 and (out / "sequences" / "00" / "flow" / "000000.png").is_file()

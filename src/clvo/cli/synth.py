@@ -58,6 +58,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--flow-format", default="png", choices=["png", "npy"], help="KITTI flow PNG or float32 .npy")
     p.add_argument("--no-photometric", action="store_true", help="no exposure/gamma drift and no sensor noise")
     p.add_argument("--vignetting", type=float, help="vignetting strength at the corners (0 = none; default: the preset's look)")
+    p.add_argument("--look", choices=["plain", "randomized"],
+                   help="plain, or a look, camera and sensor drawn per sequence (default: the preset's; randomized for --preset randomized)")
     p.add_argument("--grey", action="store_const", const=True, help="one grey channel, as KITTI's image_0 (default: the preset's look)")
     p.add_argument("--colour", dest="grey", action="store_const", const=False, help="colour in every sequence, also under --preset randomized")
     p.add_argument("--motion-blur", type=float, metavar="FRACTION",
@@ -86,6 +88,8 @@ def run(args) -> int:
         changes["motion"] = args.motion
         if args.motion.startswith("replay:") and not args.frames:
             frames = 0
+    if args.look:
+        changes["look"] = args.look
     changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or PRESETS[args.preset].flow, flow_format=args.flow_format,
                    photometric=not args.no_photometric, vignetting=args.vignetting, grey=args.grey, motion_blur=args.motion_blur,
                    textures=args.textures, seed=args.seed)

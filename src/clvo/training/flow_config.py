@@ -56,6 +56,7 @@ class FlowPretrainConfig:
     progress: bool = True
     deterministic: str = "warn"  # true | warn | false, as in a training config
     half: bool = False  # store the final checkpoint's weights in float16
+    init: str = ""  # a FlowNet2-CSS checkpoint of this size to start every stage's network from (fine-tuning a prior), "" = scratch
 
     def geometry(self) -> dict:
         s = SIZES[self.size]

@@ -122,9 +122,15 @@ def pretrain(cfg: FlowPretrainConfig) -> Path:
     """Run (or continue) every stage; returns the final checkpoint's path."""
     warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated")
     out = Path(cfg.out)
+    net = build_net(cfg)
+    if cfg.init:
+        start = load_flownet2(cfg.init)
+        shapes = lambda m: {k: tuple(v.shape) for k, v in m.state_dict().items()}
+        if shapes(start) != shapes(net):
+            raise ValueError(f"init={cfg.init}: not a FlowNet2-CSS of size={cfg.size} (its layers differ from the configured network's)")
+        net = start
     save_flow_config(cfg, out / "config.yaml")
     train, val = _pairs(cfg, "train"), _subset(_pairs(cfg, "val"), cfg.val_pairs)
-    net = build_net(cfg)
     for k, stage in enumerate(cfg.stages):
         d = out / stage.name
         done = d / CHECKPOINT
