@@ -156,6 +156,16 @@ def test_clvo_adapt_bad_input(tiny_checkpoint, tmp_path, capsys):
     assert "--camera-height must be metres" in capsys.readouterr().err
     assert main(args + ["--steps", "0"]) == 2
     assert "--steps" in capsys.readouterr().err
+    import cv2
+
+    video = tmp_path / "v.mp4"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), 10, (192, 64))
+    for k in range(4):
+        writer.write(np.full((64, 192, 3), 40 * k, np.uint8))
+    writer.release()
+    video_args = ["adapt", "--checkpoint", str(tiny_checkpoint), "--video", str(video), "--out", str(tmp_path / "o")]
+    assert main(video_args) == 2  # the losses need the camera: no silent default field of view
+    assert "--fov" in capsys.readouterr().err and not (tmp_path / "o").exists()
 
 
 def test_a_slim_float16_checkpoint_predicts_as_the_full_one(tiny_checkpoint, tmp_path):

@@ -29,6 +29,8 @@ from .geometry import cauchy, road_normal, road_px, sampson_px
 
 @dataclass
 class AdaptConfig:
+    """``clvo adapt``'s settings (a plan's adapted rows set them as KEY=VALUE overrides)."""
+
     steps: int = 300
     lr: float = 1e-4
     segment: int = 64  # pairs a step: the whole clip when shorter, else a random stretch of it

@@ -64,7 +64,7 @@ def run(args) -> int:
         args.recording = ["folder", args.images] if args.images else ["video", args.video]
         if args.images and args.fps is None and args.times is None:
             args.fps = 10.0
-    rec = read_source(args, fov_default=60.0)
+    rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
     res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress)
     log = res["log"]
     before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
