@@ -1,14 +1,16 @@
 """What a sequence looks like and which camera films it: the plain look of every earlier preset,
 or one drawn at random per sequence (``clvo synth --preset randomized``) wide enough to cover
-real cameras: sun, sky and haze; asphalt tone, texture grain and shade; focal length, pixel
-aspect, mounting height and pitch; exposure, contrast, white balance, grey output, sensor noise,
-defocus, motion blur and vignetting.
+real cameras: sun, sky and haze; asphalt tone, texture grain, shade and open country; focal
+length, pixel aspect, mounting height and pitch, top speed; exposure, contrast, white balance,
+grey output, sensor noise, defocus, motion blur and vignetting.
 
 The ranges bracket common cameras and KITTI's recording (1.65 m high, grey and colour cameras,
 square pixels, about 82 degrees across), and the appearance statistics of real driving frames
 that ``benchmarks/appearance_gap.py`` sets beside renders (real frames have about twice the
-contrast and three times the gradient of the plain look). They were set from those statistics
-and from camera data sheets, not from a model's score on any real sequence.
+contrast and three times the gradient of the plain look). They were set from those statistics,
+camera data sheets and KITTI's recorded speeds; open country (empty plots, set-back buildings,
+fewer parked cars) and top speeds above 15 m/s were added after a model trained without them
+failed on a real highway clip (README says which).
 """
 
 from dataclasses import dataclass, field, replace
