@@ -3,7 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
-from .sources import add_source_options, read_source
+from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, read_source
 
 HELP = "fine-tune a trained CL-VO on unlabeled frames of the target camera (self-supervised: flow, epipolar and road losses)"
 
@@ -13,9 +13,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                        "the trajectories before and after (DIR/before.txt, DIR/after.txt); ground truth, where the recording has it, "
                        "is only reported.", formatter_class=HelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a CL-VO checkpoint (clvo train's best.ckpt, or weights/clvo_tiny_synth.ckpt)")
-    src = p.add_mutually_exclusive_group()
-    src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
-    src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
+    add_shorthand_sources(p)
     p.add_argument("--out", required=True, metavar="DIR", help="folder for adapted.ckpt, adapt.json and the trajectories")
     p.add_argument("--camera-height", default="1.65", metavar="METRES",
                    help="the camera's height above the road, which fixes the metric scale; 'none' for handheld data "
@@ -60,10 +58,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.is_file():
         raise FileExistsError(f"--out {out} is a file; give a folder")
-    if args.images or args.video:
-        args.recording = ["folder", args.images] if args.images else ["video", args.video]
-        if args.images and args.fps is None and args.times is None:
-            args.fps = 10.0
+    apply_shorthand_sources(args)
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
     res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress)
     log = res["log"]

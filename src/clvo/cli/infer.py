@@ -3,7 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
-from .sources import add_source_options, read_source
+from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, read_source
 
 HELP = "estimate the trajectory of an image folder or a video with a trained model"
 
@@ -12,9 +12,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)",
                        formatter_class=HelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
-    src = p.add_mutually_exclusive_group()
-    src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
-    src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
+    add_shorthand_sources(p)
     p.add_argument("--out", required=True, metavar="FILE", help="trajectory file to write")
     p.add_argument("--out-format", "--format", dest="format", default="kitti", choices=["kitti", "tum"],
                    help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
@@ -29,10 +27,7 @@ def frames_from(args, H: int, W: int):
     from ..data.cache import model_input
     from ..data.convert import FramePipeline
 
-    if args.images or args.video:
-        args.recording = ["folder", args.images] if args.images else ["video", args.video]
-        if args.images and args.fps is None and args.times is None:
-            args.fps = 10.0
+    apply_shorthand_sources(args)
     rec = read_source(args, fov_default=60.0)
     pipe = FramePipeline(rec.camera, rec.crop)
     for stamp, (name, img) in zip(rec.stamps, rec.frames.frames()):

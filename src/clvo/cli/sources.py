@@ -25,6 +25,22 @@ def add_source_options(p, required: bool) -> None:
     p.add_argument("--max-gap", type=float, default=0.05, help="longest ground-truth gap (s) a frame time may be interpolated across")
 
 
+def add_shorthand_sources(p) -> None:
+    """``--images DIR`` and ``--video FILE``, short for ``--from folder DIR`` and ``--from video FILE``."""
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--images", help="folder of .png/.jpg frames, in name order (as --from folder)")
+    src.add_argument("--video", help="a video file OpenCV can read (as --from video)")
+
+
+def apply_shorthand_sources(args) -> None:
+    """``--images``/``--video`` as the ``--from`` they stand for (an image folder without time
+    stamps at 10 Hz)."""
+    if args.images or args.video:
+        args.recording = ["folder", args.images] if args.images else ["video", args.video]
+        if args.images and args.fps is None and args.times is None:
+            args.fps = 10.0
+
+
 def read_matrix(path) -> "object":
     import numpy as np
 
