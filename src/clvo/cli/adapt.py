@@ -47,8 +47,8 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..adaptation.adapt import AdaptConfig, adapt_recording
-    from ..adaptation.export import save_adapted
     from ..io import write_kitti_poses
+    from ..training.checkpoint import export_checkpoint
     from ..training.predict import trajectory_from_relative
 
     cfg = AdaptConfig(steps=args.steps, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed, flow=args.flow,
@@ -68,7 +68,7 @@ def run(args) -> int:
     write_kitti_poses(out / "after.txt", after)
     if rec.poses is not None:
         log["ground_truth"] = {"before": trajectory_scores(rec.poses, before), "after": trajectory_scores(rec.poses, after)}
-    save_adapted(args.checkpoint, res["model"], out / "adapted.ckpt", log)
+    export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=None, state=res["model"].state_dict(), adapted=log)
     (out / "adapt.json").write_text(json.dumps(log, indent=2) + "\n")
     lb, la = log["loss_before"], log["loss_after"]
     print(f"adapted on {log['frames']} frames in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; wrote {out / 'adapted.ckpt'}")

@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import torch
+
 from ..data.subtrajectories import Normalizer
 from ..models import ModelConfig, build_model
 from ..models.checkpoints import safe_load  # noqa: F401  (re-exported for callers of training.checkpoint)
@@ -37,11 +39,16 @@ def slim(source: dict, state: dict, half: bool = False, **extra) -> dict:
     return {"clvo": {**source["clvo"], **extra}, "state_dict": {f"model.{k}": cast(v.detach().cpu()) for k, v in state.items()}}
 
 
-def export_checkpoint(source_path: str | Path, out: str | Path, half: bool = True, **extra) -> Path:
-    """``source_path`` (a clvo train checkpoint) as a slim checkpoint (see :func:`slim`), e.g. the
-    shipped ``weights/clvo_tiny_synth.ckpt``."""
+def export_checkpoint(source_path: str | Path, out: str | Path, half: bool | None = True, state: dict | None = None, **extra) -> Path:
+    """``source_path`` (a clvo checkpoint) as a slim checkpoint (see :func:`slim`): its own weights
+    or ``state`` (a model's state_dict, e.g. after ``clvo adapt``), float16 with ``half``, in the
+    source's precision with ``half=None``; ``extra`` goes into the clvo entry. The shipped
+    ``weights/clvo_tiny_synth.ckpt`` and ``clvo adapt``'s ``adapted.ckpt`` are written so."""
     from ..io.atomic import atomic_torch_save
 
     source = safe_load(source_path)
-    state = {k.removeprefix("model."): v for k, v in source["state_dict"].items() if k.startswith("model.")}
+    if half is None:
+        half = any(v.dtype == torch.float16 for v in source["state_dict"].values())
+    if state is None:
+        state = {k.removeprefix("model."): v for k, v in source["state_dict"].items() if k.startswith("model.")}
     return atomic_torch_save(slim(source, state, half, **extra), out)
