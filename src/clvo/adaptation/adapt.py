@@ -23,6 +23,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from ..evaluation.flow import forward_backward_ok
 from ..geometry import pose_to_matrix
 from .geometry import cauchy, road_normal, road_px, sampson_px
 
@@ -44,7 +45,7 @@ class AdaptConfig:
     road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
     road_width: float = 0.6  # ... and this central share of the columns
     fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
-    fb_relative: float = 0.01  # forward-backward check: |fw + bw|^2 < fb_relative (|fw|^2 + |bw|^2) + fb_absolute (px^2)
+    fb_relative: float = 0.01  # forward-backward check (evaluation.flow.forward_backward_ok): relative and absolute (px^2) terms
     fb_absolute: float = 0.5
     flow: str = "dis"  # the correspondences' flow: DIS (OpenCV) on the frames at fine_scale x the model's size, or the model's cascade
     fine_scale: int = 2
@@ -89,8 +90,7 @@ def consistent(fw: torch.Tensor, bw: torch.Tensor, cfg: AdaptConfig) -> tuple[to
     target = grid[None] + fwf
     norm_t = torch.stack([2 * target[..., 0] / (W - 1) - 1, 2 * target[..., 1] / (H - 1) - 1], -1)
     bw_at = F.grid_sample(bw, norm_t[:, :, None], align_corners=True).squeeze(-1).transpose(1, 2)
-    err = ((fwf + bw_at) ** 2).sum(-1)
-    ok = (err < cfg.fb_relative * ((fwf**2).sum(-1) + (bw_at**2).sum(-1)) + cfg.fb_absolute) & margin[None]
+    ok = forward_backward_ok(fwf, bw_at, cfg.fb_relative, cfg.fb_absolute) & margin[None]
     return target, ok & (norm_t.abs() <= 1).all(-1)
 
 
@@ -232,6 +232,10 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
     """Load ``checkpoint``, adapt it on the Recording ``rec`` (undistorted and cropped as it says,
     resized to the model's input), and return the model, its normaliser, the relative poses
     before and after (N-1, 6) and the log. ``rec``'s poses are not read."""
+    import time
+
+    import cv2
+
     from ..data.cache import model_input
     from ..data.convert import FramePipeline
     from ..training.checkpoint import load_trained
@@ -239,10 +243,6 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
 
     model, norm, train_cfg = load_trained(checkpoint)
     H, W = train_cfg["model"]["height"], train_cfg["model"]["width"]
-    import time
-
-    import cv2
-
     pipe = FramePipeline(rec.camera, rec.crop)
     K = pipe.camera.resized((H, W)).K
     frames, fine = [], []

@@ -40,17 +40,16 @@ def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, ma
     from ..data.cache import load_frame
     from ..data.kitti import find_sequence
 
-    pairs, index = [], []
+    pairs = []
     for name in sequences:
         files = find_sequence(root, name, "auto", need_poses=False).images
         frames = [load_frame(f, height, width) for f in files]
         pairs += [np.stack([a, b]) for a, b in zip(frames[:-1], frames[1:])]
-        index += [(name, k) for k in range(len(frames) - 1)]
     if max_pairs:
-        pairs, index = pairs[:max_pairs], index[:max_pairs]
+        pairs = pairs[:max_pairs]
     if not pairs:
         raise ValueError(f"{root}: no consecutive frames in sequences {sequences}")
-    return np.stack(pairs), index
+    return np.stack(pairs)
 
 
 def run_unlabeled(args, model, size, seqs) -> int:
@@ -61,7 +60,7 @@ def run_unlabeled(args, model, size, seqs) -> int:
 
     if size is None:
         raise ValueError("--unlabeled needs --size HEIGHTxWIDTH (or a --checkpoint, whose training size is used)")
-    images, index = unlabeled_pairs(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs)
+    images = unlabeled_pairs(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs)
     results, seconds = evaluate_unlabeled(model, images)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -54,6 +54,13 @@ def warp_back(img2: np.ndarray, flow: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return cv2.remap(np.asarray(img2, np.float32), x, y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), inside
 
 
+def forward_backward_ok(fw, bw_at, relative: float = 0.01, absolute: float = 0.5):
+    """Whether each pixel's backward flow, read where its forward flow lands (``bw_at``), brings it
+    back: |fw + bw|^2 < relative (|fw|^2 + |bw|^2) + absolute (px^2), UnFlow's occlusion test.
+    Flows (..., 2) as numpy arrays or torch tensors."""
+    return ((fw + bw_at) ** 2).sum(-1) < relative * ((fw**2).sum(-1) + (bw_at**2).sum(-1)) + absolute
+
+
 def census(img: np.ndarray, radius: int = 3) -> np.ndarray:
     """(H, W, (2r+1)^2 - 1) bools: is each neighbour in the (2r+1)^2 window brighter than the centre
     (the census transform; edges replicated). Invariant to any monotonic change of brightness."""
@@ -68,7 +75,7 @@ def unlabeled_errors(grey1: np.ndarray, grey2: np.ndarray, flow: np.ndarray, bac
     """Flow quality without ground truth, for real frames: over the pixels that land inside image 2,
     the photometric error (mean |I1 - I2(warped)|, grey in [0, 1]) and the census error (share of
     the 48 census bits of a 7x7 window that differ), and with the backward flow ``back`` the share
-    of pixels that pass the forward-backward check (UnFlow's: |fw + bw|^2 < 0.01 (|fw|^2 + |bw|^2) + 0.5).
+    of pixels that pass the forward-backward check (:func:`forward_backward_ok` at its defaults).
     Returns sums that add up over pairs and their ratios."""
     g1 = np.asarray(grey1, np.float32) / 255.0
     g2 = np.asarray(grey2, np.float32) / 255.0
@@ -77,9 +84,7 @@ def unlabeled_errors(grey1: np.ndarray, grey2: np.ndarray, flow: np.ndarray, bac
     out = {"photo_sum": float(np.abs(g1 - warped)[inside].sum()), "census_sum": float((c1 != c2).mean(-1)[inside].sum()),
            "pixels": int(inside.sum()), "fb_ok": 0, "fb_pixels": 0}
     if back is not None:
-        bw, _ = warp_back(back, flow)
-        err = ((flow + bw) ** 2).sum(-1)
-        ok = err < 0.01 * ((flow**2).sum(-1) + (bw**2).sum(-1)) + 0.5
+        ok = forward_backward_ok(flow, warp_back(back, flow)[0])
         out["fb_ok"], out["fb_pixels"] = int((ok & inside).sum()), int(inside.sum())
     return finish_unlabeled(out)
 
