@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ...io import FormatError, read_kitti_calib, read_kitti_times
-from ..kitti import find_sequence
+from ..kitti import IMAGE_SUFFIXES, find_sequence
 from ..recording import Camera, ImageFiles, Recording, read_image
 
 PROJECTION = {"image_0": "P0", "image_1": "P1", "image_2": "P2", "image_3": "P3"}
@@ -37,7 +37,7 @@ def read_kitti(root, sequence: str, camera: str = "auto", need_poses: bool = Fal
     right_dir = seq_dir / RIGHT_OF.get(cam, "")
     right_key = PROJECTION.get(right_dir.name)
     if right_key in calib and right_dir.is_dir():
-        right_files = sorted(p for p in right_dir.iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+        right_files = sorted(p for p in right_dir.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         if len(right_files) == len(files.images):
             right = ImageFiles(tuple(right_files))
             baseline = float((P[0, 3] - calib[right_key][0, 3]) / P[0, 0])

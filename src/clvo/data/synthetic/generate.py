@@ -15,6 +15,8 @@ import numpy as np
 
 from ... import __version__
 from ...io import read_kitti_poses, write_kitti_poses, write_kitti_times
+from ..interpolate import interpolate_poses
+from ..kitti import IMAGE_SUFFIXES
 from .camera import Camera, kitti_camera
 from .look import PLAIN, Look, draw_look, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, walk_path
@@ -126,17 +128,6 @@ def mount(pitch_deg: float) -> np.ndarray:
     return M
 
 
-def interpolate_pose(A: np.ndarray, B: np.ndarray, t: float) -> np.ndarray:
-    """The pose a fraction ``t`` of the way from ``A`` to ``B`` (geodesic in rotation, linear in position)."""
-    from scipy.spatial.transform import Rotation
-
-    rel = Rotation.from_matrix(A[:3, :3].T @ B[:3, :3]).as_rotvec()
-    T = np.eye(4)
-    T[:3, :3] = A[:3, :3] @ Rotation.from_rotvec(t * rel).as_matrix()
-    T[:3, 3] = A[:3, 3] + t * (B[:3, 3] - A[:3, 3])
-    return T
-
-
 def occluder_at(path: CameraPath, k: int):
     """The hand: a sphere low and right in front of the camera while ``path.occluder[k]``."""
     if path.occluder is None or not path.occluder[k]:
@@ -231,7 +222,7 @@ class SequenceRenderer:
         the next frame (``offset``: the right camera's place on the rig)."""
         if not self.look.motion_blur or k + 1 >= len(self.path):
             return rgb
-        T = interpolate_pose(self.path.poses[k], self.path.poses[k + 1], self.look.motion_blur) @ offset
+        T = interpolate_poses(np.array([0.0, 1.0]), self.path.poses[k : k + 2], np.array([self.look.motion_blur]))[0][0] @ offset
         late, _ = self.renderer.render(T, occluder_at(self.path, k))
         return 0.5 * (rgb + late)
 
@@ -298,7 +289,7 @@ def texture_files(folder: str) -> list[Path]:
     root = Path(folder)
     if not root.is_dir():
         raise FileNotFoundError(f"--textures {folder}: not a folder (give a folder of photos)")
-    files = sorted(p for p in root.iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+    files = sorted(p for p in root.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
     if not files:
         raise FileNotFoundError(f"--textures {folder}: no .png or .jpg photos in it")
     return files
