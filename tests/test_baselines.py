@@ -158,3 +158,47 @@ def test_ground_fit_takes_the_lowest_of_the_well_supported_planes():
         fit = lambda support: fit_ground_height(X, np.random.default_rng(seed), iters=400, tol=0.005, lowest_support=support)
         assert fit(0.9) == pytest.approx(1.65, abs=0.01)
         assert fit(1.0) == pytest.approx(1.45, abs=0.01)  # the most-supported plane alone: the pavement
+
+
+def _two_views(X: np.ndarray, R: np.ndarray, t: np.ndarray, K: np.ndarray, noise: float, seed: int):
+    """Pixel tracks of camera-frame points ``X`` seen before and after the motion x1 = R x0 + t."""
+    rng = np.random.default_rng(seed)
+    proj = lambda P: (P @ K.T)[:, :2] / P[:, 2:]
+    X1 = X @ R.T + t
+    return (proj(X) + rng.normal(0, noise, (len(X), 2))).astype(np.float64), (proj(X1) + rng.normal(0, noise, (len(X), 2))).astype(np.float64)
+
+
+def test_mono_takes_forward_motion_over_the_planar_twin_and_keeps_a_real_sideways_motion():
+    """Tracks on one facade beside a camera driving forward fit two motions: the true one and its twin
+    from the homography's other decomposition, which translates along the facade's normal. The twin is
+    what RANSAC picked on rendered replays of KITTI's motions, turning the path by degrees in a frame;
+    the check takes forward motion instead. Where the scene has depth and the camera truly moves
+    sideways, forward motion explains few tracks and the essential matrix's motion stays."""
+    from clvo.baselines.mono import MonoConfig
+
+    K = np.array([[360.0, 0, 320], [0, 360.0, 96], [0, 0, 1]])
+    R = Rotation.from_euler("y", 0.5, degrees=True).as_matrix()
+    t = np.array([0.0, 0.0, -0.8])
+    rng = np.random.default_rng(0)
+    facade = np.stack([np.full(400, -4.0), rng.uniform(-2.5, 1.5, 400), rng.uniform(6, 30, 400)], 1)  # x = -4 m, normal along x
+    p0, p1 = _two_views(facade, R, t, K, 0.2, 1)
+    H, _ = cv2.findHomography(p0, p1)
+    _, Rs, ts, _ = cv2.decomposeHomographyMat(H, K)
+    twin = max(range(len(Rs)), key=lambda i: abs(ts[i].ravel()[0]) / np.linalg.norm(ts[i]))
+    R_twin, t_twin = Rs[twin], ts[twin] / np.linalg.norm(ts[twin])
+    assert abs(t_twin.ravel()[0]) > 0.5  # the twin does translate sideways, with a rotation of its own
+    vo = MonoVO(K, MonoConfig())
+    mask = np.ones((len(p0), 1), np.uint8)
+    _, R_out, t_out, _, from_prior = vo._check_against_forward(p0, p1, R_twin, t_twin, mask, len(p0))
+    assert from_prior
+    assert np.degrees(Rotation.from_matrix(R_out.T @ R).magnitude()) < 0.2
+    assert np.degrees(np.arccos(t_out.ravel() @ t / np.linalg.norm(t))) < 5.0
+
+    scene = np.stack([rng.uniform(-8, 8, 400), rng.uniform(-3, 1.6, 400), rng.uniform(4, 40, 400)], 1)
+    side = np.array([-0.5, 0.0, -0.1])
+    p0, p1 = _two_views(scene, np.eye(3), side, K, 0.2, 2)
+    E, m = cv2.findEssentialMat(p0, p1, K, cv2.RANSAC, 0.999, 1.0)
+    n, R_e, t_e, m = cv2.recoverPose(E, p0, p1, K, mask=m)
+    _, R_out, t_out, _, from_prior = vo._check_against_forward(p0, p1, R_e, t_e, m, n)
+    assert not from_prior
+    assert np.degrees(np.arccos(t_out.ravel() @ side / np.linalg.norm(side))) < 3.0

@@ -10,6 +10,11 @@ frame-to-frame version was off by 2-3x for tens of frames): the reference frame 
 starts, or restarts, only from three scales that agree. The ground is the lowest well-supported
 plane (kerbs and pavements are planes too).
 
+Where the essential matrix turns the translation sideways, forward motion refined on the same
+tracks is taken instead if it explains nearly as many of them: scenes dominated by one facade have
+two motions that fit (the planar ambiguity), and RANSAC's pick between them rotated rendered
+replays of KITTI's motions by degrees in one frame.
+
 A bad frame (too few tracks or inliers, too little parallax, no ground plane) never stops the
 run: it gets a constant-velocity guess and a flag in the per-frame log.
 """
@@ -42,6 +47,8 @@ class MonoConfig:
     key_parallax_px: float = 3.0  # rotation-free parallax needed before a motion is estimated; the reference frame waits
     max_key_gap: int = 5  # frames a reference frame may wait for that parallax
     ground_support: float = 0.9  # of the planes with this share of the best plane's inliers, the lowest is the road
+    prior_turn_deg: float = 15.0  # a translation this far from straight ahead is checked against forward motion; 0: never
+    prior_support: float = 0.8  # forward motion, refined, wins where it keeps this share of the essential matrix's inliers
 
 
 def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200, tol: float = 0.03, lowest_support: float = 0.9) -> float | None:
@@ -81,7 +88,7 @@ def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200,
 class MonoVO:
     def __init__(self, K: np.ndarray, config: MonoConfig | None = None, seed: int = 0):
         self.K, self.cfg = K.astype(np.float64), config or MonoConfig()
-        self.rng = np.random.default_rng(seed)
+        self.seed, self.rng = seed, np.random.default_rng(seed)
         self._scales: list[float] = []  # accepted per-frame steps (m) and their frames; rejected ones since the last accepted
         self._scale_k: list[int] = []
         self._rejected: list[float] = []
@@ -99,6 +106,8 @@ class MonoVO:
         from tqdm import tqdm
 
         cfg = self.cfg
+        self.rng = np.random.default_rng(self.seed)
+        cv2.setRNGSeed(self.seed)  # OpenCV's RANSAC draws from a process-wide generator: a run depends on no earlier one
         self._scales, self._scale_k, self._rejected, self._rejected_k, self._accepted = [], [], [], [], []
         poses, log, unscaled = [np.eye(4)], [], []
         prev, pts, ref_pts, ref_k = None, None, None, 0
@@ -129,6 +138,9 @@ class MonoVO:
                     state = "no_essential"
                 else:
                     n_inl, R, t, mask = cv2.recoverPose(E, p0, p1, self.K, mask=mask)
+                    from_prior = False
+                    if cfg.prior_turn_deg > 0 and n_inl >= cfg.min_inliers:
+                        n_inl, R, t, mask, from_prior = self._check_against_forward(p0, p1, R, t, mask, n_inl)
                     if n_inl < cfg.min_inliers:
                         state = "few_inliers"
                     elif can_wait and self._translation_parallax(p0, p1, R) < cfg.key_parallax_px:
@@ -136,6 +148,7 @@ class MonoVO:
                     else:
                         self._raw = float("nan")
                         scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k)
+                        state = state + "_prior" if from_prior else state
                         T = np.eye(4)
                         T[:3, :3] = R
                         if np.isfinite(scale):
@@ -165,6 +178,28 @@ class MonoVO:
                 ref_pts, ref_k = pts, k
             log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale / gap, "time_s": time.perf_counter() - t0})
         return _rescale_start(np.stack(poses), unscaled, self._accepted[:3]), log
+
+    def _check_against_forward(self, p0, p1, R, t, mask, n_inl):
+        """The essential matrix's motion, or forward motion refined on the tracks where the first turns
+        sideways and the second explains nearly as many tracks. Tracks dominated by one plane (a facade
+        beside a camera driving forward) fit two motions about equally well, the second translating along
+        the plane's normal with a compensating rotation (the planar ambiguity of the five-point solution);
+        RANSAC picks either, and a wrong pick turns the path by degrees in one frame. A car's camera looks
+        the way the car goes, so of two motions that explain the tracks the forward one is the motion."""
+        cfg = self.cfg
+        ahead = np.array([0.0, 0.0, -1.0])  # x1 = R x0 + t: the scene comes towards the camera
+        if _angle_deg(t.ravel(), ahead) < cfg.prior_turn_deg:
+            return n_inl, R, t, mask, False
+        R2, t2 = refine_motion(p0, p1, self.K, np.eye(3), ahead, cfg.ransac_threshold_px)
+        E2 = _skew(t2) @ R2
+        inl2 = sampson_px(p0, p1, self.K, E2) < cfg.ransac_threshold_px
+        n1 = int((sampson_px(p0, p1, self.K, _skew(t) @ R) < cfg.ransac_threshold_px).sum())
+        if inl2.sum() < cfg.prior_support * n1:
+            return n_inl, R, t, mask, False
+        n2, R2, t2, mask2 = cv2.recoverPose(E2, p0, p1, self.K, mask=inl2.astype(np.uint8))
+        if _angle_deg(t2.ravel(), ahead) >= cfg.prior_turn_deg:  # the tracks put the scene behind the forward motion
+            return n_inl, R, t, mask, False
+        return n2, R2, t2, mask2, True
 
     def _translation_parallax(self, p0, p1, R) -> float:
         """Median image motion left once the rotation ``R`` is undone: what the translation alone moved the tracks."""
@@ -246,6 +281,42 @@ def _rescale_start(poses: np.ndarray, unscaled: list, first: list[float]) -> np.
     for r in rel:
         out.append(out[-1] @ r)
     return np.stack(out)
+
+
+def sampson_px(p0: np.ndarray, p1: np.ndarray, K: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """Sampson distance of each correspondence to the epipolar geometry ``E`` (x1' E x0 = 0), in pixels."""
+    Ki = np.linalg.inv(K)
+    x0 = Ki @ np.vstack([p0.T, np.ones(len(p0))])
+    x1 = Ki @ np.vstack([p1.T, np.ones(len(p1))])
+    Ex0, Etx1 = E @ x0, E.T @ x1
+    num = np.sum(x1 * Ex0, axis=0)
+    den = Ex0[0] ** 2 + Ex0[1] ** 2 + Etx1[0] ** 2 + Etx1[1] ** 2
+    return np.abs(num) / np.sqrt(den + 1e-300) * K[0, 0]
+
+
+def refine_motion(p0, p1, K, R0, t0, threshold_px: float, iters: int = 20):
+    """The relative motion (R, unit t; x1 = R x0 + t) nearest ``(R0, t0)`` that minimises the robust (Cauchy)
+    Sampson error of the tracks: a local refinement, so it stays in the basin of the motion it starts from."""
+    from scipy.optimize import least_squares
+    from scipy.spatial.transform import Rotation
+
+    def residual(x):
+        t = x[3:] / (np.linalg.norm(x[3:]) + 1e-12)
+        return sampson_px(p0, p1, K, _skew(t) @ Rotation.from_rotvec(x[:3]).as_matrix())
+
+    x0 = np.concatenate([Rotation.from_matrix(R0).as_rotvec(), t0])
+    x = least_squares(residual, x0, loss="cauchy", f_scale=threshold_px, max_nfev=iters * 8).x
+    return Rotation.from_rotvec(x[:3]).as_matrix(), x[3:] / np.linalg.norm(x[3:])
+
+
+def _skew(t: np.ndarray) -> np.ndarray:
+    t = np.ravel(t)
+    return np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+
+
+def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
+    c = float(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b) + 1e-12)
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
 
 
 def _root(rel: np.ndarray, n: int) -> np.ndarray:
