@@ -16,7 +16,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
-from clvo.data.cache import load_frame  # noqa: E402
+from clvo.data.frames import load_frame  # noqa: E402
 from clvo.data.kitti import find_sequence  # noqa: E402
 from clvo.data.subtrajectories import Augment, SubTrajectories, crop_collate  # noqa: E402
 from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402

@@ -208,3 +208,19 @@ def test_ate_of_each_alignment_is_of_the_estimate_as_given_whatever_align_says(t
         assert res["7dof"][f"ate_rmse_{name}_m"] == pytest.approx(res["none"][f"ate_rmse_{name}_m"], rel=1e-9)
     assert res["none"]["ate_rmse_none_m"] > 3 * res["none"]["ate_rmse_sim3_m"]
     assert res["7dof"]["ate_rmse_m"] == pytest.approx(res["none"]["ate_rmse_sim3_m"], rel=1e-9)
+
+
+def test_short_sequence_gets_no_empty_length_plot_and_no_plots_clears_old_ones(tmp_path, capsys):
+    """A recording under 100 m has no KITTI segment: its errors-against-length plot would be empty axes
+    (and matplotlib's legend warning), so it is not drawn. A rerun with --no-plots leaves no plot of
+    the earlier run beside the new metrics."""
+    gt = car_path(60, seed=0)
+    write_kitti_poses(tmp_path / "gt" / "00.txt", gt)
+    write_kitti_poses(tmp_path / "est" / "00.txt", noisy_estimate(gt))
+    argv = ["metrics", "--gt", str(tmp_path / "gt"), "--est", str(tmp_path / "est"), "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    assert "no errors_vs_length.png" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "o").glob("*.png")) == ["ate_cdf.png", "trajectory_00.png"]
+    assert main(argv + ["--no-plots"]) == 0
+    assert "removed an earlier run's plots" in capsys.readouterr().out
+    assert not list((tmp_path / "o").glob("*.png"))

@@ -257,6 +257,8 @@ CASES = [
                                                         f"out={w / 'f'}"], ["flow"]),
     ("flow-eval on a truncated checkpoint", lambda b, w: (w / "c.pth.tar").write_bytes(b"PK\x03\x04") and ["flow-eval", "--checkpoint", str(w / "c.pth.tar"),
                                                          "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "fe")], ["c.pth.tar"]),
+    ("flow-eval on a clvo VO checkpoint", lambda b, w: ["flow-eval", "--checkpoint", str(b / "m.ckpt"), "--data", str(b / "root"), "--sequences", "00",
+                                                        "--out", str(w / "fe")], ["m.ckpt", "clvo VO checkpoint"]),
     ("flow-eval on data without flow", lambda b, w: ["flow-eval", "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "fe")], ["flow"]),
     # reproduce
     ("plan with an unknown key", _plan("name: x\ndata: {test: ['01']}\nmethods: [{name: a, kind: mono}]\nseedz: [0]\n"), ["p.yaml", "seedz"]),
@@ -266,6 +268,9 @@ CASES = [
                                                                           "--collect"], ["none", "no such folder", "without --collect"]),
     ("reproduce --data on a KITTI root without the plan's sequences", lambda b, w: (w / "kitti" / "sequences" / "05").mkdir(parents=True) or [
         "reproduce", "--plan", "configs/reproduce/demo.yaml", "--data", str(w / "kitti"), "--out", str(w / "out")], ["kitti", "00 01", "not a complete"]),
+    ("reproduce --data whose sequence folder holds frames but no poses (a plan keeping every k-th frame)", lambda b, w: (
+        (w / "h" / "sequences" / "00").mkdir(parents=True) or (w / "h" / "sequences" / "00" / "x.png").write_bytes(b"")) or [
+        "reproduce", "--plan", "configs/reproduce/human.yaml", "--data", str(w / "h"), "--out", str(w / "out")], ["sequences", "00", "no poses"]),
     ("plan file missing", lambda b, w: ["reproduce", "--plan", str(w / "none.yaml")], ["none.yaml"]),
     # convert
     ("convert --out a file", lambda b, w: (w / "f").write_text("x") and ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60",

@@ -72,3 +72,35 @@ def test_no_import_cycle_between_sub_packages():
 
 def test_the_checker_finds_a_cycle():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_docs_name_what_exists_and_point_inside_the_repository():
+    """The package docstring names every sub-package there is; no module sends a reader to a file a
+    clone does not have (the sample data folder beside the repository, its design notes): the
+    conventions those held are in docs/design.md, which every pointer to it finds."""
+    import clvo
+
+    subpackages = sorted(p.name for p in SRC.iterdir() if (p / "__init__.py").is_file())
+    assert [s for s in subpackages if f"``{s}``" not in clvo.__doc__] == []
+    outside = [str(p.relative_to(SRC)) for p in SRC.rglob("*.py") if "../shared" in p.read_text() or "DESIGN.md" in p.read_text()]
+    assert outside == []
+    import importlib
+    import re
+
+    design = (SRC.parents[1] / "docs" / "design.md").read_text()
+    named = sorted({m for m in (n.removeprefix("clvo.") for n in re.findall(r"`([a-z_]+(?:\.[A-Za-z0-9_]+)+)`", design)) if m.split(".")[0] in subpackages})
+    assert len(named) > 10
+
+    def resolves(dotted: str) -> bool:
+        parts = dotted.split(".")
+        for cut in range(len(parts), 0, -1):
+            try:
+                obj = importlib.import_module("clvo." + ".".join(parts[:cut]))
+            except ModuleNotFoundError:
+                continue
+            for attr in parts[cut:]:
+                obj = getattr(obj, attr, None)
+            return obj is not None
+        return False
+
+    assert [m for m in named if not resolves(m)] == []  # every module, class and function the page names is there

@@ -145,7 +145,9 @@ def test_print_commands_gives_one_self_contained_line_per_run(reproduced, capsys
     plan, out, _ = reproduced
     capsys.readouterr()
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--seeds", "2", "--print-commands"]) == 0
-    lines = [x for x in capsys.readouterr().out.splitlines() if not x.startswith("#")]
+    printed = capsys.readouterr()
+    lines = printed.out.splitlines()  # every line a run: what GNU parallel or a job array takes as it is
+    assert "--prepare" in printed.err.splitlines()[0] and "--collect" in printed.err.splitlines()[-1]
     assert len(lines) == 8  # two seeds of each learned row, one run per deterministic baseline
     assert {x.split("--only ")[1] for x in lines} == {"deepvo_ga-cl/seed0", "deepvo_ga-cl/seed1", "viso2-m-like/seed0", "orb-slam3_mono/seed0",
                                                       "alpha_0/seed0", "alpha_0/seed1", "alpha_1/seed0", "alpha_1/seed1"}

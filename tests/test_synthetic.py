@@ -241,6 +241,12 @@ def test_bad_input_messages(tmp_path, capsys):
     (tmp_path / "bad.txt").write_text("1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 zz 0 0 1 0\n")
     assert main(["synth", "--out", str(tmp_path / "z"), "--motion", f"replay:{tmp_path / 'bad.txt'}", "--size", "64x128"]) == 2
     assert "bad.txt:2:" in capsys.readouterr().err
+    (tmp_path / "tum.txt").write_text("0 0 0 0 0 0 0 1\n0.1 0 0 1 0 0 0 1\n")
+    assert main(["synth", "--out", str(tmp_path / "t"), "--motion", f"replay:{tmp_path / 'tum.txt'}", "--size", "64x128"]) == 2
+    err = capsys.readouterr().err
+    assert "tum.txt:1:" in err and "KITTI pose file" in err and "--format" not in err  # synth has no --format to pass
+    assert main(["synth", "--out", str(tmp_path / "w"), "--size", "64by128"]) == 2
+    assert "--size must be HEIGHTxWIDTH" in capsys.readouterr().err
 
 
 def test_cli_synth_small_run(tmp_path):

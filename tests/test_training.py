@@ -69,6 +69,11 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     r = clvo("train", "--resume", *overrides(data, tmp_path / "b", **ov))
     out_r = r.communicate(timeout=600)[0]
     assert r.returncode == 0, out_r
+    summary = lambda out: [line for line in out.splitlines() if line.startswith(("stage ", "best "))]
+    assert [line.split(", alpha")[0] for line in summary(out_a)[:3]] == ["stage 1: epochs 0-1", "stage 2: epochs 2-3", "stage 3: epochs 4-5"]
+    assert summary(out_a)[-1].startswith("best val/loss")  # the validation sequence is too short for a devkit segment
+    assert summary(out_r) == summary(out_a)  # the resumed run's summary reads the log kept from before the kill too
+    assert "GPU available" not in out_a and "Tip" not in out_a  # Lightning's start-up lines stay quiet
     sa, sb = final_state(tmp_path / "a"), final_state(tmp_path / "b")
     assert sa["epoch"] == sb["epoch"] == 5
     assert sa["clvo"]["curriculum"] == sb["clvo"]["curriculum"]

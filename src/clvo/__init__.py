@@ -1,7 +1,21 @@
 """CL-VO: learning monocular visual odometry through geometry-aware curriculum learning.
 
-Sub-packages, one concern each: ``geometry`` (SE(3) in torch), ``io`` (trajectory, calibration
-and time-stamp files), ``evaluation`` (KITTI devkit metrics, ATE/RPE; numpy only) and ``cli``.
+Sub-packages, one concern each (conventions in docs/design.md):
+
+- ``geometry``: rotations and rigid transforms, torch (batched, differentiable) and numpy; geodetic
+  conversions for GPS tracks.
+- ``io``: trajectory, calibration and time-stamp files (KITTI, TUM, EuRoC, GPS), atomic writes.
+- ``data``: recordings and their readers, conversion to KITTI's layout, training datasets and
+  frame caches, flow pairs, and the renderer (``data.synthetic``).
+- ``models``: FlowNet2 and its CUDA operations in PyTorch, CL-VO, DeepVO, checkpoints.
+- ``losses``: the bounded pose regression loss (Eq. 3-6) and FlowNet2's multi-scale flow loss.
+- ``curriculum``: the geometry-aware curriculum's stages and switching.
+- ``training``: Lightning training of the VO models and of the flow prior, configs, checkpoints.
+- ``adaptation``: self-supervised fine-tuning on a target camera's unlabeled frames.
+- ``baselines``: classical VO (VISO2-M-like mono, VISO2-S-like stereo).
+- ``evaluation``: KITTI devkit metrics, ATE/RPE, flow metrics, reports and plots.
+- ``experiments``: the plans of ``clvo reproduce``, their runs and report.
+- ``cli``: the ``clvo`` commands.
 """
 
 __version__ = "0.1.0"

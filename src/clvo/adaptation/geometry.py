@@ -1,7 +1,7 @@
 """Losses that score a relative pose against optical flow without ground truth.
 
 Correspondences are pixels ``p1`` of frame t-1 and ``p1 + flow`` = ``p2`` of frame t; the pose is
-T_{t-1,t} (DESIGN.md), which maps points of frame t into frame t-1: X1 = R X2 + t.
+T_{t-1,t} (docs/design.md), which maps points of frame t into frame t-1: X1 = R X2 + t.
 
 - The epipolar (Sampson) distance of every correspondence to E = [t]_x R, in pixels, with t
   normalised: it fixes rotation and the direction of travel but not the scale.

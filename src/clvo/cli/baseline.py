@@ -19,6 +19,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--scale", default="height", choices=["height", "gt"], help="mono scale: camera height, or ground truth (diagnosis only)")
     p.add_argument("--name", default="00", help="with --from: the name of the written trajectory")
     p.add_argument("--overwrite", action="store_true", help="replace trajectories already in --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_source_options(p, required=False)  # its --camera also picks the left camera of --data: image_0 where present, else image_2
     return p
 
@@ -45,9 +46,9 @@ def run(args) -> int:
     jobs = [(n, None) for n in names] if args.data else [(args.name, read_source(args))]
     for name, rec in jobs:
         if rec is None:
-            poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=True, camera=args.camera or "auto")
+            poses, log = run_baseline(args.method, args.data, name, args.camera_height, args.scale, progress=not args.no_progress, camera=args.camera or "auto")
         else:
-            poses, log = run_on_recording(args.method, rec, args.camera_height, args.scale, progress=True)
+            poses, log = run_on_recording(args.method, rec, args.camera_height, args.scale, progress=not args.no_progress)
         out.mkdir(parents=True, exist_ok=True)
         write_kitti_poses(out / f"{name}.txt", poses)
         write_log(out / f"{name}_log.csv", log)

@@ -24,7 +24,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     from ..data.convert import parse_size, write_kitti_sequence
 
-    size = parse_size(args.size) if args.size else None
+    size = parse_size(args.size, option="--size") if args.size else None
     rec = read_source(args)
     info = write_kitti_sequence(rec, args.out, args.sequence, size, progress=not args.no_progress, overwrite=args.overwrite)
     for note in info["notes"]:

@@ -16,6 +16,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--camera", default="auto", choices=["auto", "image_0", "image_2"], help="auto: image_2 (colour) where present, else image_0")
     p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
 
@@ -23,18 +24,20 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..data.kitti import find_sequence
-    from ..evaluation.plots import write_plots
+    from ..evaluation.plots import remove_plots, write_plots
     from ..evaluation.report import evaluate_sequences, format_table, write_report
     from ..evaluation.sequences import load_pair
     from ..experiments.runs import predict_sequences
 
     out = Path(args.out)
-    files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir, progress=True)
+    files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir, progress=not args.no_progress)
     pairs = [load_pair(n, find_sequence(args.data, n, args.camera).poses_path, f, "kitti", "kitti", "devkit") for n, f in files.items()]
     result, arrays = evaluate_sequences(pairs)
     print(format_table(result))
     write_report(result, out)
     if not args.no_plots:
         write_plots(result, arrays, out)
+    else:
+        remove_plots(out)
     print(f"wrote trajectories and metrics to {out}")
     return 0

@@ -37,7 +37,7 @@ def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, ma
     """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each sequence's images at the size."""
     import numpy as np
 
-    from ..data.cache import load_frame
+    from ..data.frames import load_frame
     from ..data.kitti import find_sequence
 
     pairs = []
@@ -90,18 +90,19 @@ def run(args) -> int:
     import cv2
     import numpy as np
 
+    from ..data.convert import parse_size
     from ..data.flow import load_flow_pairs
     from ..evaluation.flow import flow_to_color
     from ..models.checkpoints import flownet2_meta, load_flownet2
     from ..training.flow_eval import evaluate_flow
-    from .synth import parse_sequences, parse_size
+    from .synth import parse_sequences
 
     model, size = None, None
     if args.checkpoint:
         model = load_flownet2(args.checkpoint)
         size = flownet2_meta(args.checkpoint).get("input_size")
     if args.size:
-        size = parse_size(args.size, False)
+        size = parse_size(args.size, option="--size")
     seqs = parse_sequences(args.sequences)
     if args.unlabeled:
         return run_unlabeled(args, model, size, seqs)

@@ -17,6 +17,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--out-format", "--format", dest="format", default="kitti", choices=["kitti", "tum"],
                    help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
     add_source_options(p, required=False)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(fps=None)
     return p
 
@@ -24,14 +25,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def frames_from(args, H: int, W: int):
     """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time, undistorted and cropped as the
     recording says."""
-    from ..data.cache import model_input
-    from ..data.convert import FramePipeline
+    from ..data.frames import model_frames
 
     apply_shorthand_sources(args)
-    rec = read_source(args, fov_default=60.0)
-    pipe = FramePipeline(rec.camera, rec.crop)
-    for stamp, (name, img) in zip(rec.stamps, rec.frames.frames()):
-        yield float(stamp), model_input(pipe(name, img), H, W)
+    yield from model_frames(read_source(args, fov_default=60.0), H, W)
 
 
 def run(args) -> int:
@@ -58,10 +55,12 @@ def run(args) -> int:
     pose = np.eye(4)
     n = 0
     out.parent.mkdir(parents=True, exist_ok=True)
+    if out.exists():
+        print(f"replacing {out}")
     tmp = out.with_name(out.name + ".partial")
     try:
         with open(tmp, "w") as fh:
-            for stamp, frame in tqdm(itertools.chain([first], frames), desc="infer", unit="frame"):
+            for stamp, frame in tqdm(itertools.chain([first], frames), desc="infer", unit="frame", disable=args.no_progress):
                 rel = model.step(norm(frame[None]))
                 if rel is not None:
                     pose = pose @ pose_to_matrix(rel.double())[0].numpy()

@@ -58,11 +58,13 @@ def run(args) -> int:
     print(f"protocol {result['protocol']}, alignment {result['alignment']}, precision {result['precision']}")
     print(format_table(result))
     if args.out:
+        from ..evaluation.plots import remove_plots, write_plots
+
         written = write_report(result, args.out)
         if not args.no_plots:
-            from ..evaluation.plots import write_plots
-
             written += write_plots(result, arrays, args.out)
+        elif remove_plots(args.out):
+            print(f"removed an earlier run's plots from {args.out} (--no-plots)")
         print(f"wrote {len(written)} files to {args.out}")
     return 0
 

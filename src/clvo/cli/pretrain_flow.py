@@ -18,10 +18,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from ..training.flow_config import load_flow_config
+    from ..training.logs import quiet_lightning
 
     cfg = load_flow_config(args.config, args.overrides)
     from ..training.flow_pretrain import pretrain
 
+    quiet_lightning()
     path = pretrain(cfg)
     print(f"FlowNet2-CSS written to {path} (stage runs and config.yaml beside it)")
     return 0

@@ -32,8 +32,8 @@ def render_if_missing(plan, root: str) -> None:
     import os
     from pathlib import Path
 
+    from ..data.convert import parse_size
     from ..data.synthetic.generate import generate_dataset, preset_config
-    from .synth import parse_size
 
     d = plan.data
     if d.test_root:
@@ -59,9 +59,15 @@ def render_if_missing(plan, root: str) -> None:
                                 f"{' ...' if len(held) > 12 else ''} and is not a complete clvo render, so nothing is rendered into it: "
                                 "give a --data root that holds every sequence the plan names, or an empty or new folder to render into "
                                 "(an interrupted render: delete it and run again)")
+    if spec.every > 1:
+        blocked = [n for n in sorted(set(wanted) - set(have)) if (Path(root) / "sequences" / n).is_dir() and any((Path(root) / "sequences" / n).iterdir())]
+        if blocked:
+            raise FileExistsError(f"{Path(root) / 'sequences'}: {' '.join(blocked)} hold frames but no poses/NN.txt, so every "
+                                  f"{spec.every}th rendered frame could not be written there: delete those sequence folders (an "
+                                  "interrupted run) or give another --data")
     changes = {"seed": spec.seed, "stereo": spec.stereo}
     if spec.size:
-        changes["height"], changes["width"] = parse_size(spec.size, False)
+        changes["height"], changes["width"] = parse_size(spec.size, option="the plan's size")
     cfg = preset_config(spec.preset, spec.sequences or None, spec.frames or None, **changes)
     print(f"clvo reproduce: rendering the plan's data into {target} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
     generate_dataset(target, cfg, workers=min(2, os.cpu_count() or 1))
@@ -74,17 +80,6 @@ def render_if_missing(plan, root: str) -> None:
             write_kitti_sequence(read_kitti(target, name).every(spec.every), root, name, progress=False)
 
 
-def quiet_lightning() -> None:
-    """Lightning's start-up lines (accelerators found, tips) once per run would bury the plan's own
-    progress; its warnings still show."""
-    import logging
-
-    import lightning  # noqa: F401  (it sets its loggers' level on import)
-
-    logging.getLogger("lightning.pytorch").setLevel(logging.WARNING)
-    logging.getLogger("lightning.fabric").setLevel(logging.WARNING)
-
-
 def run(args) -> int:
     import shlex
     import sys
@@ -94,6 +89,7 @@ def run(args) -> int:
     from ..experiments.build import build
     from ..experiments.plan import load_plan
     from ..experiments.runs import RunningElsewhere, execute, plan_runs
+    from ..training.logs import quiet_lightning
 
     t0 = time.time()
     plan_file = Path(args.plan)
@@ -116,11 +112,12 @@ def run(args) -> int:
     runs = plan_runs(plan, out, args.only)
     common = ["--plan", str(plan_file), "--data", root, *(["--test-data", plan.data.test_root] if plan.data.test_root else []),
               "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
-    if args.print_commands:
-        print(f"# first, once: {shlex.join(['clvo', 'reproduce', *common, '--prepare'])}")
+    if args.print_commands:  # stdout: one line per run, for GNU parallel or a job array; the steps around them on stderr
+        prog = sys.argv[0] if Path(sys.argv[0]).name == "clvo" else "clvo"
+        print(f"first, once: {shlex.join([prog, 'reproduce', *common, '--prepare'])}", file=sys.stderr)
         for r in runs:
-            print(shlex.join(["clvo", "reproduce", *common, "--only", r.key]))
-        print(f"# then: {shlex.join(['clvo', 'reproduce', *common, '--collect'])}")
+            print(shlex.join([prog, "reproduce", *common, "--only", r.key]))
+        print(f"then, when every run is done: {shlex.join([prog, 'reproduce', *common, '--collect'])}", file=sys.stderr)
         return 0
     command = shlex.join(["clvo", "reproduce", *(sys.argv[2:] if len(sys.argv) > 2 and sys.argv[1] == "reproduce" else common)])
     changed = changed_runs(plan, plan_file, runs, root, args.budget)

@@ -78,7 +78,7 @@ def read_source(args, fov_default: float | None = None):
     elif args.crop == "kitti":
         rec.crop = kitti_crop(rec.camera.size)
     elif args.crop:
-        ch, cw = parse_size(args.crop)
+        ch, cw = parse_size(args.crop, option="--crop")
         h, w = rec.camera.size
         rec.crop = ((h - ch) // 2, (w - cw) // 2, (ch, cw))
     return rec.every(args.every) if args.every > 1 else rec

@@ -23,16 +23,6 @@ def parse_sequences(values: list[str]) -> list[str]:
     return out
 
 
-def parse_size(text: str, round_size: bool) -> tuple[int, int]:
-    try:
-        h, w = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise ValueError(f"--size must be HEIGHTxWIDTH, e.g. 192x640, got {text!r}") from None
-    if round_size:
-        h, w = max(64, round(h / 64) * 64), max(64, round(w / 64) * 64)
-    return h, w
-
-
 # generate.PRESETS's keys, named here so that parsing does not import the renderer (a test keeps them equal)
 PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor", "randomized"]
 
@@ -73,6 +63,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    from ..data.convert import parse_size
     from ..data.synthetic.generate import PRESETS, generate_dataset, preset_config
 
     if args.workers < 1:
@@ -82,7 +73,7 @@ def run(args) -> int:
 
     changes = {}
     if args.size:
-        changes["height"], changes["width"] = parse_size(args.size, args.round_size)
+        changes["height"], changes["width"] = parse_size(args.size, 64 if args.round_size else 0, "--size")
     frames = args.frames
     if args.motion:
         changes["motion"] = args.motion

@@ -18,10 +18,14 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from ..training.config import load_config
+    from ..training.logs import quiet_lightning, stage_summary
 
     cfg = load_config(args.config, args.overrides)
     from ..training.run import train
 
+    quiet_lightning()
     out = train(cfg, resume=args.resume)
+    for line in stage_summary(out / "csv"):
+        print(line)
     print(f"run written to {out} (checkpoints/last.ckpt, checkpoints/best.ckpt, config.yaml, tb/, csv/)")
     return 0

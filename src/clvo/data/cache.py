@@ -1,7 +1,9 @@
-"""Decoded and resized frames, cached as one memory-mapped uint8 array per sequence.
+"""Frames as the models see them (``data.frames``), cached as one memory-mapped uint8 array per
+sequence.
 
-The cache file is keyed by the target size and by the image files' names, sizes and times, so
-a changed data set is decoded again; epochs after the first never decode a PNG.
+The cache file is keyed by the target size, by the image files' names, sizes and times, and by the
+frame path's version, so a changed data set (or a changed decoder) is decoded again; epochs after
+the first never decode a PNG.
 """
 
 import hashlib
@@ -10,46 +12,23 @@ from pathlib import Path
 
 import numpy as np
 
+FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every other reader of frames decodes them
+
 
 def cache_key(files: list[Path], height: int, width: int) -> str:
-    h = hashlib.sha1(f"{height}x{width}".encode())
+    h = hashlib.sha1(f"{height}x{width}|v{FRAME_PATH_VERSION}".encode())
     for f in files:
         st = f.stat()
         h.update(f"{f.resolve()}|{st.st_size}|{st.st_mtime_ns}".encode())
     return h.hexdigest()[:16]
 
 
-def decode(path: Path) -> np.ndarray:
-    """(H, W, 3) uint8 BGR; a file that does not decode (empty, truncated) is a FormatError naming it."""
-    import cv2
-
-    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if img is None:
-        from ..io import FormatError
-
-        raise FormatError(path, None, "cannot be decoded as an image (empty, truncated or not an image); replace or remove it")
-    return img
-
-
-def load_frame(path: Path, height: int, width: int) -> np.ndarray:
-    """One image as (H, W, 3) uint8 RGB at the model's size (grey images repeated to 3 channels)."""
-    return model_input(decode(path), height, width)
-
-
-def model_input(img: np.ndarray, height: int, width: int) -> np.ndarray:
-    """A decoded BGR (or grey) image as the models see it: (H, W, 3) uint8 RGB, area-resampled."""
-    import cv2
-
-    if img.ndim == 2:
-        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
-    if img.shape[:2] != (height, width):
-        img = cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
-    return img[..., ::-1]
-
-
 def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | Path, name: str, progress: bool = True) -> np.ndarray:
     """(N, H, W, 3) uint8 memory map of the frames, built on first use."""
     from tqdm import tqdm
+
+    from .frames import model_input
+    from .recording import read_image
 
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
@@ -60,7 +39,7 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
         try:
             size = None
             for i, f in enumerate(tqdm(files, desc=f"caching {name}", unit="frame", disable=not progress, mininterval=1.0)):
-                img = decode(f)
+                img = read_image(f)
                 if size is None:
                     size = img.shape[:2]
                 elif img.shape[:2] != size:

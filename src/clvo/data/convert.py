@@ -14,13 +14,17 @@ from ..io import FormatError, write_kitti_poses, write_kitti_times
 from .recording import Camera, Recording
 
 
-def parse_size(text: str) -> tuple[int, int]:
+def parse_size(text: str, round_to: int = 0, option: str = "size") -> tuple[int, int]:
+    """``HEIGHTxWIDTH`` as two ints, at least 8x8, rounded to multiples of ``round_to`` where it is given;
+    messages name ``option``."""
     try:
         h, w = (int(x) for x in text.lower().split("x"))
     except ValueError:
-        raise ValueError(f"size must be HEIGHTxWIDTH, e.g. 376x1241, got {text!r}") from None
+        raise ValueError(f"{option} must be HEIGHTxWIDTH, e.g. 192x640, got {text!r}") from None
+    if round_to:
+        h, w = max(round_to, round(h / round_to) * round_to), max(round_to, round(w / round_to) * round_to)
     if h < 8 or w < 8:
-        raise ValueError(f"size must be at least 8x8, got {text!r}")
+        raise ValueError(f"{option} must be at least 8x8, got {text!r}")
     return h, w
 
 

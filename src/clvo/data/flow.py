@@ -137,8 +137,10 @@ def _cached(key: Path) -> FlowPairSet:
 
 
 def _fill(root: Path, items, height: int, width: int, images, flow, valid, progress: bool) -> None:
-    import cv2
     from tqdm import tqdm
+
+    from .frames import rgb
+    from .recording import read_image
 
     for i, (name, k) in enumerate(tqdm(items, desc="flow pairs", unit="pair", disable=not progress, mininterval=1.0)):
         d = root / "sequences" / name
@@ -149,10 +151,7 @@ def _fill(root: Path, items, height: int, width: int, images, flow, valid, progr
         flow[i], valid[i] = downsample_flow(f, v, factor)
         for j in (0, 1):
             p = d / "image_2" / f"{k + j:06d}.png"
-            img = cv2.imread(str(p), cv2.IMREAD_COLOR)
-            if img is None:
-                raise ValueError(f"{p}: missing or unreadable image")
-            images[i, j] = downsample_image(img[..., ::-1], factor)
+            images[i, j] = downsample_image(rgb(read_image(p)), factor)
 
 
 class ConcatRows:

@@ -41,6 +41,11 @@ def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label:
     return top_view(f"Sequence {name}: top view", gt[:, [0, 2], 3], est[:, [0, 2], 3], path, ("-", "k", "ground truth"), label)
 
 
+def has_segments(result: dict) -> bool:
+    """Whether any sequence is long enough for one KITTI segment (100 m at least)."""
+    return any(r["t_err_pct"] is not None for r in result["pooled"]["by_length"])
+
+
 def plot_errors_vs_length(result: dict, path: Path) -> Path:
     """Translation (%) and rotation (deg/100 m) errors per segment length, one line per sequence."""
     plt = _pyplot()
@@ -89,14 +94,27 @@ def plot_ate_cdf(errors: dict[str, np.ndarray], path: Path) -> Path:
     return path
 
 
+PLOT_NAMES = ("trajectory_*.png", "errors_vs_length.png", "ate_cdf.png")
+
+
+def remove_plots(out_dir: str | Path) -> list[Path]:
+    """Removes the plots an earlier run left in ``out_dir``, so that a folder never shows two runs."""
+    old = [p for pattern in PLOT_NAMES for p in Path(out_dir).glob(pattern)]
+    for p in old:
+        p.unlink()
+    return old
+
+
 def write_plots(result: dict, arrays: dict, out_dir: str | Path) -> list[Path]:
-    """The plots of this run; an earlier run's plots in the folder (``trajectory_NN.png`` of other
-    sequences) are removed so that the folder shows one run."""
+    """The plots of this run, after removing an earlier run's. The errors against path length only
+    where a sequence has a segment of 100 m (KITTI's shortest): short recordings have none."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for old in out.glob("trajectory_*.png"):
-        old.unlink()
+    remove_plots(out)
     paths = [plot_top_view(n, a["gt"], a["est"], out / f"trajectory_{n}.png") for n, a in arrays.items()]
-    paths.append(plot_errors_vs_length(result, out / "errors_vs_length.png"))
+    if has_segments(result):
+        paths.append(plot_errors_vs_length(result, out / "errors_vs_length.png"))
+    else:
+        print("no sequence has a 100 m segment: no errors_vs_length.png (segment errors need 100 m of path at least)")
     paths.append(plot_ate_cdf({n: a["ate_errors"] for n, a in arrays.items()}, out / "ate_cdf.png"))
     return paths

@@ -1,6 +1,6 @@
 """Rigid transforms in torch: pose 6-vectors <-> 4x4 matrices and their compositions.
 
-A pose 6-vector is [tx, ty, tz, rx, ry, rz] (DESIGN.md): translation, then rotation as Z-Y-X Euler
+A pose 6-vector is [tx, ty, tz, rx, ry, rz] (docs/design.md): translation, then rotation as Z-Y-X Euler
 angles (``rotation="euler"``) or as a rotation vector (``rotation="axis_angle"``).
 """
 

@@ -1,6 +1,6 @@
 """Rotations in torch: Z-Y-X Euler angles and axis-angle, both ways.
 
-Conventions (DESIGN.md): R = Rz(rz) @ Ry(ry) @ Rx(rx). The inverse maps are written so that
+Conventions (docs/design.md): R = Rz(rz) @ Ry(ry) @ Rx(rx). The inverse maps are written so that
 their gradients stay finite everywhere, including zero rotation, gimbal lock and 180 degrees,
 and so that float32 keeps full relative accuracy at the 1e-4..1e-3 rad angles of per-frame motion
 (series expansions below 1e-2 rad, half-angle forms above: no ``1 - cos`` cancellation).

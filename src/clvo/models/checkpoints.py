@@ -109,9 +109,20 @@ def load_flownet2(path_or_state):
     Its forward takes NVIDIA's layout (B, 3, 2, H, W) in 0..255 and returns the flow (B, 2, H, W)
     in pixels.
     """
+    from ..io import FormatError
+
     obj = _checkpoint_object(path_or_state)
     state = read_state_dict(obj)
-    cls = flownet2_class(state)
+    try:
+        cls = flownet2_class(state)
+    except ValueError as exc:
+        if not isinstance(path_or_state, (str, Path)):
+            raise
+        clvo = obj.get("clvo") if isinstance(obj, dict) else None
+        if isinstance(clvo, dict) and "config" in clvo:
+            raise FormatError(path_or_state, None, "is a clvo VO checkpoint (clvo train, clvo adapt), which clvo infer, eval and "
+                              "adapt read; this wants FlowNet2 weights (NVIDIA's, or clvo pretrain-flow's)") from None
+        raise FormatError(path_or_state, None, str(exc)) from None
     model = cls(**flownet2_geometry(state, flownet2_meta(obj)))
     _load_strict(model, {k: v.float() for k, v in state.items()}, f"{cls.__name__} checkpoint")
     return model.eval()

@@ -1,6 +1,6 @@
 """FlowNet2's three CUDA operations, in pure PyTorch: correlation, warping and channel norm.
 
-Semantics follow NVIDIA's kernels (see ``../shared/reference/flownet2/README.md``):
+Semantics follow NVIDIA's kernels (docs/design.md, FlowNet2 compatibility):
 correlation with zero padding, kernel 1, displacements -d..d in steps of ``stride2``, the mean
 over feature channels, channel index (dy/s + r) * (2r + 1) + (dx/s + r); backward warping by
 bilinear sampling with border replication (= ``grid_sample(border, align_corners=True)``); and

@@ -115,7 +115,7 @@ def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN
     if config.motion in ("car-jitter", "walk-jitter"):
         return jitter_path(n_frames, seed=seed, base=config.motion.split("-")[0])
     if config.motion.startswith("replay:"):
-        poses = read_kitti_poses(config.motion.split(":", 1)[1]).poses
+        poses = read_replay_poses(config.motion.split(":", 1)[1])
         return replay_path(poses[:n_frames] if n_frames else poses, **height)
     raise ValueError(f"motion must be car, walk, car-jitter, walk-jitter or replay:PATH, got {config.motion!r}")
 
@@ -279,9 +279,24 @@ def check_config(config: SynthConfig) -> None:
     if config.motion_blur is not None and not 0.0 <= config.motion_blur <= 1.0:
         raise ValueError(f"--motion-blur is the fraction of the frame interval the shutter is open, between 0 and 1, got {config.motion_blur}")
     if replay:
-        read_kitti_poses(config.motion.split(":", 1)[1])
+        read_replay_poses(config.motion.split(":", 1)[1])
     if config.textures:
         texture_files(config.textures)
+
+
+def read_replay_poses(path: str) -> np.ndarray:
+    """The camera-to-world poses a replay follows: a KITTI pose file, whose world has y down, as the
+    street is laid. Other formats are named as such, since their worlds need not."""
+    from ...io import FormatError
+
+    try:
+        return read_kitti_poses(path).poses
+    except FormatError as e:
+        if "TUM" not in e.message:
+            raise
+        raise FormatError(e.path, e.line, "--motion replay: follows a KITTI pose file (12 numbers a line, camera-to-world "
+                          "with y down, as KITTI's poses/NN.txt); this line has 8, as a TUM file (t x y z qx qy qz qw) "
+                          "has, whose world need not have y down") from None
 
 
 def texture_files(folder: str) -> list[Path]:
