@@ -122,8 +122,9 @@ def test_an_interrupted_run_resumes(reproduced, capsys):
 
 
 def test_a_run_held_by_another_process_is_refused(reproduced, capsys):
+    from clvo.experiments.execute import run_lock
     from clvo.experiments.plan import load_plan
-    from clvo.experiments.runs import plan_runs, run_lock
+    from clvo.experiments.runs import plan_runs
 
     plan, out, _ = reproduced
     run = next(r for r in plan_runs(load_plan(plan), out) if r.key == "viso2-m-like/seed0")
@@ -257,8 +258,9 @@ def test_the_shipped_plans_load():
 def test_mean_motion_row_moves_every_frame_by_the_training_frames_mean_step(tmp_path):
     """Training streets at 1 m and 3 m a frame (9 steps each, straight ahead): every test frame
     moves 2 m forward; validation tails (val_from_train) are left out of the mean."""
+    from clvo.experiments.execute import execute
     from clvo.experiments.plan import Method, Plan, PlanData
-    from clvo.experiments.runs import Run, execute
+    from clvo.experiments.runs import Run
     from clvo.io import read_kitti_poses, write_kitti_poses
 
     root = tmp_path / "root"

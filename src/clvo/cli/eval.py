@@ -27,7 +27,7 @@ def run(args) -> int:
     from ..evaluation.plots import remove_plots, write_plots
     from ..evaluation.report import evaluate_sequences, format_table, write_report
     from ..evaluation.sequences import load_pair
-    from ..experiments.runs import predict_sequences
+    from ..training.predict import predict_sequences
 
     out = Path(args.out)
     files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir, progress=not args.no_progress)

@@ -87,8 +87,9 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..experiments.build import build
+    from ..experiments.execute import RunningElsewhere, execute
     from ..experiments.plan import load_plan
-    from ..experiments.runs import RunningElsewhere, execute, plan_runs
+    from ..experiments.runs import plan_runs
     from ..training.logs import quiet_lightning
 
     t0 = time.time()

@@ -1,5 +1,8 @@
 """Whole-sequence inference: relative poses in chunks that carry the LSTM state, then the
-trajectory (paper Eq. 1)."""
+trajectory (paper Eq. 1), and a checkpoint's trajectory files of whole sequences (clvo eval,
+clvo reproduce)."""
+
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -27,3 +30,22 @@ def predict_relative(model, frames: np.ndarray, normalizer, chunk: int = 32, pro
 def trajectory_from_relative(rel: np.ndarray) -> np.ndarray:
     """(N-1, 6) relative pose vectors -> (N, 4, 4) camera-to-world poses, frame 0 at the identity."""
     return compose_trajectory(pose_to_matrix(torch.from_numpy(np.asarray(rel, np.float64)))).numpy()
+
+
+def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, camera: str = "auto", cache_dir: str | None = None,
+                      progress: bool = False) -> dict[str, Path]:
+    """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``; decoded
+    frames are cached where the run cached its training frames unless ``cache_dir`` says."""
+    from ..data.cache import cached_frames
+    from ..data.kitti import find_sequence
+    from ..io import write_kitti_poses
+    from .checkpoint import load_trained
+
+    model, norm, cfg = load_trained(checkpoint)
+    H, W = cfg["model"]["height"], cfg["model"]["width"]
+    files = {}
+    for name in names:
+        seq = find_sequence(root, name, camera, need_poses=False)
+        frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
+        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
+    return files
