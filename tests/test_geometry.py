@@ -218,3 +218,26 @@ def test_float32_works_and_keeps_dtype():
     assert out.dtype == torch.float32 and out.shape == (2, 5, 6)
     ref = windowed_composite_poses(p.double(), 2)
     torch.testing.assert_close(out.double(), ref, atol=1e-5, rtol=0)
+
+
+def test_numpy_rotations_agree_with_the_torch_ones_and_unwrap_a_full_turn():
+    """geometry.np_se3 (numpy, for readers, baselines, renderer and figures) against geometry.so3
+    (torch, for the models), and the camera's yaw/pitch/roll read back from matrices built by hand."""
+    import numpy as np
+
+    from clvo.geometry import np_se3
+
+    r = np.random.default_rng(0).normal(0.0, 1.0, (50, 3))
+    R = np_se3.rotvec_to_matrix(r)
+    assert np.allclose(R, axis_angle_to_matrix(torch.from_numpy(r)).numpy(), atol=1e-12)
+    assert np.allclose(np_se3.rotvec_to_matrix(np_se3.matrix_to_rotvec(R)), R, atol=1e-12)
+    v = np.array([0.3, -1.2, 2.0])
+    assert np.allclose(np_se3.skew(v) @ np.array([1.0, 2.0, 3.0]), np.cross(v, [1.0, 2.0, 3.0]))
+
+    yaw = np.linspace(0.0, 2.5 * np.pi, 200)  # past 180 and 360 degrees
+    pitch, roll = 0.1 * np.sin(yaw), -0.05 * np.cos(yaw)
+    built = np.stack([rot_y(a).numpy() @ rot_x(b).numpy() @ rot_z(c).numpy() for a, b, c in zip(yaw, pitch, roll)])
+    assert np.allclose(np_se3.rot_y(yaw), np.stack([rot_y(a).numpy() for a in yaw]), atol=1e-12)
+    assert np.allclose(np_se3.yaw_pitch_roll(built), np.stack([yaw, pitch, roll], 1), atol=1e-9)
+    assert np.allclose(np_se3.euler_matrix("xz", np.stack([pitch, roll], 1)),
+                       np.stack([rot_z(c).numpy() @ rot_x(b).numpy() for b, c in zip(pitch, roll)]), atol=1e-12)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix, skew
 from .features import detect_spread, track
 
 
@@ -191,9 +192,9 @@ class MonoVO:
         if _angle_deg(t.ravel(), ahead) < cfg.prior_turn_deg:
             return n_inl, R, t, mask, False
         R2, t2 = refine_motion(p0, p1, self.K, np.eye(3), ahead, cfg.ransac_threshold_px)
-        E2 = _skew(t2) @ R2
+        E2 = skew(t2) @ R2
         inl2 = sampson_px(p0, p1, self.K, E2) < cfg.ransac_threshold_px
-        n1 = int((sampson_px(p0, p1, self.K, _skew(t) @ R) < cfg.ransac_threshold_px).sum())
+        n1 = int((sampson_px(p0, p1, self.K, skew(t) @ R) < cfg.ransac_threshold_px).sum())
         if inl2.sum() < cfg.prior_support * n1:
             return n_inl, R, t, mask, False
         n2, R2, t2, mask2 = cv2.recoverPose(E2, p0, p1, self.K, mask=inl2.astype(np.uint8))
@@ -298,20 +299,14 @@ def refine_motion(p0, p1, K, R0, t0, threshold_px: float, iters: int = 20):
     """The relative motion (R, unit t; x1 = R x0 + t) nearest ``(R0, t0)`` that minimises the robust (Cauchy)
     Sampson error of the tracks: a local refinement, so it stays in the basin of the motion it starts from."""
     from scipy.optimize import least_squares
-    from scipy.spatial.transform import Rotation
 
     def residual(x):
         t = x[3:] / (np.linalg.norm(x[3:]) + 1e-12)
-        return sampson_px(p0, p1, K, _skew(t) @ Rotation.from_rotvec(x[:3]).as_matrix())
+        return sampson_px(p0, p1, K, skew(t) @ rotvec_to_matrix(x[:3]))
 
-    x0 = np.concatenate([Rotation.from_matrix(R0).as_rotvec(), t0])
+    x0 = np.concatenate([matrix_to_rotvec(R0), t0])
     x = least_squares(residual, x0, loss="cauchy", f_scale=threshold_px, max_nfev=iters * 8).x
-    return Rotation.from_rotvec(x[:3]).as_matrix(), x[3:] / np.linalg.norm(x[3:])
-
-
-def _skew(t: np.ndarray) -> np.ndarray:
-    t = np.ravel(t)
-    return np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+    return rotvec_to_matrix(x[:3]), x[3:] / np.linalg.norm(x[3:])
 
 
 def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:

@@ -1,7 +1,8 @@
 """Poses at arbitrary times from a sampled trajectory: linear in translation, slerp in rotation."""
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix
 
 
 def interpolate_poses(stamps: np.ndarray, poses: np.ndarray, queries: np.ndarray, max_gap: float | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -26,8 +27,8 @@ def interpolate_poses(stamps: np.ndarray, poses: np.ndarray, queries: np.ndarray
     u = np.where(dt > 0, (queries - stamps[lo]) / np.where(dt > 0, dt, 1.0), 0.0)
     u = np.clip(u, 0.0, 1.0)[keep]
     a, b = poses[lo[keep]], poses[hi[keep]]
-    delta = Rotation.from_matrix(np.swapaxes(a[:, :3, :3], 1, 2) @ b[:, :3, :3]).as_rotvec()
-    R = a[:, :3, :3] @ Rotation.from_rotvec(delta * u[:, None]).as_matrix()
+    delta = matrix_to_rotvec(np.swapaxes(a[:, :3, :3], 1, 2) @ b[:, :3, :3])
+    R = a[:, :3, :3] @ rotvec_to_matrix(delta * u[:, None])
     t = a[:, :3, 3] + u[:, None] * (b[:, :3, 3] - a[:, :3, 3])
     block = np.zeros((len(u), 4, 4))
     block[:, :3, :3], block[:, :3, 3], block[:, 3, 3] = R, t, 1.0

@@ -1,4 +1,5 @@
-"""PNG plots of a metrics run: top views, errors against segment length (paper Fig. 6), ATE CDF."""
+"""PNG plots of a metrics run (top views, errors against segment length as paper Fig. 6, ATE CDF)
+and the panels that the report's figures (``experiments.figures``) draw with them."""
 
 from pathlib import Path
 
@@ -7,7 +8,8 @@ import numpy as np
 from .absolute import cdf
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib's pyplot on the Agg backend: files only, no display needed."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -16,24 +18,46 @@ def _pyplot():
     return plt
 
 
-def top_view(title: str, ref: np.ndarray, est: np.ndarray, path: Path, ref_style: tuple[str, str, str], label: str, axes=("x (m)", "z (m)")) -> Path:
-    """An equal-axes top view of (N, 2) ``est`` over (M, 2) ``ref``; ``ref_style`` = (format, colour, label)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 6))
-    fmt, colour, ref_label = ref_style
-    ax.plot(ref[:, 0], ref[:, 1], fmt, color=colour, lw=1.5, ms=3, label=ref_label)
-    ax.plot(est[:, 0], est[:, 1], "-", color="tab:red", lw=1.2, label=label)
-    ax.plot(ref[0, 0], ref[0, 1], "ks", ms=6, label="start")
-    ax.set_xlabel(axes[0])
-    ax.set_ylabel(axes[1])
-    ax.set_title(title)
+def save(fig, path: Path, dpi: int = 110) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path
+
+
+def draw_top_view(ax, ref: np.ndarray | None, tracks, ref_style=("-", "k", "ground truth"), axes=("x (m)", "z (m)")) -> None:
+    """An equal-axes top view on ``ax``: the (M, 2) reference with its start marked (``ref_style`` =
+    format, colour, label), then each ``(label, (N, 2) points, colour)`` of ``tracks``."""
+    if ref is not None:
+        fmt, colour, label = ref_style
+        ax.plot(ref[:, 0], ref[:, 1], fmt, color=colour, lw=2.0, ms=3, label=label)
+        ax.plot(ref[0, 0], ref[0, 1], "ks", ms=6, label="start")
+    for label, xy, colour in tracks:
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, lw=1.2, label=label)
+    ax.set(xlabel=axes[0], ylabel=axes[1])
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
+
+
+def draw_ate_cdf(ax, errors: dict[str, np.ndarray], colours: dict[str, str] | None = None) -> None:
+    """The cumulative distribution of each named set of per-frame position errors (paper Fig. 8c)."""
+    for name, e in errors.items():
+        x, y = cdf(e)
+        ax.plot(x, y * 100, "-", color=(colours or {}).get(name), label=name)
+    ax.set(xlabel="absolute position error (m)", ylabel="frames (%)")
+    ax.set_ylim(0, 100)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+
+
+def top_view(title: str, ref: np.ndarray, est: np.ndarray, path: Path, ref_style: tuple[str, str, str], label: str, axes=("x (m)", "z (m)")) -> Path:
+    """An equal-axes top view of (N, 2) ``est`` over (M, 2) ``ref``; ``ref_style`` = (format, colour, label)."""
+    fig, ax = pyplot().subplots(figsize=(6, 6))
+    draw_top_view(ax, ref, [(label, est, "tab:red")], ref_style, axes)
+    ax.set_title(title)
     ax.legend(loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_top_view(name: str, gt: np.ndarray, est: np.ndarray, path: Path, label: str = "estimate") -> Path:
@@ -48,8 +72,7 @@ def has_segments(result: dict) -> bool:
 
 def plot_errors_vs_length(result: dict, path: Path) -> Path:
     """Translation (%) and rotation (deg/100 m) errors per segment length, one line per sequence."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = pyplot().subplots(1, 2, figsize=(11, 4.2))
     series = [(n, s["by_length"]) for n, s in result["sequences"].items()]
     series.append(("pooled", result["pooled"]["by_length"]))
     for name, rows in series:
@@ -68,30 +91,15 @@ def plot_errors_vs_length(result: dict, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[1].legend(loc="best", fontsize=8)
     fig.suptitle("KITTI segment errors against path length")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def plot_ate_cdf(errors: dict[str, np.ndarray], path: Path) -> Path:
     """Cumulative distribution of per-frame absolute position errors (paper Fig. 8c)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for name, e in errors.items():
-        x, y = cdf(e)
-        ax.plot(x, y * 100, label=name)
-    ax.set_xlabel("absolute position error (m)")
-    ax.set_ylabel("frames (%)")
-    ax.set_ylim(0, 100)
-    ax.set_xlim(left=0)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower right")
+    fig, ax = pyplot().subplots(figsize=(6, 4.2))
+    draw_ate_cdf(ax, errors)
     ax.set_title("CDF of absolute trajectory error")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 PLOT_NAMES = ("trajectory_*.png", "errors_vs_length.png", "ate_cdf.png")

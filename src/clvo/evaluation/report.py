@@ -164,12 +164,15 @@ def format_table(result: dict) -> str:
     return "\n".join(lines + notes)
 
 
+def markdown_table(head: list[str], rows: list[list[str]]) -> list[str]:
+    """The lines of a Markdown table (``metrics.md``, ``clvo reproduce``'s ``report.md``)."""
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+
+
 def markdown(result: dict) -> str:
     rows = table_rows(result)
     md = [f"# Trajectory metrics ({result['protocol']} protocol, alignment {result['alignment']}, {result['precision']})", ""]
-    md.append("| " + " | ".join(rows[0]) + " |")
-    md.append("|" + "---|" * len(rows[0]))
-    md += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    md += markdown_table(rows[0], rows[1:])
     md.append("")
     md.append("t_err and r_err: KITTI segments of 100..800 m starting every 10th frame. ATE: RMSE of positions after the "
               "alignment above. RPE: over consecutive frames (RMSE; a mean in the kitti-odom-eval protocol, as that tool reports).")

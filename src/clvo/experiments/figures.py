@@ -9,18 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from ..evaluation.kitti_devkit import errors_by_length, errors_by_speed
+from ..evaluation.plots import draw_ate_cdf, draw_top_view, pyplot, save
 
 DEG = 180.0 / np.pi
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
 
 TAB10 = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
 # matplotlib's tab20 pairs, dark then light, for plans with more than ten rows
@@ -36,7 +27,7 @@ def colours(names: list[str]) -> dict[str, str]:
 
 def _top_view_grid(sequences: list[str], draw, title: str, path: Path) -> Path:
     """One equal-axes panel per sequence, three to a row; ``draw(ax, name)`` fills a panel."""
-    plt = _pyplot()
+    plt = pyplot()
     n = len(sequences)
     cols = min(n, 3)
     rows = -(-n // cols)
@@ -44,16 +35,11 @@ def _top_view_grid(sequences: list[str], draw, title: str, path: Path) -> Path:
     for ax, name in zip(axes.flat, sequences):
         draw(ax, name)
         ax.set_title(f"sequence {name}")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     axes.flat[0].legend(loc="best", fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=90)
 
 
 def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict[str, str]) -> Path | None:
@@ -64,14 +50,9 @@ def trajectories(arrays: dict, sequences: list[str], path: Path, col: dict[str, 
         return None
 
     def draw(ax, name):
-        gt = next(arrays[m]["tracks"][name][0] for m in methods if name in arrays[m]["tracks"])
-        ax.plot(gt[:, 0, 3], gt[:, 2, 3], "k-", lw=2.0, label="ground truth")
-        ax.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6)
-        for m in methods:
-            if name in arrays[m]["tracks"]:
-                est = arrays[m]["tracks"][name][1]
-                ax.plot(est[:, 0, 3], est[:, 2, 3], "-", color=col[m], lw=1.2, label=m)
-        ax.set(xlabel="x (m)", ylabel="z (m)")
+        have = [m for m in methods if name in arrays[m]["tracks"]]
+        gt = arrays[have[0]]["tracks"][name][0]
+        draw_top_view(ax, gt[:, [0, 2], 3], [(m, arrays[m]["tracks"][name][1][:, [0, 2], 3], col[m]) for m in have])
 
     return _top_view_grid(sequences, draw, "Top views of the test sequences (first finished seed of each method)", path)
 
@@ -82,7 +63,7 @@ def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict[str, str]) ->
     methods = [m for m, a in arrays.items() if a["segments"] is not None and len(a["segments"])]
     if not methods:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     for m in methods:
         seg = arrays[m]["segments"]
@@ -102,10 +83,7 @@ def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict[str, str]) ->
             ax.grid(alpha=0.3)
     axes[0, 1].legend(loc="best", fontsize=8)
     fig.suptitle("KITTI segment errors against path length and speed (test sequences, all seeds)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=90)
 
 
 def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[str, str]) -> Path | None:
@@ -115,7 +93,7 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[
     rows = [(m, labels[m]) for m in labels if arrays.get(m, {}).get("curves")]
     if not rows:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for m, label in rows:
         curves = [c for c in arrays[m]["curves"].values() if c]
@@ -137,10 +115,7 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     fig.suptitle("Curriculum ablation on the validation data (dotted: stage switches)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=90)
 
 
 def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | None:
@@ -149,7 +124,7 @@ def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | 
     points = sorted(p for p in points if p[1] is not None and p[2] is not None)
     if len(points) < 2:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     a, t, r = (np.array(x, dtype=float) for x in zip(*points))
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(a, t / t.max(), "-o", color="tab:red", label="translation error")
@@ -160,35 +135,26 @@ def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | 
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
     ax.set_title("First-stage errors against alpha")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=90)
 
 
 def pose_components(arrays: dict, sequence: str, path: Path, col: dict[str, str]) -> Path | None:
     """Fig. 8: for one test sequence, (a) the top view, (b) x, y, z, roll, pitch and yaw against
     frame, and (c) the CDF of the absolute position error, every method's first finished seed
     against ground truth. Angles are the camera's: yaw about y (down), pitch about x, roll about z."""
-    from scipy.spatial.transform import Rotation
-
-    from ..evaluation.absolute import cdf
+    from ..geometry.np_se3 import yaw_pitch_roll
 
     methods = [m for m, a in arrays.items() if sequence in a["tracks"]]
     if not methods:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     gt = arrays[methods[0]]["tracks"][sequence][0]
     tracks = [("ground truth", gt, "k")] + [(m, arrays[m]["tracks"][sequence][1], col[m]) for m in methods]
     fig = plt.figure(figsize=(15, 7.5))
     grid = fig.add_gridspec(3, 4)
     top = fig.add_subplot(grid[:, 0])
-    for label, T, c in tracks:
-        top.plot(T[:, 0, 3], T[:, 2, 3], "-", color=c, lw=2.0 if c == "k" else 1.2, label=label)
-    top.plot(gt[0, 0, 3], gt[0, 2, 3], "ks", ms=6)
-    top.set(title="(a) top view", xlabel="x (m)", ylabel="z (m)")
-    top.set_aspect("equal", adjustable="datalim")
-    top.grid(alpha=0.3)
+    draw_top_view(top, gt[:, [0, 2], 3], [(label, T[:, [0, 2], 3], c) for label, T, c in tracks[1:]])
+    top.set_title("(a) top view")
     top.legend(loc="best", fontsize=8)
     names = ["x (m)", "y (m)", "z (m)", "roll (deg)", "pitch (deg)", "yaw (deg)"]
     for k, name in enumerate(names):
@@ -197,7 +163,7 @@ def pose_components(arrays: dict, sequence: str, path: Path, col: dict[str, str]
             if k < 3:
                 v = T[:, k, 3]
             else:
-                yaw, pitch, roll = np.unwrap(Rotation.from_matrix(T[:, :3, :3]).as_euler("YXZ"), axis=0).T * DEG
+                yaw, pitch, roll = yaw_pitch_roll(T[:, :3, :3]).T * DEG
                 v = (roll, pitch, yaw)[k - 3]
             ax.plot(v, "-", color=c, lw=1.6 if c == "k" else 1.0)
         ax.set_ylabel(name)
@@ -207,18 +173,9 @@ def pose_components(arrays: dict, sequence: str, path: Path, col: dict[str, str]
         if k == 0:
             ax.set_title("(b) pose components")
     ax = fig.add_subplot(grid[:, 3])
-    for m in methods:
-        e = arrays[m]["ate_errors"].get(sequence)
-        if e is not None:
-            x, y = cdf(e)
-            ax.plot(x, 100 * y, "-", color=col[m], label=m)
-    ax.set(title="(c) CDF of the absolute error", xlabel="position error (m)", ylabel="frames (%)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    draw_ate_cdf(ax, {m: arrays[m]["ate_errors"][sequence] for m in methods if sequence in arrays[m]["ate_errors"]}, col)
+    ax.set_title("(c) CDF of the absolute error")
+    return save(fig, path, dpi=90)
 
 
 def over_gps(arrays: dict, sequences: list[str], path: Path, col: dict[str, str]) -> Path | None:
@@ -230,13 +187,8 @@ def over_gps(arrays: dict, sequences: list[str], path: Path, col: dict[str, str]
 
     def draw(ax, name):
         have = [m for m in methods if name in arrays[m]["gps_tracks"]]
-        if have:
-            gps = arrays[have[0]]["gps_tracks"][name][0]
-            ax.plot(gps[:, 0], gps[:, 1], ".", color="0.35", ms=3, label="GPS (at the frame times)")
-            ax.plot(gps[0, 0], gps[0, 1], "ks", ms=6)
-        for m in have:
-            est = arrays[m]["gps_tracks"][name][1]
-            ax.plot(est[:, 0], est[:, 1], "-", color=col[m], lw=1.2, label=m)
-        ax.set(xlabel="east (m)", ylabel="north (m)")
+        gps = arrays[have[0]]["gps_tracks"][name][0][:, :2] if have else None
+        draw_top_view(ax, gps, [(m, arrays[m]["gps_tracks"][name][1][:, :2], col[m]) for m in have],
+                      (".", "0.35", "GPS (at the frame times)"), ("east (m)", "north (m)"))
 
     return _top_view_grid(sequences, draw, "Estimates aligned onto GPS (compared with GPS, not ground truth)", path)

@@ -6,6 +6,8 @@ import base64
 import html
 from pathlib import Path
 
+from ..evaluation.report import markdown_table
+
 # The paper's Table I (KITTI, trained on 00 01 02 08 09): t_err %, r_err deg/m. Shown only beside
 # the kitti plan, in columns labelled as the paper's.
 PAPER_TABLE_I = {
@@ -119,10 +121,6 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
     return " ".join(p for p in parts if p)
 
 
-def _md_table(head, rows) -> list[str]:
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
-
-
 def _html_table(head, rows) -> str:
     th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
     trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
@@ -145,7 +143,7 @@ def write_report(blocks: list[tuple], out: Path, title: str) -> tuple[Path, Path
             md += [f"- {i}" for i in b[1]] + [""]
             body.append("<ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in b[1]) + "</ul>")
         elif kind == "table":
-            md += _md_table(b[1], b[2]) + [""]
+            md += markdown_table(b[1], b[2]) + [""]
             body.append(_html_table(b[1], b[2]))
         elif kind == "img":
             path, caption = Path(b[1]), b[2]

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
-from scipy.spatial.transform import Rotation
+
+from ...geometry.np_se3 import euler_matrix, rot_y
 
 CAR_CAMERA_HEIGHT = 1.65
 WALK_CAMERA_HEIGHT = 1.70
@@ -27,11 +28,6 @@ class CameraPath:
 
     def __len__(self) -> int:
         return len(self.poses)
-
-
-def _rot_y(yaw: np.ndarray) -> np.ndarray:
-    """Heading: rotation about the (downward) y axis; yaw 0 looks along +z."""
-    return Rotation.from_euler("y", np.asarray(yaw)[:, None]).as_matrix()
 
 
 def _smooth_noise(rng, n: int, sigma_frames: float, std: float) -> np.ndarray:
@@ -144,7 +140,7 @@ def car_path(n_frames: int, seed: int = 0, fps: float = 10.0, max_speed: float =
     pitch -= pitch[0]
     roll -= roll[0]
     bounce -= bounce[0]
-    R = _rot_y(yaw) @ Rotation.from_euler("xz", np.stack([pitch, roll], 1)).as_matrix()
+    R = rot_y(yaw) @ euler_matrix("xz", np.stack([pitch, roll], 1))
     poses = _assemble(np.stack([x, bounce, z], 1), R)
     centre, tangent = _centreline(xz, heading, np.full(len(s), camera_height), s, s_frames[-1])
     return CameraPath(poses, np.arange(n_frames) / fps, centre, tangent, "car")
@@ -181,7 +177,7 @@ def walk_path(n_frames: int, seed: int = 0, fps: float = 30.0, speed: float = 1.
     pitch -= pitch[0]
     roll -= roll[0]
     bob -= bob[0]
-    R = _rot_y(yaw) @ Rotation.from_euler("xz", np.stack([pitch, roll], 1)).as_matrix()
+    R = rot_y(yaw) @ euler_matrix("xz", np.stack([pitch, roll], 1))
     poses = _assemble(np.stack([x - x[0], bob, z - z[0]], 1), R)
     # Start at the origin: rotate the centreline with the initial yaw offset removed.
     xz_shift = xz - np.array([x[0], z[0]])
@@ -233,7 +229,7 @@ def jitter_path(n_frames: int, seed: int = 0, base: str = "car", rotation_deg: f
     if base == "walk":
         path.occluder = path.occluder[idx]
     scale = rng.uniform(0.0, 1.0, (n_frames, 1)) ** 2
-    rot = Rotation.from_euler("xyz", scale * rng.normal(0.0, np.radians(rotation_deg), (n_frames, 3))).as_matrix()
+    rot = euler_matrix("xyz", scale * rng.normal(0.0, np.radians(rotation_deg), (n_frames, 3)))
     rot[0] = np.eye(3)
     offset = scale * np.stack([rng.normal(0.0, lateral, n_frames), rng.normal(0.0, vertical, n_frames), np.zeros(n_frames)], 1)
     offset[0] = 0.0

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...geometry.np_se3 import rot_y
 from . import shading
 from .camera import Camera
 from .world import BLOB, CEILING, GROUND, SKY, World
@@ -29,13 +30,6 @@ class Hits:
     inv_norm: np.ndarray  # (H, W) 1 / |dirs|, the same for every pose
 
 
-def _rot_y(yaw):
-    c, s = np.cos(yaw), np.sin(yaw)
-    R = np.zeros(np.shape(yaw) + (3, 3))
-    R[..., 0, 0], R[..., 0, 2], R[..., 1, 1], R[..., 2, 0], R[..., 2, 2] = c, s, 1.0, -s, c
-    return R
-
-
 class Renderer:
     """Renders one world with one camera; ``cast`` finds the hits, ``shade`` colours them."""
 
@@ -46,7 +40,7 @@ class Renderer:
         self.inv_norm = (1.0 / np.linalg.norm(self.rays, axis=-1)).astype(np.float32)
         self.max_depth = max_depth
         self.cull = cull_distance
-        self.box_R = _rot_y(world.box_yaw)
+        self.box_R = rot_y(world.box_yaw)
         local = _CUBE[None] * world.box_half[:, None, :]
         self.box_corners = world.box_center[:, None, :] + np.einsum("bij,bkj->bki", self.box_R, local)
         self.box_radius = np.linalg.norm(world.box_half, axis=1)
