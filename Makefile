@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test bench demo clean
+.PHONY: install test test-quick bench demo clean
 
 install: $(STAMP)
 
@@ -13,8 +13,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# Two workers, one per core; the tests marked slow start first (tests/conftest.py).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist load --maxschedchunk 1
+
+# The same without the end-to-end tests marked slow (training to a bound, kills and resumes).
+test-quick: $(STAMP)
+	$(BIN)/python -m pytest -q -n 2 --dist load --maxschedchunk 1 -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_geometry.py

@@ -1,6 +1,15 @@
+import os
 from pathlib import Path
 
 import pytest
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # `make test` runs two workers on two cores: one thread each, also in the commands the tests
+    # start, since two processes of two threads on two cores lose far more to waiting than they gain.
+    os.environ["OMP_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = "1"
+    import torch
+
+    torch.set_num_threads(1)
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
@@ -11,3 +20,17 @@ def shared(*parts) -> Path:
     if not p.exists():
         pytest.skip(f"{p} is absent: the real KITTI/TUM/EuRoC data lives in ../shared/data beside the clone")
     return p
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``slow(seconds)`` start first, longest first, each followed by a quick one:
+    ``make test`` runs two workers (pytest-xdist, ``--maxschedchunk 1``) that each hold the test
+    they run and the next; a long test started last would run alone while the other core idles,
+    and two long ones queued on one worker would run one after the other."""
+    def seconds(item):
+        mark = item.get_closest_marker("slow")
+        return mark.args[0] if mark and mark.args else 0
+
+    slow = sorted((i for i in items if seconds(i)), key=lambda i: -seconds(i))
+    quick = [i for i in items if not seconds(i)]
+    items[:] = [i for pair in zip(slow, quick) for i in pair] + slow[len(quick):] + quick[len(slow):]

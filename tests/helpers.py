@@ -87,9 +87,10 @@ def tiny_budget(cache, *overrides: str) -> str:
 """
 
 
-def tiny_checkpoint(path, seed: int = 0, cache_dir: str = "runs/cache"):
+def tiny_checkpoint(path, *, cache_dir, seed: int = 0):
     """A tiny CL-VO checkpoint as ``clvo train`` writes its slim form (untrained weights: for tests
-    of the commands that read checkpoints, not of a model)."""
+    of the commands that read checkpoints, not of a model). ``cache_dir`` is the frame cache its
+    config names: a test's own folder, so that nothing is left in the clone."""
     import dataclasses
 
     import torch

@@ -96,6 +96,7 @@ def _exact_correspondences(seq, n_pairs: int, features: torch.Tensor) -> Corresp
     return Correspondences(features, t(p1s), t(p2s), t(ws), t(r1s), t(r2s), t(rws), 1.0)
 
 
+@pytest.mark.slow(18)
 def test_adaptation_on_exact_flow_recovers_the_metric_trajectory():
     """A pose head that starts out wrong (random weights) learns the rendered drive's motion,
     scale included, from flow and the camera height alone."""

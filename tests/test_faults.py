@@ -78,6 +78,7 @@ def checkpoints_load(run: Path) -> int:
     return n
 
 
+@pytest.mark.slow(80)
 def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
     """36 epochs; each attempt is killed after one to three checkpoint writes, so ten kills fit."""
     ref = start(["train", *overrides(data, tmp_path / "ref", epochs=12)])

@@ -248,6 +248,7 @@ def test_clvo_cascade_starts_from_a_tiny_prior(pretrained):
 PRIOR = ROOT / "weights" / "flownet2css_tiny_synth.pth.tar"
 
 
+@pytest.mark.slow(18)
 @pytest.mark.parametrize("motion, size", [("car", (64, 192)), ("walk", (64, 128))])
 def test_committed_prior_beats_farneback_on_pairs_it_never_saw(tmp_path, motion, size):
     """The committed tiny FlowNet2-CSS (weights/flownet2css_tiny_synth.md) on pairs rendered with

@@ -47,6 +47,7 @@ def final_state(out: Path) -> dict:
     return ckpt
 
 
+@pytest.mark.slow(30)
 def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     # 3 stages x 2 epochs: stage switches restore best weights; the learning rate decays and the
     # samples are augmented, so the scheduler's and the sampler's states must resume too.
@@ -147,6 +148,7 @@ def test_stage_switches_restore_stage_best_with_a_fresh_optimizer_and_checkpoint
     assert float(state["best_model_score"]) == pytest.approx(owner[-1]["monitored"][state["monitor"]], rel=1e-6)
 
 
+@pytest.mark.slow(15)
 def test_ddp_two_cpu_processes_disjoint_data_identical_weights(data, tmp_path):
     out = tmp_path / "ddp"
     ov = overrides(data, out, strategy="ddp", devices="2", audit="true", **{"curriculum.max_epochs": 1, "data.per_sequence": 6})
@@ -187,6 +189,7 @@ def devkit_t_err(gt_list, est_list):
     return mean_errors(SegmentErrors.concatenate([segment_errors(g, e) for g, e in zip(gt_list, est_list)]))[0] * 100
 
 
+@pytest.mark.slow(220)
 def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     """``clvo synth --preset demo``, then the demo plan's CL-VO row as one ``clvo train`` (tiny
     CL-VO, its cascade the committed flow prior, frozen; 3 epochs a GA-CL stage of 320
