@@ -28,7 +28,7 @@ def main() -> None:
     from clvo.adaptation.adapt import AdaptConfig, adapt_recording
     from clvo.cli.adapt import trajectory_scores
     from clvo.cli.main import main as clvo
-    from clvo.data.readers import read_kitti
+    from clvo.recordings.readers import read_kitti
     from clvo.training.predict import trajectory_from_relative
 
     data = Path(args.data)

@@ -19,12 +19,12 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
 from clvo.baselines import MonoVO, StereoVO  # noqa: E402
-from clvo.data.kitti import image_files  # noqa: E402
-from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
 from clvo.evaluation import ate  # noqa: E402
 from clvo.evaluation.kitti_devkit import SegmentErrors, mean_errors, segment_errors  # noqa: E402
 from clvo.evaluation.kitti_odom_eval import evaluate as odom_eval  # noqa: E402
 from clvo.io import read_kitti_calib, read_kitti_poses  # noqa: E402
+from clvo.recordings.recording import image_files  # noqa: E402
+from clvo.synth import SynthConfig, generate_dataset  # noqa: E402
 
 
 def main():

@@ -28,7 +28,7 @@ from clvo.training.flow_pretrain import stage_network, stage_outputs  # noqa: E4
 def rendered_pairs(n: int, height: int, width: int) -> np.ndarray:
     """(n, 2, H, W, 3) uint8 consecutive car frames from the synthetic world (real texture, so
     OpenCV's iterations behave as on data)."""
-    from clvo.data.synthetic import SynthConfig, render_sequence
+    from clvo.synth import SynthConfig, render_sequence
 
     _, frames = render_sequence(SynthConfig(sequences=["00"], frames=n + 1, height=height, width=width, seed=5))
     imgs = np.stack([f for f, _ in frames])

@@ -20,7 +20,7 @@ from _timing import print_table  # noqa: E402
 
 CHILD = r"""
 import json, sys, numpy as np
-from clvo.data.flow import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
+from clvo.training.flow_pairs import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
 root, cache, mode = sys.argv[1], sys.argv[2], sys.argv[3]
 names = sorted(p.name for p in __import__("pathlib").Path(root, "sequences").iterdir())
 half = len(names) // 2

@@ -15,12 +15,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
-from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
+from clvo.synth import SynthConfig, generate_dataset  # noqa: E402
 
 TARGET_PER_CORE = 25.0
 PEAK = """
 import json, resource, sys, tempfile
-from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.synth import SynthConfig, generate_dataset
 n = int(sys.argv[1])
 with tempfile.TemporaryDirectory() as d:
     generate_dataset(d, SynthConfig(sequences=["00"], frames=n, height=192, width=640), progress=False)
@@ -38,7 +38,7 @@ def fps(config: SynthConfig, workers: int) -> float:
 
 def render_only_fps(h: int, w: int, n: int = 100) -> float:
     """Rendering and photometric effects only: no PNG encoding, no file system."""
-    from clvo.data.synthetic.generate import SequenceRenderer, occluder_at
+    from clvo.synth.generate import SequenceRenderer, occluder_at
 
     seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=n, height=h, width=w), 0, n, Path("unused"))
     t0 = time.perf_counter()

@@ -16,13 +16,13 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
-from clvo.data.frames import load_frame  # noqa: E402
-from clvo.data.kitti import find_sequence  # noqa: E402
-from clvo.data.subtrajectories import Augment, SubTrajectories, crop_collate  # noqa: E402
-from clvo.data.synthetic import SynthConfig, generate_dataset  # noqa: E402
 from clvo.losses import bounded_pose_loss  # noqa: E402
 from clvo.models import build_model, model_config  # noqa: E402
+from clvo.recordings.frames import load_frame  # noqa: E402
+from clvo.recordings.readers.kitti import find_sequence  # noqa: E402
+from clvo.synth import SynthConfig, generate_dataset  # noqa: E402
 from clvo.training.data import fit_normalizer, load_sequences  # noqa: E402
+from clvo.training.subtrajectories import Augment, SubTrajectories, crop_collate  # noqa: E402
 
 
 def main():

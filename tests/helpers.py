@@ -95,9 +95,9 @@ def tiny_checkpoint(path, *, cache_dir, seed: int = 0):
 
     import torch
 
-    from clvo.data.subtrajectories import Normalizer
     from clvo.models import build_model, model_config
     from clvo.training.checkpoint import slim
+    from clvo.training.subtrajectories import Normalizer
 
     torch.manual_seed(seed)
     model = build_model(model_config("clvo", "tiny", freeze_flow=True))

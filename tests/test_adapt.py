@@ -71,7 +71,7 @@ def test_road_homography_fixes_the_metric_scale(pitch_deg):
 
 def _exact_correspondences(seq, n_pairs: int, features: torch.Tensor) -> Correspondences:
     """Correspondences from the renderer's exact flow (depth and poses) of the first pairs."""
-    from clvo.data.synthetic.generate import flow_to_next
+    from clvo.synth.generate import flow_to_next
 
     poses, cam = seq.path.poses, seq.camera
     H, W = cam.height, cam.width
@@ -102,8 +102,8 @@ def test_adaptation_on_exact_flow_recovers_the_metric_trajectory():
     scale included, from flow and the camera height alone."""
     from pathlib import Path
 
-    from clvo.data.synthetic.generate import SequenceRenderer, preset_config
     from clvo.models import build_model, model_config
+    from clvo.synth.generate import SequenceRenderer, preset_config
 
     cfg = preset_config("demo", ["00"], 120, height=64, width=192, seed=3)
     seq = SequenceRenderer(cfg, 0, 120, Path("unused"))

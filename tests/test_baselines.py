@@ -10,10 +10,10 @@ from scipy.spatial.transform import Rotation
 
 from clvo.baselines import MonoVO, StereoVO
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig
-from clvo.data.synthetic.generate import SequenceRenderer
 from clvo.evaluation import ate
 from clvo.io import read_kitti_poses
+from clvo.synth import SynthConfig
+from clvo.synth.generate import SequenceRenderer
 
 from .conftest import shared
 

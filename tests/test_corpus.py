@@ -13,8 +13,8 @@ from omegaconf import OmegaConf
 
 from clvo.cli.helpformat import no_default
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig, generate_dataset
 from clvo.models import build_model, model_config
+from clvo.synth import SynthConfig, generate_dataset
 from clvo.training.config import TrainConfig
 
 EYE = "1 0 0 0 0 1 0 0 0 0 1 0"

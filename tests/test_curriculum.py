@@ -115,14 +115,14 @@ def test_a_test_sequence_in_validation_is_refused():
 
 
 def test_validation_tails_are_never_trained_on():
-    from clvo.data.subtrajectories import SequenceData
     from clvo.training.data import split_tails
+    from clvo.training.subtrajectories import SequenceData
 
     n = 100
     frames = np.arange(n, dtype=np.uint8)[:, None, None, None] * np.ones((1, 2, 2, 3), np.uint8)
     poses = np.tile(np.eye(4), (n, 1, 1))
     poses[:, 2, 3] = np.arange(n)
-    from clvo.data.kitti import relative_targets
+    from clvo.training.subtrajectories import relative_targets
 
     heads, tails = split_tails([SequenceData("00", frames, relative_targets(poses), poses)], 0.1)
     h, t = heads[0], tails[0]

@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.synth import SynthConfig, generate_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
 

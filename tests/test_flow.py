@@ -12,13 +12,13 @@ import torch
 from scipy.spatial.transform import Rotation
 
 from clvo.cli.main import main
-from clvo.data.flow import FlowAugment, augment_pair, downsample_flow, load_flow_pairs, read_kitti_flow
-from clvo.data.synthetic import SynthConfig, generate_dataset
-from clvo.data.synthetic.generate import SequenceRenderer, flow_to_next
-from clvo.data.synthetic.motion import car_path, jitter_path
 from clvo.evaluation.flow import flow_errors, flow_to_color
 from clvo.losses.multiscale import SCALE_WEIGHTS, multiscale_epe_loss
 from clvo.models import FlowNet2CSS, load_flownet2, save_flownet2
+from clvo.synth import SynthConfig, generate_dataset
+from clvo.synth.generate import SequenceRenderer, flow_to_next
+from clvo.synth.motion import car_path, jitter_path
+from clvo.training.flow_pairs import FlowAugment, augment_pair, downsample_flow, load_flow_pairs, read_kitti_flow
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -92,7 +92,7 @@ def test_flow_pairs_are_written_to_and_read_from_their_cache_and_sets_are_not_co
     """Built straight into memory-mapped cache files (the first call as well as the second), no
     partial folder left; two sets read as one without copying (benchmarks/bench_flow_memory.py
     measures the memory), pair for pair equal to the in-memory arrays."""
-    from clvo.data.flow import FlowPairs, concat_pairs
+    from clvo.training.flow_pairs import FlowPairs, concat_pairs
 
     a = load_flow_pairs(flow_data, ["00"], 64, 192, tmp_path / "cache", progress=False)
     b = load_flow_pairs(flow_data, ["01"], 64, 192, tmp_path / "cache", progress=False)

@@ -13,9 +13,9 @@ import torch
 
 from clvo.cli.infer import frames_from
 from clvo.cli.main import build_parser
-from clvo.data.subtrajectories import Normalizer
-from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.synth import SynthConfig, generate_dataset
 from clvo.training.data import load_sequences
+from clvo.training.subtrajectories import Normalizer
 
 from .conftest import shared
 

@@ -8,9 +8,9 @@ import torch
 from omegaconf import OmegaConf
 
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig, generate_dataset
 from clvo.io import read_kitti_poses, read_tum
 from clvo.models import build_model, model_config
+from clvo.synth import SynthConfig, generate_dataset
 from clvo.training.config import TrainConfig
 
 

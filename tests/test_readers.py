@@ -11,11 +11,11 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from clvo.cli.main import main
-from clvo.data.convert import write_kitti_sequence
-from clvo.data.interpolate import interpolate_poses
-from clvo.data.readers import MocapColumns, read_euroc, read_image_folder, read_kitti, read_malaga, read_mocap, read_tum_rgbd, read_video
-from clvo.data.recording import Camera
 from clvo.io import FormatError, read_euroc_csv, read_kitti_poses, read_tum
+from clvo.recordings.convert import write_kitti_sequence
+from clvo.recordings.interpolate import interpolate_poses
+from clvo.recordings.readers import MocapColumns, read_euroc, read_image_folder, read_kitti, read_malaga, read_mocap, read_tum_rgbd, read_video
+from clvo.recordings.recording import Camera
 
 from .conftest import shared
 
@@ -329,7 +329,7 @@ def test_mocap_csv_with_named_columns_and_body_to_camera(tmp_path):
 
 def test_mocap_csv_lost_track_names_the_line(tmp_path):
     (tmp_path / "m.csv").write_text("time,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0,1\n0.1,0,0,0,,,,\n")
-    from clvo.data.readers import read_mocap_csv
+    from clvo.recordings.readers import read_mocap_csv
 
     with pytest.raises(FormatError, match=r"m\.csv:3: .*lost track"):
         read_mocap_csv(tmp_path / "m.csv")

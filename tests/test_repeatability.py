@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.synth import SynthConfig, generate_dataset
 
 
 def digest(folder) -> dict[str, str]:

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from clvo.cli.main import main
-from clvo.data.synthetic.generate import generate_dataset, preset_config
+from clvo.synth.generate import generate_dataset, preset_config
 
 from .helpers import malaga_tree_from_kitti, tiny_budget
 

@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from clvo.data.cache import cached_frames
-from clvo.data.kitti import relative_targets
-from clvo.data.sampling import EpochSampler
-from clvo.data.subtrajectories import MIRROR, Augment, Normalizer, SequenceData, SubTrajectories, Windows, crop_collate
 from clvo.geometry import pose_to_matrix
+from clvo.training.frame_cache import cached_frames
+from clvo.training.sampling import EpochSampler
+from clvo.training.subtrajectories import MIRROR, Augment, Normalizer, SequenceData, SubTrajectories, Windows, crop_collate, relative_targets
 
 
 def random_poses(n, seed):
@@ -146,7 +145,7 @@ def test_batches_train_every_configured_length_not_mostly_the_shortest():
 
 
 def test_epoch_sampler_splits_ranks_and_carries_the_epoch(monkeypatch):
-    import clvo.data.sampling as sampling
+    import clvo.training.sampling as sampling
 
     s = EpochSampler(7)
     s.set_epoch(3)

@@ -11,9 +11,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from clvo.cli.main import main
-from clvo.data.synthetic import SynthConfig, car_path, generate_dataset, kitti_camera, replay_path, walk_path
-from clvo.data.synthetic.generate import SequenceRenderer, check_size, make_path
 from clvo.io import read_kitti_calib, read_kitti_poses, read_kitti_times, write_kitti_poses
+from clvo.synth import SynthConfig, car_path, generate_dataset, kitti_camera, replay_path, walk_path
+from clvo.synth.generate import SequenceRenderer, check_size, make_path
 
 from .conftest import shared
 
@@ -260,6 +260,6 @@ def test_cli_synth_small_run(tmp_path):
 
 def test_cli_preset_names_are_the_renderers_presets():
     from clvo.cli.synth import PRESET_NAMES
-    from clvo.data.synthetic.generate import PRESETS
+    from clvo.synth.generate import PRESETS
 
     assert PRESET_NAMES == list(PRESETS)

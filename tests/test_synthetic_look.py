@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from clvo.cli.main import main
-from clvo.data.synthetic import generate_dataset
-from clvo.data.synthetic.camera import KITTI_K, KITTI_SIZE
-from clvo.data.synthetic.generate import PRESETS, SequenceRenderer, preset_config
 from clvo.io import read_kitti_calib, read_kitti_poses
+from clvo.synth import generate_dataset
+from clvo.synth.camera import KITTI_K, KITTI_SIZE
+from clvo.synth.generate import PRESETS, SequenceRenderer, preset_config
 
 from .test_synthetic import _digest, written_and_expected_flow
 

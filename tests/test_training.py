@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import torch
 
-from clvo.data.synthetic import SynthConfig, generate_dataset
+from clvo.synth import SynthConfig, generate_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -171,8 +171,8 @@ def test_train_refuses_to_overwrite_and_resume_needs_a_run(data, tmp_path):
 
 
 def test_best_checkpoint_follows_t_err_where_validation_has_devkit_segments():
-    from clvo.data.subtrajectories import SequenceData
     from clvo.training.run import best_monitor
+    from clvo.training.subtrajectories import SequenceData
 
     def straight(n, step):
         poses = np.tile(np.eye(4), (n, 1, 1))
@@ -207,10 +207,11 @@ def test_short_training_on_demo_data_beats_zero_and_mean_motion(tmp_path):
     motion at 22.5): without the flow prior a short training is not far enough past mean motion
     for a bound that holds everywhere, and it took 12.6 min here against about 5 for this run."""
     from clvo.cli.main import main
-    from clvo.data.kitti import find_sequence, relative_targets
     from clvo.evaluation import frame_pairs, rpe
     from clvo.io import read_kitti_poses
+    from clvo.recordings.readers.kitti import find_sequence
     from clvo.training.predict import trajectory_from_relative
+    from clvo.training.subtrajectories import relative_targets
 
     root, out, ev = tmp_path / "synth-demo", tmp_path / "run", tmp_path / "eval"
     assert main(["synth", "--preset", "demo", "--out", str(root), "--workers", "2", "--no-progress"]) == 0

@@ -25,8 +25,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from orb_vocabulary import build, orb_descriptors, write  # noqa: E402
 
-from clvo.data.kitti import find_sequence, image_files  # noqa: E402
 from clvo.io import read_kitti_calib, read_kitti_times, write_kitti_poses  # noqa: E402
+from clvo.recordings.readers.kitti import find_sequence  # noqa: E402
+from clvo.recordings.recording import image_files  # noqa: E402
 
 SETTINGS = """%YAML:1.0
 File.version: "1.0"

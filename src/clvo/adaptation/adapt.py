@@ -236,8 +236,8 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
 
     import cv2
 
-    from ..data.convert import FramePipeline
-    from ..data.frames import model_input
+    from ..recordings.convert import FramePipeline
+    from ..recordings.frames import model_input
     from ..training.checkpoint import load_trained
     from ..training.predict import predict_relative
 

@@ -24,16 +24,16 @@ def run_baseline(method: str, root: str | Path, name: str, camera_height: float 
     """(N, 4, 4) camera-to-world poses and the per-frame log of ``mono`` (VISO2-M-like, metric
     scale from the camera height; ``scale="gt"`` takes it from the ground truth, for diagnosis)
     or ``stereo`` (VISO2-S-like) on sequence ``name`` of the KITTI-layout ``root``."""
-    from ..data.readers import read_kitti
+    from ..recordings.readers import read_kitti
 
     rec = read_kitti(root, name, baseline_camera(root, name, camera), need_poses=scale == "gt" and method == "mono")
     return run_on_recording(method, rec, camera_height, scale, progress)
 
 
 def run_on_recording(method: str, rec, camera_height: float = 1.65, scale: str = "height", progress: bool = False) -> tuple[np.ndarray, list[dict]]:
-    """The same on any :class:`clvo.data.recording.Recording` (undistorted and cropped as it says)."""
-    from ..data.convert import FramePipeline
+    """The same on any :class:`clvo.recordings.recording.Recording` (undistorted and cropped as it says)."""
     from ..io import FormatError
+    from ..recordings.convert import FramePipeline
 
     if camera_height <= 0:
         raise ValueError(f"--camera-height is the camera's height above the road in metres, a positive number; got {camera_height}")

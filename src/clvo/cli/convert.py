@@ -22,7 +22,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from ..data.convert import parse_size, write_kitti_sequence
+    from ..recordings.convert import parse_size, write_kitti_sequence
 
     size = parse_size(args.size, option="--size") if args.size else None
     rec = read_source(args)

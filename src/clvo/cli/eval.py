@@ -23,10 +23,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..data.kitti import find_sequence
     from ..evaluation.plots import remove_plots, write_plots
     from ..evaluation.report import evaluate_sequences, format_table, write_report
     from ..evaluation.sequences import load_pair
+    from ..recordings.readers.kitti import find_sequence
     from ..training.predict import predict_sequences
 
     out = Path(args.out)

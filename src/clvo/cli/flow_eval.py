@@ -37,8 +37,8 @@ def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, ma
     """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each sequence's images at the size."""
     import numpy as np
 
-    from ..data.frames import load_frame
-    from ..data.kitti import find_sequence
+    from ..recordings.frames import load_frame
+    from ..recordings.readers.kitti import find_sequence
 
     pairs = []
     for name in sequences:
@@ -90,11 +90,11 @@ def run(args) -> int:
     import cv2
     import numpy as np
 
-    from ..data.convert import parse_size
-    from ..data.flow import load_flow_pairs
     from ..evaluation.flow import flow_to_color
     from ..models.checkpoints import flownet2_meta, load_flownet2
+    from ..recordings.convert import parse_size
     from ..training.flow_eval import evaluate_flow
+    from ..training.flow_pairs import load_flow_pairs
     from .synth import parse_sequences
 
     model, size = None, None

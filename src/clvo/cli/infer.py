@@ -25,7 +25,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 def frames_from(args, H: int, W: int):
     """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time, undistorted and cropped as the
     recording says."""
-    from ..data.frames import model_frames
+    from ..recordings.frames import model_frames
 
     apply_shorthand_sources(args)
     yield from model_frames(read_source(args, fov_default=60.0), H, W)

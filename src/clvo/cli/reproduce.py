@@ -32,8 +32,8 @@ def render_if_missing(plan, root: str) -> None:
     import os
     from pathlib import Path
 
-    from ..data.convert import parse_size
-    from ..data.synthetic.generate import generate_dataset, preset_config
+    from ..recordings.convert import parse_size
+    from ..synth.generate import generate_dataset, preset_config
 
     d = plan.data
     if d.test_root:
@@ -72,8 +72,8 @@ def render_if_missing(plan, root: str) -> None:
     print(f"clvo reproduce: rendering the plan's data into {target} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
     generate_dataset(target, cfg, workers=min(2, os.cpu_count() or 1))
     if spec.every > 1:
-        from ..data.convert import write_kitti_sequence
-        from ..data.readers import read_kitti
+        from ..recordings.convert import write_kitti_sequence
+        from ..recordings.readers import read_kitti
 
         print(f"clvo reproduce: keeping every {spec.every}th frame in {root} (clvo convert --from kitti --every {spec.every})", flush=True)
         for name in cfg.sequences:

@@ -4,7 +4,7 @@ mocap details), shared by ``clvo convert``, ``clvo infer`` and ``clvo baseline``
 
 def add_source_options(p, required: bool) -> None:
     """``--from FORMAT SRC`` (required, or optional where a command has other ways to name its input)."""
-    from ..data.readers import READERS
+    from ..recordings.readers import READERS
 
     p.add_argument("--from", dest="recording", nargs=2, metavar=("FORMAT", "SRC"), required=required,
                    help=f"the recording to read: FORMAT one of {', '.join(READERS)}; SRC for kitti: ROOT/sequences/NN; tum: the rgbd_dataset_* "
@@ -60,12 +60,12 @@ def read_source(args, fov_default: float | None = None):
     """The Recording ``--from``/``SRC`` name, cropped and subsampled as ``--crop`` and ``--every`` say;
     ``fov_default`` stands in for unknown intrinsics where the caller does not use them (a learned
     model reads pixels only)."""
-    from ..data.convert import parse_size
-    from ..data.readers.malaga import kitti_crop
+    from ..recordings.convert import parse_size
+    from ..recordings.readers.malaga import kitti_crop
 
     if args.every < 1:
         raise ValueError(f"--every must be a positive whole number, got {args.every}")
-    from ..data.readers import READERS
+    from ..recordings.readers import READERS
 
     if not getattr(args, "recording", None):
         raise ValueError("name the recording: --from FORMAT SRC")
@@ -89,8 +89,8 @@ def _read(args, fov_default):
 
     import numpy as np
 
-    from ..data import readers
     from ..io import FormatError
+    from ..recordings import readers
 
     src = Path(args.src)
     if not src.exists():

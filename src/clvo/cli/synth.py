@@ -63,8 +63,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from ..data.convert import parse_size
-    from ..data.synthetic.generate import PRESETS, generate_dataset, preset_config
+    from ..recordings.convert import parse_size
+    from ..synth.generate import PRESETS, generate_dataset, preset_config
 
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")

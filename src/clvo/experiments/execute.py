@@ -102,8 +102,8 @@ def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -
     """The checkpoint adapted (clvo adapt) on each test sequence's own frames, seeded by the run's
     seed, then run on them; the sequence's poses are not read. Logs in ``test/NN_adapt.json``."""
     from ..adaptation.adapt import adapt_recording, config_from_overrides
-    from ..data.readers import read_kitti
     from ..io import write_kitti_poses
+    from ..recordings.readers import read_kitti
     from ..training.predict import trajectory_from_relative
 
     cfg = config_from_overrides(run.method.overrides, seed=run.seed)
@@ -133,10 +133,11 @@ def _mean_motion(plan: Plan, run: Run, root: str) -> dict[str, Path]:
     of the training frames (validation tails excluded), from the poses alone."""
     import numpy as np
 
-    from ..data.kitti import find_sequence, relative_targets
     from ..io import read_kitti_poses, write_kitti_poses
+    from ..recordings.readers.kitti import find_sequence
     from ..training.data import tail_cut
     from ..training.predict import trajectory_from_relative
+    from ..training.subtrajectories import relative_targets
 
     rel = []
     for name in plan.data.train:

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import torch
 
-from ..data.subtrajectories import Normalizer
 from ..models import ModelConfig, build_model
 from ..models.checkpoints import safe_load  # noqa: F401  (re-exported for callers of training.checkpoint)
+from .subtrajectories import Normalizer
 
 
 def load_trained(path: str | Path, device: str = "cpu"):

@@ -11,8 +11,8 @@ from pathlib import Path
 import yaml
 from omegaconf import OmegaConf
 
-from ..data.subtrajectories import Augment
 from ..models.config import SIZES, ModelConfig
+from .subtrajectories import Augment
 
 
 @dataclass

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from ..data.cache import cached_frames, channel_stats
-from ..data.kitti import find_sequence, relative_targets
-from ..data.subtrajectories import Normalizer, SequenceData
+from ..recordings.readers.kitti import find_sequence
+from .frame_cache import cached_frames, channel_stats
+from .subtrajectories import Normalizer, SequenceData, relative_targets
 
 
 def load_sequences(root: str, names: list[str], height: int, width: int, camera: str, cache_dir: str, progress: bool = True) -> list[SequenceData]:

@@ -11,10 +11,10 @@ from pathlib import Path
 import yaml
 from omegaconf import OmegaConf
 
-from ..data.flow import FlowAugment
 from ..models.config import SIZES
 from .config import bad_override, deterministic_mode, sequence_names
 from .config import save_config as save_flow_config  # noqa: F401  (one YAML writer for every run config)
+from .flow_pairs import FlowAugment
 
 _MISSING = object()
 

@@ -7,9 +7,9 @@ import numpy as np
 import torch
 
 from ..baselines.optical_flow import CLASSICAL
-from ..data.flow import FlowPairSet
 from ..evaluation.flow import flow_errors
 from ..models.flownet import FlowNet2C, FlowNet2CS, FlowNet2S, nvidia_normalize
+from .flow_pairs import FlowPairSet
 
 STAGE_NAMES = {FlowNet2C: ["FlowNet2-C"], FlowNet2S: ["FlowNet2-S"]}
 

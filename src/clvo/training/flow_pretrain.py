@@ -18,14 +18,14 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger
 from torch.utils.data import DataLoader, Dataset
 
-from ..data.flow import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
-from ..data.sampling import EpochSampler
 from ..losses.multiscale import multiscale_epe_loss
 from ..models.checkpoints import load_flownet2, save_flownet2
 from ..models.flownet import DIV_FLOW, FlowNet2CSS, nvidia_normalize, upsample4
 from .config import deterministic_mode
 from .flow_config import FlowPretrainConfig, FlowStage, save_flow_config
+from .flow_pairs import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
 from .run import AtomicCheckpointIO
+from .sampling import EpochSampler
 
 CHECKPOINT = "FlowNet2-CSS_checkpoint.pth.tar"
 

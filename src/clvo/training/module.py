@@ -120,7 +120,7 @@ class VOModule(L.LightningModule):
 
     def trajectory_metrics(self) -> tuple[float, float]:
         """Pooled devkit t_err (%) and r_err (deg/100 m) of whole validation sequences."""
-        from ..data.subtrajectories import Normalizer
+        from .subtrajectories import Normalizer
 
         if not self.val_sequences:
             return math.nan, math.nan

@@ -36,10 +36,10 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
                       progress: bool = False) -> dict[str, Path]:
     """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``; decoded
     frames are cached where the run cached its training frames unless ``cache_dir`` says."""
-    from ..data.cache import cached_frames
-    from ..data.kitti import find_sequence
     from ..io import write_kitti_poses
+    from ..recordings.readers.kitti import find_sequence
     from .checkpoint import load_trained
+    from .frame_cache import cached_frames
 
     model, norm, cfg = load_trained(checkpoint)
     H, W = cfg["model"]["height"], cfg["model"]["width"]

@@ -11,14 +11,14 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 from torch.utils.data import DataLoader
 
-from ..data.sampling import EpochSampler
-from ..data.subtrajectories import SubTrajectories, Windows, crop_collate
 from ..io.atomic import atomic_torch_save, remove_stale_temporaries
 from .checkpoint import safe_load
 from .config import TrainConfig, deterministic_mode, save_config
 from .data import fit_normalizer, load_sequences, split_tails
 from .logs import keep_earlier_log
 from .module import VOModule
+from .sampling import EpochSampler
+from .subtrajectories import SubTrajectories, Windows, crop_collate
 
 
 class AtomicCheckpointIO(TorchCheckpointIO):

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...geometry.np_se3 import rot_y
+from ..geometry.np_se3 import rot_y
 from . import shading
 from .camera import Camera
 from .world import BLOB, CEILING, GROUND, SKY, World

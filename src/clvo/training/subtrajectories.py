@@ -7,7 +7,7 @@ strides, reversal and mirroring. Every sample holds up to ``max_len`` poses and 
 length; a batch is cut to the drawn length of its first sample, so the lengths trained are
 uniform over [min_len, max_len] as configured (cropping every batch to its shortest member would
 train mostly at ``min_len``). The epoch reaches the samples through the keys of an
-``EpochSampler`` (``clvo.data.sampling``), never through dataset state a DataLoader worker could
+``EpochSampler`` (``clvo.training.sampling``), never through dataset state a DataLoader worker could
 hold stale. Validation uses each held-out sequence cut into consecutive windows.
 """
 
@@ -17,7 +17,12 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from .kitti import relative_targets
+
+def relative_targets(poses: np.ndarray) -> np.ndarray:
+    """(N, 4, 4) absolute poses -> (N-1, 6) relative pose vectors of T_{t-1,t} (float32)."""
+    from ..geometry import matrix_to_pose, relative_poses
+
+    return matrix_to_pose(relative_poses(torch.from_numpy(poses))).numpy().astype(np.float32)
 
 
 @dataclass

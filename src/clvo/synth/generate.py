@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ... import __version__
-from ...io import read_kitti_poses, write_kitti_poses, write_kitti_times
-from ..interpolate import interpolate_poses
-from ..kitti import IMAGE_SUFFIXES
+from .. import __version__
+from ..io import read_kitti_poses, write_kitti_poses, write_kitti_times
+from ..recordings.interpolate import interpolate_poses
+from ..recordings.recording import IMAGE_SUFFIXES
 from .camera import Camera, kitti_camera
 from .look import PLAIN, Look, draw_look, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, walk_path
@@ -287,7 +287,7 @@ def check_config(config: SynthConfig) -> None:
 def read_replay_poses(path: str) -> np.ndarray:
     """The camera-to-world poses a replay follows: a KITTI pose file, whose world has y down, as the
     street is laid. Other formats are named as such, since their worlds need not."""
-    from ...io import FormatError
+    from ..io import FormatError
 
     try:
         return read_kitti_poses(path).poses

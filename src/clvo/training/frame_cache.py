@@ -1,4 +1,4 @@
-"""Frames as the models see them (``data.frames``), cached as one memory-mapped uint8 array per
+"""Frames as the models see them (``recordings.frames``), cached as one memory-mapped uint8 array per
 sequence.
 
 The cache file is keyed by the target size, by the image files' names, sizes and times, and by the
@@ -27,8 +27,8 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
     """(N, H, W, 3) uint8 memory map of the frames, built on first use."""
     from tqdm import tqdm
 
-    from .frames import model_input
-    from .recording import read_image
+    from ..recordings.frames import model_input
+    from ..recordings.recording import read_image
 
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)

@@ -33,7 +33,7 @@ def photo_tiles(files: list, rng: np.random.Generator, count: int = 4) -> np.nda
         path = files[int(rng.integers(len(files)))]
         img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
         if img is None:
-            from ...io import FormatError
+            from ..io import FormatError
 
             raise FormatError(path, None, "cannot be decoded as an image (--textures takes a folder of photos)")
         scale = rng.uniform(0.5, 1.0) * min(img.shape) / TILE

@@ -32,7 +32,7 @@ class Photometric:
     def drift(n: int, seed: int, exposure_std: float = 0.08, gamma_std: float = 0.04, noise_std: float = 1.5, vignetting: float = 0.0,
               look=None) -> "Photometric":
         """Exposure and gamma drifting smoothly over ``n`` frames; ``look`` (a
-        :class:`~clvo.data.synthetic.look.Look`) sets the sensor's other effects."""
+        :class:`~clvo.synth.look.Look`) sets the sensor's other effects."""
         rng = np.random.default_rng(seed)
         sigma = 12.0
         unit = np.sqrt(2 * np.sqrt(np.pi) * sigma)  # 1 / std of white noise smoothed by a Gaussian of sigma

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
-from ...geometry.np_se3 import euler_matrix, rot_y
+from ..geometry.np_se3 import euler_matrix, rot_y
 
 CAR_CAMERA_HEIGHT = 1.65
 WALK_CAMERA_HEIGHT = 1.70

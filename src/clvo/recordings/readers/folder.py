@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ...io import FormatError, read_kitti_times
-from ..kitti import image_files
-from ..recording import Camera, ImageFiles, Recording, VideoFrames, read_image
+from ..recording import Camera, ImageFiles, Recording, VideoFrames, image_files, read_image
 
 
 def camera_for(size: tuple[int, int], K: np.ndarray | None, fov: float | None, distortion=None, where="") -> Camera:

@@ -12,6 +12,16 @@ import numpy as np
 
 from ..io import FormatError
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
+
+def image_files(folder: Path) -> list[Path]:
+    """The images of a folder in name order; an error that names the folder where there are none."""
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES) if folder.is_dir() else []
+    if not files:
+        raise FormatError(folder, None, "holds no .png or .jpg images")
+    return files
+
 
 @dataclass(frozen=True)
 class Camera:

@@ -139,8 +139,8 @@ def _cached(key: Path) -> FlowPairSet:
 def _fill(root: Path, items, height: int, width: int, images, flow, valid, progress: bool) -> None:
     from tqdm import tqdm
 
-    from .frames import rgb
-    from .recording import read_image
+    from ..recordings.frames import rgb
+    from ..recordings.recording import read_image
 
     for i, (name, k) in enumerate(tqdm(items, desc="flow pairs", unit="pair", disable=not progress, mininterval=1.0)):
         d = root / "sequences" / name

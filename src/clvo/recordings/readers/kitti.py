@@ -1,16 +1,52 @@
 """KITTI odometry layout: ``sequences/NN/image_0`` (grey) or ``image_2`` (colour), ``calib.txt``,
-``times.txt`` and ``poses/NN.txt``."""
+``times.txt`` and ``poses/NN.txt``; ``find_sequence`` lists a sequence's files (training reads them
+through the frame cache), ``read_kitti`` makes its :class:`Recording`."""
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ...io import FormatError, read_kitti_calib, read_kitti_times
-from ..kitti import IMAGE_SUFFIXES, find_sequence
-from ..recording import Camera, ImageFiles, Recording, read_image
+from ...io import FormatError, check_pose_count, read_kitti_calib, read_kitti_poses, read_kitti_times
+from ..recording import IMAGE_SUFFIXES, Camera, ImageFiles, Recording, image_files, read_image
 
 PROJECTION = {"image_0": "P0", "image_1": "P1", "image_2": "P2", "image_3": "P3"}
 RIGHT_OF = {"image_0": "image_1", "image_2": "image_3"}
+
+
+def camera_folder(root: Path, name: str, camera: str) -> Path:
+    """``image_2`` (colour) if present, else ``image_0`` (grey), unless ``camera`` names one."""
+    seq = root / "sequences" / name
+    if not seq.is_dir():
+        raise FormatError(seq, None, "no such sequence folder (expected the KITTI layout <root>/sequences/NN)")
+    if camera != "auto":
+        return seq / camera
+    for c in ("image_2", "image_0"):
+        if (seq / c).is_dir():
+            return seq / c
+    raise FormatError(seq, None, "has neither image_2 nor image_0")
+
+
+@dataclass
+class SequenceFiles:
+    name: str
+    images: list[Path]
+    poses: np.ndarray | None  # (N, 4, 4) or None where there is no ground truth
+    poses_path: Path | None
+
+
+def find_sequence(root: str | Path, name: str, camera: str = "auto", need_poses: bool = True) -> SequenceFiles:
+    root = Path(root)
+    folder = camera_folder(root, name, camera)
+    images = image_files(folder)
+    poses_path = root / "poses" / f"{name}.txt"
+    if not poses_path.is_file():
+        if need_poses:
+            raise FormatError(poses_path, None, f"no ground-truth poses for sequence {name}")
+        return SequenceFiles(name, images, None, None)
+    poses = read_kitti_poses(poses_path).poses
+    check_pose_count(poses_path, len(poses), folder, len(images))
+    return SequenceFiles(name, images, poses, poses_path)
 
 
 def read_kitti(root, sequence: str, camera: str = "auto", need_poses: bool = False) -> Recording:

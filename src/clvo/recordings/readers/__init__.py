@@ -1,4 +1,4 @@
-"""Readers of the data sets users bring; each returns a :class:`clvo.data.recording.Recording`."""
+"""Readers of the data sets users bring; each returns a :class:`clvo.recordings.recording.Recording`."""
 
 from .euroc import read_euroc
 from .folder import read_image_folder, read_video
