@@ -266,6 +266,8 @@ CASES = [
     ("plan with a YAML syntax error", _plan("name: x\nmethods: [{name: a, kind: mono}\n"), ["p.yaml", "line 3", "yaml syntax"]),
     ("reproduce --collect of a folder that is not there", lambda b, w: ["reproduce", "--plan", "configs/reproduce/demo.yaml", "--out", str(w / "none"),
                                                                           "--collect"], ["none", "no such folder", "without --collect"]),
+    ("reproduce --collect of a folder where no run finished", lambda b, w: (w / "empty").mkdir() or [
+        "reproduce", "--plan", "configs/reproduce/demo.yaml", "--out", str(w / "empty"), "--collect"], ["empty", "no run of plan demo", "without --collect"]),
     ("reproduce --data on a KITTI root without the plan's sequences", lambda b, w: (w / "kitti" / "sequences" / "05").mkdir(parents=True) or [
         "reproduce", "--plan", "configs/reproduce/demo.yaml", "--data", str(w / "kitti"), "--out", str(w / "out")], ["kitti", "00 01", "not a complete"]),
     ("reproduce --data whose sequence folder holds frames but no poses (a plan keeping every k-th frame)", lambda b, w: (

@@ -111,6 +111,9 @@ def run(args) -> int:
     if args.collect and not out.is_dir():
         raise FileNotFoundError(f"--out {out}: no such folder, so no runs to collect; run the plan first (without --collect), or give the --out it ran into")
     runs = plan_runs(plan, out, args.only)
+    if args.collect and not any(r.finished() or r.not_run_file.is_file() for r in runs):
+        raise FileNotFoundError(f"--out {out}: no run of plan {plan.name} has finished there, so a report would be all gaps; run the plan "
+                                "first (without --collect), or give the --out it ran into")
     common = ["--plan", str(plan_file), "--data", root, *(["--test-data", plan.data.test_root] if plan.data.test_root else []),
               "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
     if args.print_commands:  # stdout: one line per run, for GNU parallel or a job array; the steps around them on stderr

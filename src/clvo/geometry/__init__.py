@@ -1,8 +1,9 @@
-"""SE(3) geometry in torch: pose 6-vectors, 4x4 matrices, composition (paper Eq. 1 and 10).
+"""Rotations and rigid transforms: pose 6-vectors, 4x4 matrices, composition (paper Eq. 1 and 10).
 
-Every function is batched over any leading dimensions, differentiable, and works in float32 and
-float64. The torch modules are imported on first use so that ``clvo.geometry.np_se3`` (numpy only)
-can be used without importing torch.
+The functions exported here are torch, batched over any leading dimensions, differentiable, in
+float32 and float64, for the models and losses; they are imported on first use, so that
+``clvo.geometry.np_se3`` (the numpy twins, for files, metrics, baselines and the renderer) and
+``clvo.geometry.geodetic`` (GPS) can be used without importing torch.
 """
 
 import importlib

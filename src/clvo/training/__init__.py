@@ -1,1 +1,3 @@
-"""Training with PyTorch Lightning (imported only here and only when a command trains)."""
+"""Training with PyTorch Lightning, of the VO models (``clvo train``) and of the flow prior
+(``clvo pretrain-flow``): their datasets, sampler and frame cache, configs, checkpoints and
+whole-sequence prediction. Lightning is imported only when a command trains."""
