@@ -56,7 +56,7 @@ def main():
     try:
         import pyorbslam3  # noqa: F401
     except ImportError:
-        print("pyorbslam3 not installed (pip install '.[peers]'): ORB-SLAM3 left out")
+        print("pyorbslam3 not installed (pip install -e '.[dev,peers]'): ORB-SLAM3 left out")
     else:
         sys.path.insert(0, str(Path(__file__).parent / "peers"))
         from run_orbslam3 import run_sequence

@@ -9,7 +9,7 @@ tracking is sometimes lost), and writes each frame's ``pose_wc`` as KITTI's 13-c
 log. Monocular scale is arbitrary: evaluate with ``clvo metrics --protocol kitti-odom-eval
 --align 7dof``, which aligns Sim(3) first.
 
-Run: .venv/bin/pip install '.[peers]'
+Run: .venv/bin/pip install -e '.[dev,peers]'
      .venv/bin/python benchmarks/peers/run_orbslam3.py --data ROOT --sequences 00 01 --out DIR
 """
 

@@ -156,7 +156,7 @@ def orbslam3_missing() -> str:
     """Why the ORB-SLAM3 row cannot run here, or "" (it runs as a separate program: GPL code is
     never imported by clvo)."""
     if importlib.util.find_spec("pyorbslam3") is None:
-        return "pyorbslam3 is not installed (pip install '.[peers]')"
+        return "pyorbslam3 is not installed (pip install -e '.[dev,peers]')"
     if not PEER_SCRIPT.is_file():
         return f"{PEER_SCRIPT} is missing (it ships with the repository, not the wheel)"
     return ""
