@@ -13,6 +13,7 @@ import torch
 
 from clvo.cli.infer import frames_from
 from clvo.cli.main import build_parser
+from clvo.recordings.frames import FrameSpec
 from clvo.synth import SynthConfig, generate_dataset
 from clvo.training.data import load_sequences
 from clvo.training.subtrajectories import Normalizer
@@ -22,10 +23,10 @@ from .conftest import shared
 H, W = 64, 192
 
 
-def trained_and_inferred(root: Path, name: str, cache: Path) -> tuple[np.ndarray, np.ndarray]:
-    train = load_sequences(str(root), [name], H, W, "auto", str(cache), progress=False)[0].frames
+def trained_and_inferred(root: Path, name: str, cache: Path, spec: FrameSpec = FrameSpec(H, W)) -> tuple[np.ndarray, np.ndarray]:
+    train = load_sequences(str(root), [name], spec.height, spec.width, "auto", str(cache), progress=False, grey=spec.grey)[0].frames
     args = build_parser().parse_args(["infer", "--checkpoint", "unused", "--from", "kitti", str(root / "sequences" / name), "--out", "unused"])
-    infer = np.stack([f for _, f in frames_from(args, H, W)])
+    infer = np.stack([f for _, f in frames_from(args, spec)])
     return np.asarray(train), infer
 
 
@@ -59,6 +60,32 @@ def test_sixteen_bit_images_decode_alike_in_training_and_infer(tmp_path):
     assert cv2.imread(str(next(folder.glob("*.png"))), cv2.IMREAD_UNCHANGED).dtype == np.uint16
     train, infer = trained_and_inferred(tmp_path / "r", "00", tmp_path / "cache")
     assert_same_tensors(train, infer)
+
+
+def test_a_grey_model_sees_grey_frames_in_training_and_in_infer(tmp_path):
+    """``data.grey=true`` reaches the checkpoint's config, and from it the frames infer makes: the
+    same grey tensors (three equal channels) that training cached from a colour clip."""
+    import dataclasses
+
+    from omegaconf import OmegaConf
+
+    from clvo.training.checkpoint import load_trained
+    from clvo.training.config import load_config
+
+    from .helpers import tiny_checkpoint
+
+    assert FrameSpec.of(OmegaConf.to_container(OmegaConf.structured(load_config(None, ["data.grey=true"])))).grey
+    assert not FrameSpec.of(OmegaConf.to_container(OmegaConf.structured(load_config(None, [])))).grey
+    assert not FrameSpec.of({"model": {"height": H, "width": W}, "data": {}}).grey  # a checkpoint from before data.grey
+    _, _, cfg = load_trained(tiny_checkpoint(tmp_path / "g.ckpt", cache_dir=tmp_path / "cache", grey=True))
+    spec = FrameSpec.of(cfg)
+    assert spec.grey and dataclasses.replace(spec, grey=False) == FrameSpec(H, W)
+    generate_dataset(tmp_path / "r", SynthConfig(sequences=["00"], frames=6, height=128, width=384, seed=2), progress=False)
+    train, infer = trained_and_inferred(tmp_path / "r", "00", tmp_path / "cache", spec)
+    assert_same_tensors(train, infer)
+    assert np.array_equal(train[..., 0], train[..., 1]) and np.array_equal(train[..., 0], train[..., 2])
+    colour, _ = trained_and_inferred(tmp_path / "r", "00", tmp_path / "cache")
+    assert not np.array_equal(colour[..., 0], colour[..., 2])  # the colour cache is another file, not the grey one reused
 
 
 @pytest.fixture(autouse=True)

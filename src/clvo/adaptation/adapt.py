@@ -237,18 +237,19 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
     import cv2
 
     from ..recordings.convert import FramePipeline
-    from ..recordings.frames import model_input
+    from ..recordings.frames import FrameSpec, model_input
     from ..training.checkpoint import load_trained
     from ..training.predict import predict_relative
 
     model, norm, train_cfg = load_trained(checkpoint)
-    H, W = train_cfg["model"]["height"], train_cfg["model"]["width"]
+    spec = FrameSpec.of(train_cfg)
+    H, W = spec.height, spec.width
     pipe = FramePipeline(rec.camera, rec.crop)
     K = pipe.camera.resized((H, W)).K
     frames, fine = [], []
     for name, img in rec.frames.frames():
         img = pipe(name, img)
-        frames.append(model_input(img, H, W))
+        frames.append(model_input(img, H, W, spec.grey))
         if cfg.flow == "dis":
             g = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
             fine.append(cv2.resize(g, (W * cfg.fine_scale, H * cfg.fine_scale), interpolation=cv2.INTER_AREA))

@@ -22,13 +22,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def frames_from(args, H: int, W: int):
+def frames_from(args, spec):
     """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time, undistorted and cropped as the
-    recording says."""
+    recording says, made as the checkpoint's ``FrameSpec`` says."""
     from ..recordings.frames import model_frames
 
     apply_shorthand_sources(args)
-    yield from model_frames(read_source(args, fov_default=60.0), H, W)
+    yield from model_frames(read_source(args, fov_default=60.0), spec)
 
 
 def run(args) -> int:
@@ -40,14 +40,14 @@ def run(args) -> int:
 
     from ..geometry import pose_to_matrix
     from ..geometry.np_se3 import matrix_to_quat_xyzw
+    from ..recordings.frames import FrameSpec
     from ..training.checkpoint import load_trained
 
     model, norm, cfg = load_trained(args.checkpoint)
-    H, W = cfg["model"]["height"], cfg["model"]["width"]
     out = Path(args.out)
     if out.is_dir():
         raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
-    frames = frames_from(args, H, W)
+    frames = frames_from(args, FrameSpec.of(cfg))
     first = next(frames, None)  # a source that cannot be read fails here, before anything is written
     if first is None:
         raise ValueError("no frames were read")

@@ -30,6 +30,7 @@ class DataConfig:
     val_from_train: float = 0.1
     test: list[str] = field(default_factory=lambda: ["03", "04", "05", "06", "07", "10"])
     camera: str = "auto"
+    grey: bool = False  # frames grey in all three channels (recordings.frames.FrameSpec), here and at inference
     per_sequence: int = 10
     min_len: int = 5
     max_len: int = 10

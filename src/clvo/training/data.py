@@ -7,11 +7,12 @@ from .frame_cache import cached_frames, channel_stats
 from .subtrajectories import Normalizer, SequenceData, relative_targets
 
 
-def load_sequences(root: str, names: list[str], height: int, width: int, camera: str, cache_dir: str, progress: bool = True) -> list[SequenceData]:
+def load_sequences(root: str, names: list[str], height: int, width: int, camera: str, cache_dir: str, progress: bool = True,
+                   grey: bool = False) -> list[SequenceData]:
     out = []
     for name in names:
         files = find_sequence(root, name, camera)
-        frames = cached_frames(files.images, height, width, cache_dir, f"{name}", progress)
+        frames = cached_frames(files.images, height, width, cache_dir, f"{name}", progress, grey)
         out.append(SequenceData(name, frames, relative_targets(files.poses), files.poses))
     return out
 

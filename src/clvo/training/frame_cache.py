@@ -1,8 +1,8 @@
 """Frames as the models see them (``recordings.frames``), cached as one memory-mapped uint8 array per
 sequence.
 
-The cache file is keyed by the target size, by the image files' names, sizes and times, and by the
-frame path's version, so a changed data set (or a changed decoder) is decoded again; epochs after
+The cache file is keyed by the target size and colour (``grey``), by the image files' names, sizes
+and times, and by the frame path's version, so a changed data set (or a changed decoder) is decoded again; epochs after
 the first never decode a PNG.
 """
 
@@ -15,15 +15,16 @@ import numpy as np
 FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every other reader of frames decodes them
 
 
-def cache_key(files: list[Path], height: int, width: int) -> str:
-    h = hashlib.sha1(f"{height}x{width}|v{FRAME_PATH_VERSION}".encode())
+def cache_key(files: list[Path], height: int, width: int, grey: bool = False) -> str:
+    h = hashlib.sha1(f"{height}x{width}{'|grey' if grey else ''}|v{FRAME_PATH_VERSION}".encode())
     for f in files:
         st = f.stat()
         h.update(f"{f.resolve()}|{st.st_size}|{st.st_mtime_ns}".encode())
     return h.hexdigest()[:16]
 
 
-def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | Path, name: str, progress: bool = True) -> np.ndarray:
+def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | Path, name: str, progress: bool = True,
+                  grey: bool = False) -> np.ndarray:
     """(N, H, W, 3) uint8 memory map of the frames, built on first use."""
     from tqdm import tqdm
 
@@ -32,7 +33,7 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
 
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
-    path = cache_dir / f"{name}_{height}x{width}_{cache_key(files, height, width)}.npy"
+    path = cache_dir / f"{name}_{height}x{width}{'_grey' if grey else ''}_{cache_key(files, height, width, grey)}.npy"
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
         arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.uint8, shape=(len(files), height, width, 3))
@@ -47,7 +48,7 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
 
                     raise FormatError(f, None, f"is {img.shape[1]}x{img.shape[0]}, but {files[0].name} is {size[1]}x{size[0]} "
                                       "(the images of one sequence must share a size)")
-                arr[i] = model_input(img, height, width)
+                arr[i] = model_input(img, height, width, grey)
             arr.flush()
             del arr
             os.replace(tmp, path)

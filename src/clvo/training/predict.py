@@ -37,15 +37,16 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``; decoded
     frames are cached where the run cached its training frames unless ``cache_dir`` says."""
     from ..io import write_kitti_poses
+    from ..recordings.frames import FrameSpec
     from ..recordings.readers.kitti import find_sequence
     from .checkpoint import load_trained
     from .frame_cache import cached_frames
 
     model, norm, cfg = load_trained(checkpoint)
-    H, W = cfg["model"]["height"], cfg["model"]["width"]
+    spec = FrameSpec.of(cfg)
     files = {}
     for name in names:
         seq = find_sequence(root, name, camera, need_poses=False)
-        frames = cached_frames(seq.images, H, W, cache_dir or cfg["data"]["cache_dir"], name, progress=progress)
+        frames = cached_frames(seq.images, spec.height, spec.width, cache_dir or cfg["data"]["cache_dir"], name, progress, spec.grey)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
     return files

@@ -30,9 +30,9 @@ class AtomicCheckpointIO(TorchCheckpointIO):
 
 def build(cfg: TrainConfig):
     d, m = cfg.data, cfg.model
-    train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress)
+    train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress, d.grey)
     train, tails = split_tails(train, d.val_from_train)
-    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress) + tails
+    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress, d.grey) + tails
     normalizer = fit_normalizer(train, d.normalize_std)
     train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, d.augment)
     val_ds = Windows(val, normalizer, d.val_len)
