@@ -182,7 +182,7 @@ def test_a_sim3_alignment_that_shrinks_the_estimate_is_flagged(tmp_path, capsys)
     assert "warning, est: the 7dof alignment" in capsys.readouterr().out
     write_kitti_poses(tmp_path / "est.txt", noisy_estimate(gt, scale=0.5))
     assert main(["metrics", "--gt", str(tmp_path / "gt.txt"), "--est", str(tmp_path / "est.txt"), "--align", "7dof", "--out", str(tmp_path / "o"),
-                 "--no-plots"]) == 0
+                 "--no-plots", "--overwrite"]) == 0
     s = json.loads((tmp_path / "o" / "metrics.json").read_text())["sequences"]["est"]
     assert "warnings" not in s and s["path_length_ratio"] == pytest.approx(0.5, rel=0.05)
 
@@ -213,7 +213,8 @@ def test_ate_of_each_alignment_is_of_the_estimate_as_given_whatever_align_says(t
 def test_short_sequence_gets_no_empty_length_plot_and_no_plots_clears_old_ones(tmp_path, capsys):
     """A recording under 100 m has no KITTI segment: its errors-against-length plot would be empty axes
     (and matplotlib's legend warning), so it is not drawn. A rerun with --no-plots leaves no plot of
-    the earlier run beside the new metrics."""
+    the earlier run beside the new metrics; without --overwrite the rerun is refused, naming the
+    earlier metrics, and changes nothing."""
     gt = car_path(60, seed=0)
     write_kitti_poses(tmp_path / "gt" / "00.txt", gt)
     write_kitti_poses(tmp_path / "est" / "00.txt", noisy_estimate(gt))
@@ -221,6 +222,9 @@ def test_short_sequence_gets_no_empty_length_plot_and_no_plots_clears_old_ones(t
     assert main(argv) == 0
     assert "no errors_vs_length.png" in capsys.readouterr().out
     assert sorted(p.name for p in (tmp_path / "o").glob("*.png")) == ["ate_cdf.png", "trajectory_00.png"]
-    assert main(argv + ["--no-plots"]) == 0
+    assert main(argv + ["--no-plots"]) == 2
+    assert "metrics.json holds an earlier result; pass --overwrite" in capsys.readouterr().err
+    assert len(list((tmp_path / "o").glob("*.png"))) == 2
+    assert main(argv + ["--no-plots", "--overwrite"]) == 0
     assert "removed an earlier run's plots" in capsys.readouterr().out
     assert not list((tmp_path / "o").glob("*.png"))

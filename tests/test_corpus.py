@@ -260,6 +260,15 @@ CASES = [
     ("flow-eval on a clvo VO checkpoint", lambda b, w: ["flow-eval", "--checkpoint", str(b / "m.ckpt"), "--data", str(b / "root"), "--sequences", "00",
                                                         "--out", str(w / "fe")], ["m.ckpt", "clvo VO checkpoint"]),
     ("flow-eval on data without flow", lambda b, w: ["flow-eval", "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "fe")], ["flow"]),
+    # an earlier run's results are refused without --overwrite, before any work
+    ("infer over an earlier trajectory file", lambda b, w: (w / "t.txt").write_text("x\n") and [
+        "infer", "--checkpoint", str(b / "m.ckpt"), "--from", "kitti", str(b / "root" / "sequences" / "00"), "--out", str(w / "t.txt")],
+     ["t.txt", "earlier result", "--overwrite"]),
+    ("eval into a folder holding earlier metrics", lambda b, w: ((w / "ev").mkdir() or (w / "ev" / "metrics.json").write_text("{}")) and [
+        "eval", "--checkpoint", str(b / "m.ckpt"), "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "ev")],
+     ["metrics.json", "earlier result", "--overwrite"]),
+    ("flow-eval into a folder holding earlier flow metrics", lambda b, w: ((w / "fe").mkdir() or (w / "fe" / "flow_metrics.json").write_text("{}")) and [
+        "flow-eval", "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "fe")], ["flow_metrics.json", "earlier result", "--overwrite"]),
     # reproduce
     ("plan with an unknown key", _plan("name: x\ndata: {test: ['01']}\nmethods: [{name: a, kind: mono}]\nseedz: [0]\n"), ["p.yaml", "seedz"]),
     ("plan whose test sequences train", _plan("name: x\ndata: {train: ['01'], test: ['01']}\nmethods: [{name: a, kind: mono}]\n"), ["p.yaml", "also train"]),

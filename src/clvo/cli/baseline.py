@@ -4,6 +4,7 @@ any layout, ``--from FORMAT SRC``), written as KITTI trajectories with a per-fra
 import argparse
 
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 from .sources import add_source_options, read_source
 
 HELP = "run a classical VO baseline (VISO2-M-like mono with camera-height scale, or VISO2-S-like stereo)"
@@ -18,7 +19,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--camera-height", type=float, default=1.65, help="metres above the road (mono scale)")
     p.add_argument("--scale", default="height", choices=["height", "gt"], help="mono scale: camera height, or ground truth (diagnosis only)")
     p.add_argument("--name", default="00", help="with --from: the name of the written trajectory")
-    p.add_argument("--overwrite", action="store_true", help="replace trajectories already in --out")
+    add_overwrite(p, "trajectories")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_source_options(p, required=False)  # its --camera also picks the left camera of --data: image_0 where present, else image_2
     return p
@@ -40,9 +41,7 @@ def run(args) -> int:
     if args.camera_height <= 0:
         raise ValueError(f"--camera-height is the camera's height above the road in metres, a positive number; got {args.camera_height}")
     names = list(args.sequences) if args.data else [args.name]
-    earlier = [out / f"{n}.txt" for n in names if (out / f"{n}.txt").exists()]
-    if earlier and not args.overwrite:
-        raise FileExistsError(f"{earlier[0]} holds an earlier result; pass --overwrite to replace it, or choose another --out")
+    refuse_earlier([out / f"{n}.txt" for n in names], args.overwrite)
     jobs = [(n, None) for n in names] if args.data else [(args.name, read_source(args))]
     for name, rec in jobs:
         if rec is None:

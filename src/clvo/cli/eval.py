@@ -3,6 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 
 HELP = "run a trained model on sequences and evaluate it (KITTI trajectories, metrics.json, plots)"
 
@@ -17,6 +18,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_overwrite(p, "trajectories, metrics and plots")
     return p
 
 
@@ -30,6 +32,7 @@ def run(args) -> int:
     from ..training.predict import predict_sequences
 
     out = Path(args.out)
+    refuse_earlier([out / "metrics.json", *(out / f"{n}.txt" for n in args.sequences)], args.overwrite)
     files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir, progress=not args.no_progress)
     pairs = [load_pair(n, find_sequence(args.data, n, args.camera).poses_path, f, "kitti", "kitti", "devkit") for n, f in files.items()]
     result, arrays = evaluate_sequences(pairs)

@@ -4,6 +4,7 @@ OpenCV DIS and Farneback on the same rendered pairs; flow_metrics.json and colou
 import argparse
 
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 
 HELP = "evaluate a FlowNet2 checkpoint's optical flow per stage against zero flow, OpenCV DIS and Farneback"
 
@@ -18,6 +19,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--size", help="HEIGHTxWIDTH to evaluate at, an integer division of the rendered size (default: the checkpoint's training size)")
     p.add_argument("--max-pairs", type=int, default=0, help="at most this many pairs (0 = all)")
     p.add_argument("--images", type=int, default=4, help="colour-wheel images of this many pairs")
+    add_overwrite(p, "flow_metrics.json and images")
     p.add_argument("--unlabeled", action="store_true",
                    help="real frames without flow ground truth: score consecutive frames of the sequences' images by photometric and "
                    "census error after warping and by forward-backward consistency (--size needed without a checkpoint)")
@@ -97,6 +99,8 @@ def run(args) -> int:
     from ..training.flow_pairs import load_flow_pairs
     from .synth import parse_sequences
 
+
+    refuse_earlier([Path(args.out) / "flow_metrics.json"], args.overwrite)
     model, size = None, None
     if args.checkpoint:
         model = load_flownet2(args.checkpoint)

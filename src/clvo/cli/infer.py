@@ -3,6 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, read_source
 
 HELP = "estimate the trajectory of an image folder or a video with a trained model"
@@ -18,6 +19,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
     add_source_options(p, required=False)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_overwrite(p, "the trajectory file")
     p.set_defaults(fps=None)
     return p
 
@@ -47,6 +49,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.is_dir():
         raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
+    refuse_earlier([out], args.overwrite)
     frames = frames_from(args, FrameSpec.of(cfg))
     first = next(frames, None)  # a source that cannot be read fails here, before anything is written
     if first is None:
@@ -55,8 +58,6 @@ def run(args) -> int:
     pose = np.eye(4)
     n = 0
     out.parent.mkdir(parents=True, exist_ok=True)
-    if out.exists():
-        print(f"replacing {out}")
     tmp = out.with_name(out.name + ".partial")
     try:
         with open(tmp, "w") as fh:

@@ -3,6 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 
 HELP = "evaluate estimated trajectories against ground truth (KITTI devkit t_err/r_err, ATE, RPE)"
 
@@ -23,6 +24,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--max-diff", type=float, default=0.01, help="time-stamp association tolerance in s (TUM/EuRoC)")
     p.add_argument("--out", help="write metrics.json, metrics.md and PNG plots into this folder")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    add_overwrite(p, "metrics and plots")
     p.add_argument("--gps", help="compare with a GPS track instead of ground truth: 't east north up' rows (clvo convert's gps/NN.txt) "
                    "or a Malaga *_GPS.txt; --align 7dof (default) or 6dof")
     p.add_argument("--times", help="with --gps and a KITTI estimate: the sequence's times.txt (frame time stamps)")
@@ -39,7 +41,11 @@ def check_out(out) -> None:
 
 
 def run(args) -> int:
+    from pathlib import Path
+
     check_out(args.out)
+    if args.out:
+        refuse_earlier([Path(args.out) / ("gps_metrics.json" if args.gps else "metrics.json")], args.overwrite)
     if args.max_diff < 0:
         raise ValueError(f"--max-diff must be a non-negative time in seconds, got {args.max_diff}")
     if args.gps:
