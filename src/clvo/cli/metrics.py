@@ -101,9 +101,7 @@ def run_gps(args) -> int:
     print("positions  duration s  rmse m  mean m  median m  max m")
     print(f"{s['positions']:>9d}  {s['duration_s']:>10.1f}  {s['rmse_m']:>6.2f}  {s['mean_m']:>6.2f}  {s['median_m']:>8.2f}  {s['max_m']:>5.2f}")
     if args.out:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise FileExistsError(f"{out} is a file; --out must be a folder")
+        out = Path(args.out)  # checked by run() before any work
         out.mkdir(parents=True, exist_ok=True)
         (out / "gps_metrics.json").write_text(json.dumps({name: s}, indent=2) + "\n")
         written = 1

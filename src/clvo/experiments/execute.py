@@ -4,8 +4,8 @@ A learned run trains (``clvo train``'s code, resumed from ``checkpoints/last.ckp
 previous attempt was interrupted), then predicts every test sequence with ``best.ckpt`` (chosen
 on validation data only) into ``test/NN.txt``; a checkpoint run predicts with a given model file,
 an adapted run with that file after ``clvo adapt`` on each test sequence's frames. A classical run
-writes ``test/NN.txt`` and the per-frame logs. ``done.json``, written last, marks a finished run (with the absolute paths of the
-trajectory and ground-truth files); a repeat skips it.
+writes ``test/NN.txt`` and the per-frame logs. ``done.json``, written last, marks a finished run
+(with the absolute paths of the trajectory and ground-truth files); a repeat skips it.
 """
 
 import importlib.util

@@ -50,7 +50,7 @@ def euler_matrix(axes: str, angles: np.ndarray) -> np.ndarray:
 
 def rot_y(yaw: np.ndarray) -> np.ndarray:
     """(N,) headings -> (N, 3, 3) rotations about the camera's (downward) y axis; yaw 0 looks along +z."""
-    return Rotation.from_euler("y", np.asarray(yaw, dtype=float)[:, None]).as_matrix()
+    return euler_matrix("y", np.asarray(yaw, dtype=float)[:, None])
 
 
 def yaw_pitch_roll(R: np.ndarray) -> np.ndarray:

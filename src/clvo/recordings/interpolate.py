@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix
+from ..geometry.np_se3 import homogeneous, matrix_to_rotvec, rotvec_to_matrix
 
 
 def interpolate_poses(stamps: np.ndarray, poses: np.ndarray, queries: np.ndarray, max_gap: float | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -30,7 +30,5 @@ def interpolate_poses(stamps: np.ndarray, poses: np.ndarray, queries: np.ndarray
     delta = matrix_to_rotvec(np.swapaxes(a[:, :3, :3], 1, 2) @ b[:, :3, :3])
     R = a[:, :3, :3] @ rotvec_to_matrix(delta * u[:, None])
     t = a[:, :3, 3] + u[:, None] * (b[:, :3, 3] - a[:, :3, 3])
-    block = np.zeros((len(u), 4, 4))
-    block[:, :3, :3], block[:, :3, 3], block[:, 3, 3] = R, t, 1.0
-    out[keep] = block
+    out[keep] = homogeneous(R, t)
     return out, keep

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
-from ..geometry.np_se3 import euler_matrix, rot_y
+from ..geometry.np_se3 import euler_matrix, homogeneous, rot_y
 
 CAR_CAMERA_HEIGHT = 1.65
 WALK_CAMERA_HEIGHT = 1.70
@@ -101,13 +101,6 @@ def _centreline(xz: np.ndarray, heading: np.ndarray, ground_y: np.ndarray, s: np
     return centre, tangent
 
 
-def _assemble(positions: np.ndarray, R: np.ndarray) -> np.ndarray:
-    T = np.tile(np.eye(4), (len(R), 1, 1))
-    T[:, :3, :3] = R
-    T[:, :3, 3] = positions
-    return T
-
-
 def car_path(n_frames: int, seed: int = 0, fps: float = 10.0, max_speed: float = 15.0, camera_height: float = CAR_CAMERA_HEIGHT) -> CameraPath:
     """A car driving at 0-15 m/s: smooth acceleration, stops at junctions, gentle curves and
     90-degree turns, the camera ``camera_height`` above a flat road, with pitch and roll jolts of a
@@ -141,7 +134,7 @@ def car_path(n_frames: int, seed: int = 0, fps: float = 10.0, max_speed: float =
     roll -= roll[0]
     bounce -= bounce[0]
     R = rot_y(yaw) @ euler_matrix("xz", np.stack([pitch, roll], 1))
-    poses = _assemble(np.stack([x, bounce, z], 1), R)
+    poses = homogeneous(R, np.stack([x, bounce, z], 1))
     centre, tangent = _centreline(xz, heading, np.full(len(s), camera_height), s, s_frames[-1])
     return CameraPath(poses, np.arange(n_frames) / fps, centre, tangent, "car")
 
@@ -178,7 +171,7 @@ def walk_path(n_frames: int, seed: int = 0, fps: float = 30.0, speed: float = 1.
     roll -= roll[0]
     bob -= bob[0]
     R = rot_y(yaw) @ euler_matrix("xz", np.stack([pitch, roll], 1))
-    poses = _assemble(np.stack([x - x[0], bob, z - z[0]], 1), R)
+    poses = homogeneous(R, np.stack([x - x[0], bob, z - z[0]], 1))
     # Start at the origin: rotate the centreline with the initial yaw offset removed.
     xz_shift = xz - np.array([x[0], z[0]])
     centre, tangent = _centreline(xz_shift, heading, np.full(len(s), camera_height), s, s_frames[-1], margin=10.0)

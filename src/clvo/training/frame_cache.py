@@ -1,9 +1,9 @@
-"""Frames as the models see them (``recordings.frames``), cached as one memory-mapped uint8 array per
-sequence.
+"""Frames as the models see them (``recordings.frames``), cached as one memory-mapped uint8 array
+per sequence.
 
 The cache file is keyed by the target size and colour (``grey``), by the image files' names, sizes
-and times, and by the frame path's version, so a changed data set (or a changed decoder) is decoded again; epochs after
-the first never decode a PNG.
+and times, and by the frame path's version, so a changed data set (or a changed decoder) is
+decoded again; epochs after the first never decode a PNG.
 """
 
 import hashlib
