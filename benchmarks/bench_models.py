@@ -20,7 +20,7 @@ from _timing import best_of, print_table  # noqa: E402
 
 from clvo.models import build_model, model_config  # noqa: E402
 from clvo.models.flownet import DIV_FLOW, upsample4  # noqa: E402
-from clvo.models.ops import correlation_allpairs, correlation_loop  # noqa: E402
+from clvo.models.ops import correlation_allpairs, correlation_loop, correlation_rows  # noqa: E402
 
 
 def peak_gflops() -> tuple[float, float]:
@@ -70,7 +70,8 @@ def correlation_unfold(f1, f2, d=20, s=2):
 def bench_correlation(rows, B, C, H, W, d, with_unfold):
     f1 = torch.randn(B, C, H, W, requires_grad=True)
     f2 = torch.randn(B, C, H, W, requires_grad=True)
-    impls = [("all-pairs bmm + gather", correlation_allpairs), ("loop, hand-written backward", correlation_loop)]
+    impls = [("all-pairs bmm + gather", correlation_allpairs), ("rows: banded bmm + gather", correlation_rows),
+             ("loop, hand-written backward", correlation_loop)]
     if with_unfold:
         impls.append(("F.unfold", correlation_unfold))
     base = None
@@ -130,7 +131,9 @@ def main():
     if not args.quick:
         bench_correlation(corr, 4, 256, 24, 80, 20, with_unfold=False)  # full: 192x640 input
         bench_correlation(corr, 1, 256, 24, 80, 20, with_unfold=True)
-    print_table("Correlation forward + backward (ms); the layer picks all-pairs up to 4096 positions", ["features", "implementation", "ms", "x first"], corr)
+        bench_correlation(corr, 1, 256, 48, 160, 20, with_unfold=False)  # full: 384x1280, KITTI's size rounded up
+    print_table("Correlation forward + backward (ms); the layer picks all-pairs up to 4096 positions, rows above",
+                ["features", "implementation", "ms", "x first"], corr)
 
 
 if __name__ == "__main__":

@@ -357,7 +357,7 @@ def test_every_option_has_a_help_text_and_shows_its_default():
     from clvo.cli.main import build_parser
 
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    assert len(sub.choices) == 11
+    assert len(sub.choices) == 12
     for name, parser in sub.choices.items():
         assert issubclass(parser.formatter_class, argparse.ArgumentDefaultsHelpFormatter), name
         for action in parser._actions:

@@ -22,7 +22,7 @@ from clvo.models import (
     warp,
 )
 from clvo.models.flownet import nvidia_normalize
-from clvo.models.ops import correlation_allpairs, correlation_loop
+from clvo.models.ops import correlation_allpairs, correlation_loop, correlation_rows
 
 from .conftest import shared
 
@@ -160,7 +160,7 @@ def naive_correlation(f1, f2, d, s):
     return out
 
 
-@pytest.mark.parametrize("impl", ["allpairs", "loop"])
+@pytest.mark.parametrize("impl", ["allpairs", "rows", "loop"])
 def test_correlation_equals_naive_loop_and_nvidia(ref, impl):
     g = torch.Generator().manual_seed(0)
     f1, f2 = torch.randn(2, 5, 6, 9, generator=g, dtype=torch.float64), torch.randn(2, 5, 6, 9, generator=g, dtype=torch.float64)
@@ -180,14 +180,28 @@ def test_correlation_peak_lands_in_the_displacement_channel():
     assert out[0, :, 5, 5].argmax().item() == (2 + 10) * 21 + (-1 + 10)
 
 
-def test_correlation_loop_gradients():
+@pytest.mark.parametrize("impl", [correlation_loop, correlation_rows])
+def test_correlation_gradients_equal_all_pairs(impl):
     f1 = torch.randn(1, 3, 5, 6, dtype=torch.float64, requires_grad=True)
     f2 = torch.randn(1, 3, 5, 6, dtype=torch.float64, requires_grad=True)
-    assert torch.autograd.gradcheck(lambda a, b: correlation_loop(a, b, 4, 2), (f1, f2))
+    assert torch.autograd.gradcheck(lambda a, b: impl(a, b, 4, 2), (f1, f2))
     g1 = torch.autograd.grad(correlation_allpairs(f1, f2, 4, 2).square().sum(), (f1, f2))
-    g2 = torch.autograd.grad(correlation_loop(f1, f2, 4, 2).square().sum(), (f1, f2))
+    g2 = torch.autograd.grad(impl(f1, f2, 4, 2).square().sum(), (f1, f2))
     for a, b in zip(g1, g2):
         torch.testing.assert_close(a, b)
+
+
+def test_correlation_auto_takes_rows_above_the_all_pairs_limit(monkeypatch):
+    """Large feature maps (KITTI at full size: 48x160 at FlowNetC's 1/8) take the vectorised row
+    form, not a loop over the 441 displacements."""
+    import clvo.models.ops as ops
+
+    called = []
+    monkeypatch.setattr(ops, "correlation_rows", lambda *a: called.append("rows") or correlation_rows(*a))
+    monkeypatch.setattr(ops, "correlation_loop", lambda *a: called.append("loop") or correlation_loop(*a))
+    f = torch.randn(1, 2, 8, ops.ALLPAIRS_MAX_POSITIONS // 8 + 1)
+    ops.correlation(f, f, 4, 2)
+    assert called == ["rows"]
 
 
 def test_warp_equals_resample2d_and_grid_sample(ref):
@@ -218,6 +232,28 @@ def test_loader_accepts_pth_tar_and_bare_state_dicts(ref, tmp_path):
     assert isinstance(load_flownet2(tmp_path / "c.pth"), FlowNet2C)
     assert isinstance(load_flownet2(ref["regen"](ref["keys"]["FlowNet2S"]["keys"])), FlowNet2S)
     assert type(load_flownet2(ref["regen"](ref["keys"]["FlowNet2CS"]["keys"]))) is FlowNet2CS
+
+
+def test_loader_reads_the_old_torch_format_nvidia_wrote(ref, tmp_path):
+    """NVIDIA's checkpoints were written by PyTorch 0.4 before torch.save's zip format: the legacy
+    pickle stream (protocol 2), an OrderedDict state_dict, storages located on ``cuda:0`` and
+    ``best_EPE`` a 0-dim tensor. Such a file, written here the same way (the location rewritten in
+    the stream, since this machine has no GPU), loads strictly on a CPU and gives the reference flow."""
+    import collections
+    import io
+
+    sd = collections.OrderedDict(ref["regen"](ref["keys"]["FlowNet2C"]["keys"]))
+    buf = io.BytesIO()
+    torch.save({"arch": "FlowNet2C", "epoch": 57, "state_dict": sd, "best_EPE": torch.tensor(2.1)}, buf,
+               _use_new_zipfile_serialization=False, pickle_protocol=2)
+    raw = buf.getvalue()
+    assert not raw.startswith(b"PK") and raw.count(b"X\x03\x00\x00\x00cpu") == 1  # legacy stream; the location, memoised once
+    (tmp_path / "FlowNet2-C_checkpoint.pth.tar").write_bytes(raw.replace(b"X\x03\x00\x00\x00cpu", b"X\x06\x00\x00\x00cuda:0"))
+    m = load_flownet2(tmp_path / "FlowNet2-C_checkpoint.pth.tar")
+    assert isinstance(m, FlowNet2C)
+    with torch.no_grad():
+        flow = m(ref["input"])
+    assert (flow - torch.load(ref["base"] / "regen" / "FlowNet2C_output.pt")["flow"]).abs().max() < 1e-4
 
 
 def test_loader_names_missing_and_unexpected_keys(ref):
@@ -306,3 +342,32 @@ def test_bad_input_is_explained():
         m(torch.randn(1, 2, 3, 128, 384))
     with pytest.raises(ValueError, match="multiples of 64"):
         model_config("clvo", "full", height=184, width=608)
+
+
+def test_gradient_checkpointing_keeps_the_gradients_and_saves_less():
+    """``model.grad_checkpoint`` on a fine-tuned cascade: the same loss and gradients, with a
+    fraction of the activations kept for backward."""
+    from dataclasses import replace
+
+    def saved_and_grads(checkpointing):
+        torch.manual_seed(0)
+        model = build_model(replace(model_config("clvo", "tiny"), grad_checkpoint=checkpointing, dropout=0.0))
+        x = torch.randn(2, 3, 3, 64, 192, generator=torch.Generator().manual_seed(1)) * 0.3
+        sizes = {}
+
+        def pack(t):
+            sizes[t.data_ptr()] = t.numel() * t.element_size()
+            return t
+
+        with torch.autograd.graph.saved_tensors_hooks(pack, lambda t: t):
+            loss = model(x).square().sum()
+        loss.backward()
+        return sum(sizes.values()), loss.item(), {n: p.grad for n, p in model.named_parameters()}
+
+    plain, loss, grads = saved_and_grads(False)
+    lean, loss2, grads2 = saved_and_grads(True)
+    assert loss2 == pytest.approx(loss, rel=1e-6)
+    assert grads["flownetc.conv1.0.weight"].abs().sum() > 0  # the cascade is trained, not frozen
+    for n in grads:
+        torch.testing.assert_close(grads2[n], grads[n], rtol=1e-4, atol=1e-6)
+    assert lean < 0.5 * plain, (lean, plain)

@@ -263,6 +263,40 @@ def test_deterministic_setting_reaches_torch(data, tmp_path, mode, enabled, warn
     assert seen["flags"] == (enabled, warn_only)
 
 
+def test_precision_clipping_and_accumulation_reach_the_trainer(data, tmp_path, capsys):
+    """The GPU user's knobs from the config: bf16 autocast inside the training step, the gradient
+    norm clipped, one optimizer step per two batches (4 batches, 2 steps), and with
+    ``lr_scaling: linear`` the learning rate scaled by the global batch over the per-process one."""
+    from lightning.pytorch.callbacks import Callback
+
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    seen = {"dtypes": set()}
+
+    class Probe(Callback):
+        def on_train_start(self, trainer, module):
+            seen["lr"] = trainer.optimizers[0].param_groups[0]["lr"]
+            module.model.regressor.fc.register_forward_hook(lambda m, i, o: seen["dtypes"].add(o.dtype) if m.training else None)
+            trainer.optimizers[0].register_step_post_hook(lambda opt, args, kwargs: seen.setdefault("norms", []).append(
+                torch.cat([p.grad.flatten() for p in module.parameters() if p.grad is not None]).norm().item()))
+
+        def on_train_end(self, trainer, module):
+            seen["steps"] = trainer.global_step
+
+    ov = overrides(data, tmp_path / "r", **{"precision": "bf16-mixed", "gradient_clip_val": 1e-3, "accumulate_grad_batches": 2,
+                                             "max_batches_per_epoch": 4, "curriculum.max_epochs": 1, "curriculum.alphas": "[1.0]",
+                                             "lr_scaling": "linear", "lr": 1e-4})
+    train(load_config(None, ov), callbacks=[Probe()])
+    assert seen["lr"] == pytest.approx(2e-4)
+    assert "global batch 4 sub-trajectories a step (2 a process x 1 processes x 2 accumulated), lr 0.0002" in capsys.readouterr().out
+    assert seen["dtypes"] == {torch.bfloat16}
+    assert seen["steps"] == 2
+    assert len(seen["norms"]) == 2 and max(seen["norms"]) <= 1e-3 * 1.01  # the gradients each step took
+    with pytest.raises(ValueError, match="precision must be one of"):
+        load_config(None, overrides(data, tmp_path / "x", precision="fp8"))
+
+
 def test_deterministic_setting_is_checked(data, tmp_path):
     from clvo.training.config import load_config
 

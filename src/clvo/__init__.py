@@ -13,6 +13,7 @@ Sub-packages, one concern each (conventions in docs/design.md):
 - ``curriculum``: the geometry-aware curriculum's stages and switching.
 - ``training``: Lightning training of the VO models and of the flow prior: datasets, sampler,
   frame cache and flow pairs, configs, checkpoints.
+- ``inference``: a trained model as an ONNX step graph, streamed by ONNX Runtime (fast CPU inference).
 - ``adaptation``: self-supervised fine-tuning on a target camera's unlabeled frames.
 - ``baselines``: classical VO (VISO2-M-like mono, VISO2-S-like stereo).
 - ``evaluation``: KITTI devkit metrics, ATE/RPE, flow metrics, reports and plots.

@@ -18,6 +18,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR", help="folder for flow_metrics.json and the colour-wheel images")
     p.add_argument("--size", help="HEIGHTxWIDTH to evaluate at, an integer division of the rendered size (default: the checkpoint's training size)")
     p.add_argument("--max-pairs", type=int, default=0, help="at most this many pairs (0 = all)")
+    p.add_argument("--device", default="auto", help="torch device of the network: auto (CUDA where present), cpu, cuda, cuda:N, mps")
     p.add_argument("--images", type=int, default=4, help="colour-wheel images of this many pairs")
     add_overwrite(p, "flow_metrics.json and images")
     p.add_argument("--unlabeled", action="store_true",
@@ -94,6 +95,7 @@ def run(args) -> int:
 
     from ..evaluation.flow import flow_to_color
     from ..models.checkpoints import flownet2_meta, load_flownet2
+    from ..models.device import resolve_device
     from ..recordings.convert import parse_size
     from ..training.flow_eval import evaluate_flow
     from ..training.flow_pairs import load_flow_pairs
@@ -103,7 +105,7 @@ def run(args) -> int:
     refuse_earlier([Path(args.out) / "flow_metrics.json"], args.overwrite)
     model, size = None, None
     if args.checkpoint:
-        model = load_flownet2(args.checkpoint)
+        model = load_flownet2(args.checkpoint).to(resolve_device(args.device))
         size = flownet2_meta(args.checkpoint).get("input_size")
     if args.size:
         size = parse_size(args.size, option="--size")

@@ -12,16 +12,49 @@ HELP = "estimate the trajectory of an image folder or a video with a trained mod
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("infer", help=HELP, description=HELP + " (streaming: constant memory, any length)",
                        formatter_class=HelpFormatter)
-    p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
+    p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt), or an .onnx file of clvo export")
     add_shorthand_sources(p)
     p.add_argument("--out", required=True, metavar="FILE", help="trajectory file to write")
     p.add_argument("--out-format", "--format", dest="format", default="kitti", choices=["kitti", "tum"],
                    help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
     add_source_options(p, required=False)
+    add_runtime_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_overwrite(p, "the trajectory file")
     p.set_defaults(fps=None)
     return p
+
+
+def add_runtime_options(p) -> None:
+    p.add_argument("--device", default="auto", help="torch device: auto (CUDA where present), cpu, cuda, cuda:N, mps")
+    p.add_argument("--runtime", default="torch", choices=["torch", "onnx"],
+                   help="onnx: ONNX Runtime on the CPU (pip install '.[onnx]'), about 2x PyTorch's pairs a second here; a .ckpt is "
+                        "exported first (clvo export does it once); an .onnx --checkpoint always runs on it")
+
+
+def load_model(args):
+    """(stepper with reset/step, its Normalizer, the run's config, torch device of its input)."""
+    from pathlib import Path
+
+    import torch
+
+    from ..training.checkpoint import load_trained
+
+    if Path(args.checkpoint).suffix == ".onnx" or args.runtime == "onnx":
+        from ..inference import export_onnx, load_onnx
+
+        if args.device not in ("auto", "cpu"):
+            raise ValueError(f"--runtime onnx runs on the CPU; --device {args.device} needs --runtime torch")
+        if Path(args.checkpoint).suffix == ".onnx":
+            return (*load_onnx(args.checkpoint), torch.device("cpu"))
+        import tempfile
+
+        model, norm, cfg = load_trained(args.checkpoint, "cpu")
+        with tempfile.TemporaryDirectory() as tmp:
+            vo = load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": cfg, "normalizer": norm.state()}))[0]
+        return vo, norm, cfg, torch.device("cpu")
+    model, norm, cfg = load_trained(args.checkpoint, args.device)
+    return model, norm, cfg, next(model.parameters()).device
 
 
 def frames_from(args, spec):
@@ -43,13 +76,12 @@ def run(args) -> int:
     from ..geometry import pose_to_matrix
     from ..geometry.np_se3 import matrix_to_quat_xyzw
     from ..recordings.frames import FrameSpec
-    from ..training.checkpoint import load_trained
 
-    model, norm, cfg = load_trained(args.checkpoint)
     out = Path(args.out)
     if out.is_dir():
         raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
     refuse_earlier([out], args.overwrite)
+    model, norm, cfg, device = load_model(args)
     frames = frames_from(args, FrameSpec.of(cfg))
     first = next(frames, None)  # a source that cannot be read fails here, before anything is written
     if first is None:
@@ -62,9 +94,9 @@ def run(args) -> int:
     try:
         with open(tmp, "w") as fh:
             for stamp, frame in tqdm(itertools.chain([first], frames), desc="infer", unit="frame", disable=args.no_progress):
-                rel = model.step(norm(frame[None]))
+                rel = model.step(norm(frame[None]).to(device))
                 if rel is not None:
-                    pose = pose @ pose_to_matrix(rel.double())[0].numpy()
+                    pose = pose @ pose_to_matrix(rel.cpu().double())[0].numpy()
                 if args.format == "kitti":
                     fh.write(" ".join(f"{v:.9e}" for v in pose[:3].ravel()) + "\n")
                 else:

@@ -4,12 +4,12 @@ never imports torch and starts in well under a second."""
 import argparse
 import sys
 
-from . import adapt, baseline, convert, flow_eval, infer, metrics, pretrain_flow, reproduce, synth, train
+from . import adapt, baseline, convert, export, flow_eval, infer, metrics, pretrain_flow, reproduce, synth, train
 from . import eval as eval_cmd
 
 COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer, "baseline": baseline, "pretrain-flow": pretrain_flow,
             "flow-eval": flow_eval, "reproduce": reproduce, "convert": convert,
-            "adapt": adapt}
+            "adapt": adapt, "export": export}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     except FormatError as exc:
         print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, FileExistsError, FileNotFoundError) as exc:
+    except (ValueError, FileExistsError, FileNotFoundError, ImportError) as exc:
         print(f"clvo {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # permissions, a full disk, a folder where a file should be: the path and the reason

@@ -86,7 +86,8 @@ def run_config(plan: Plan, plan_file: Path, run: Run, root: str, factor: float =
 
 
 # Settings that change where or how fast a run goes, not what it learns.
-HOW_NOT_WHAT = {"progress", "out", "accelerator", "devices", "strategy", "num_nodes", "audit", "data.num_workers", "data.cache_dir"}
+HOW_NOT_WHAT = {"progress", "out", "accelerator", "devices", "strategy", "num_nodes", "audit", "data.num_workers", "data.cache_dir",
+                "model.grad_checkpoint", "model.corr_impl"}
 
 
 def config_changes(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0) -> dict[str, tuple]:

@@ -20,6 +20,7 @@ class ModelConfig:
     dropout: float = 0.2
     freeze_flow: bool = False
     corr_impl: str = "auto"
+    grad_checkpoint: bool = False  # recompute the fine-tuned cascade's stages in backward instead of keeping their activations
 
 
 SIZES = {

@@ -37,6 +37,26 @@ def correlation_allpairs(f1: torch.Tensor, f2: torch.Tensor, max_displacement: i
     return out.transpose(1, 2).reshape(B, -1, H, W)
 
 
+def correlation_rows(f1: torch.Tensor, f2: torch.Tensor, max_displacement: int = 20, stride2: int = 2) -> torch.Tensor:
+    """Row-banded products: each row of f1 against the 2 d / s + 1 rows of f2 it can reach, all
+    in one batched matmul, then a gather of the wanted column displacements.
+
+    Memory (H W) x W x (2 d / s + 1) grows with the image's area, not its square as all-pairs'
+    does; for large feature maps, with no Python loop over displacements.
+    """
+    B, C, H, W = f1.shape
+    r = max_displacement // stride2
+    P = r * stride2
+    f2p = F.pad(f2, (0, 0, P, P))  # zero rows above and below: out-of-image rows correlate to 0
+    reach = f2p.unfold(2, 2 * P + 1, 1)[..., ::stride2]  # (B, C, H, W, Ky): row y + dy of f2
+    prod = torch.matmul(f1.permute(0, 2, 3, 1).unsqueeze(2), reach.permute(0, 2, 4, 1, 3))  # (B, H, Ky, W, W)
+    dx = torch.arange(-r, r + 1, device=f1.device) * stride2
+    qx = torch.arange(W, device=f1.device).view(W, 1) + dx  # (W, Kx)
+    valid = ((qx >= 0) & (qx < W)).to(f1.dtype)
+    out = torch.gather(prod, 4, qx.clamp(0, W - 1).expand(B, H, 2 * r + 1, W, 2 * r + 1)) * valid
+    return out.permute(0, 2, 4, 1, 3).reshape(B, (2 * r + 1) ** 2, H, W) * (1.0 / C)
+
+
 class _CorrelationLoop(torch.autograd.Function):
     """One shifted product per displacement, with a hand-written backward: memory stays at a few
     feature maps whatever the feature map size."""
@@ -79,16 +99,16 @@ def correlation_loop(f1: torch.Tensor, f2: torch.Tensor, max_displacement: int =
 def correlation(f1: torch.Tensor, f2: torch.Tensor, max_displacement: int = 20, stride2: int = 2, impl: str = "auto") -> torch.Tensor:
     """FlowNetC's correlation layer: (B, C, H, W) x 2 -> (B, (2 d / s + 1)^2, H, W).
 
-    ``impl``: ``allpairs`` (fast, memory (H W)^2), ``loop`` (lean), or ``auto`` (all-pairs up to
-    ``ALLPAIRS_MAX_POSITIONS`` positions, see benchmarks/bench_models.py).
+    ``impl``: ``allpairs`` (fastest on small maps, memory (H W)^2), ``rows`` (memory H W^2),
+    ``loop`` (leanest: a few feature maps, one product per displacement), or ``auto`` (all-pairs up
+    to ``ALLPAIRS_MAX_POSITIONS`` positions, rows above; see benchmarks/bench_models.py).
     """
+    impls = {"allpairs": correlation_allpairs, "rows": correlation_rows, "loop": correlation_loop}
     if impl == "auto":
-        impl = "allpairs" if f1.shape[-2] * f1.shape[-1] <= ALLPAIRS_MAX_POSITIONS else "loop"
-    if impl == "allpairs":
-        return correlation_allpairs(f1, f2, max_displacement, stride2)
-    if impl == "loop":
-        return correlation_loop(f1, f2, max_displacement, stride2)
-    raise ValueError(f"impl must be auto, allpairs or loop, got {impl!r}")
+        impl = "allpairs" if f1.shape[-2] * f1.shape[-1] <= ALLPAIRS_MAX_POSITIONS else "rows"
+    if impl not in impls:
+        raise ValueError(f"impl must be auto, {', '.join(impls)}, got {impl!r}")
+    return impls[impl](f1, f2, max_displacement, stride2)
 
 
 def warp(img: torch.Tensor, flow: torch.Tensor) -> torch.Tensor:

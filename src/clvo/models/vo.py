@@ -88,10 +88,26 @@ class CLVO(_SequenceVO):
 
     def flow_and_features(self, pairs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(FlowNet2-CS's flow (B, 2, H, W) in pixels, the features the LSTM reads (B, F)) of
-        stacked pairs (B, 6, H, W): the cascade's one pass, for ``clvo adapt`` as for the pose."""
-        flow = upsample4(self.flownetc(pairs)[0] * DIV_FLOW)
-        flow = upsample4(self.flownets_1(self.stage_input(pairs, flow))[0] * DIV_FLOW)
-        return flow, self.flownets_2.encode(self.stage_input(pairs, flow)).flatten(1)
+        stacked pairs (B, 6, H, W): the cascade's one pass, for ``clvo adapt`` as for the pose.
+        With ``grad_checkpoint`` a fine-tuned cascade keeps only each stage's input for backward
+        and recomputes the rest there (less memory a pair, one more forward of the cascade)."""
+        stages = (self._stage_c, self._stage_s1, self._stage_s2)
+        if self.config.grad_checkpoint and torch.is_grad_enabled() and any(p.requires_grad for p in self.flownetc.parameters()):
+            from torch.utils.checkpoint import checkpoint
+
+            stages = tuple(lambda *a, f=f: checkpoint(f, *a, use_reentrant=False) for f in stages)
+        flow = stages[0](pairs)
+        flow = stages[1](pairs, flow)
+        return flow, stages[2](pairs, flow)
+
+    def _stage_c(self, pairs):
+        return upsample4(self.flownetc(pairs)[0] * DIV_FLOW)
+
+    def _stage_s1(self, pairs, flow):
+        return upsample4(self.flownets_1(self.stage_input(pairs, flow))[0] * DIV_FLOW)
+
+    def _stage_s2(self, pairs, flow):
+        return self.flownets_2.encode(self.stage_input(pairs, flow)).flatten(1)
 
 
 class DeepVO(_SequenceVO):

@@ -10,12 +10,15 @@ from .subtrajectories import Normalizer
 
 
 def load_trained(path: str | Path, device: str = "cpu"):
-    """(model in eval mode, its Normalizer, the run's config dict) from a ``.ckpt`` file, loaded
-    without unpickling code (:func:`safe_load`)."""
+    """(model in eval mode on ``device``, its Normalizer, the run's config dict) from a ``.ckpt``
+    file, loaded without unpickling code (:func:`safe_load`); ``device`` as
+    :func:`clvo.models.device.resolve_device` takes it."""
     from ..io import FormatError
+    from ..models.device import resolve_device
 
     path = Path(path)
-    ckpt = safe_load(path, device)
+    device = resolve_device(str(device))
+    ckpt = safe_load(path, "cpu")
     if not isinstance(ckpt.get("clvo"), dict) or "config" not in ckpt["clvo"] or "state_dict" not in ckpt:
         raise FormatError(path, None, "is not a clvo training checkpoint (no 'clvo' config and state_dict; FlowNet2 weights go in "
                           "flownet2_css= of a training config)")

@@ -77,6 +77,10 @@ class TrainConfig:
     flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
     progress: bool = True
     deterministic: str = "warn"  # true | warn | false: torch.use_deterministic_algorithms; warn runs on where CUDA has no deterministic kernel
+    precision: str = "32-true"  # Lightning's: 32-true (the paper's float32), 16-mixed, bf16-mixed, bf16-true
+    gradient_clip_val: float = 0.0  # clip the gradient norm to this (0 = never, as the paper)
+    accumulate_grad_batches: int = 1  # an optimizer step every N batches: N x data.batch_size sub-trajectories a step
+    lr_scaling: str = "none"  # none | linear: lr x (processes x accumulate_grad_batches), the global batch over data.batch_size
     audit: bool = False  # each rank writes the sub-trajectories it trained on and a digest of its final weights
 
 
@@ -125,6 +129,12 @@ def _load_config(path, overrides) -> TrainConfig:
     if not d.val and d.val_from_train == 0:
         raise ValueError("no validation data: give data.val sequences or a data.val_from_train share")
     deterministic_mode(cfg.deterministic)
+    if cfg.precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {cfg.precision!r}")
+    if cfg.lr_scaling not in ("none", "linear"):
+        raise ValueError(f"lr_scaling must be none or linear, got {cfg.lr_scaling!r}")
+    if cfg.gradient_clip_val < 0 or cfg.accumulate_grad_batches < 1:
+        raise ValueError(f"gradient_clip_val must be >= 0 and accumulate_grad_batches >= 1, got {cfg.gradient_clip_val} and {cfg.accumulate_grad_batches}")
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
     return cfg
@@ -149,6 +159,7 @@ def bad_override(override: str, exc: Exception) -> ValueError:
 
 
 DETERMINISTIC = {"true": True, "warn": "warn", "false": False}
+PRECISIONS = ("32-true", "16-mixed", "bf16-mixed", "bf16-true")
 
 
 def deterministic_mode(value) -> bool | str:

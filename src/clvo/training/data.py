@@ -17,6 +17,31 @@ def load_sequences(root: str, names: list[str], height: int, width: int, camera:
     return out
 
 
+def frame_record(root: str, names: list[str], height: int, width: int, camera: str) -> dict:
+    """How each sequence's frames became the model's input, for a run's ``frames.json``: the
+    source size (KITTI has 1241x376, 1242x375 and 1226x370), the resize factors (y, x) to the
+    input, and the focal lengths (fx, fy) in input pixels where ``calib.txt`` gives them. The
+    model reads pixels only; this is what a reader needs to compare runs across cameras."""
+    from ..io import read_kitti_calib
+    from ..recordings.readers.kitti import PROJECTION
+    from ..recordings.recording import read_image
+
+    out = {}
+    for name in names:
+        files = find_sequence(root, name, camera, need_poses=False)
+        h, w = read_image(files.images[0]).shape[:2]
+        sy, sx = height / h, width / w
+        entry = {"source": [h, w], "input": [height, width], "scale": [sy, sx], "focal_px_at_input": None}
+        calib = files.images[0].parent.parent / "calib.txt"
+        key = PROJECTION.get(files.images[0].parent.name, "P0")
+        if calib.is_file():
+            P = read_kitti_calib(calib).get(key)
+            if P is not None:
+                entry["focal_px_at_input"] = [float(P[0, 0] * sx), float(P[1, 1] * sy)]
+        out[name] = entry
+    return out
+
+
 def fit_normalizer(train: list[SequenceData], use_std: bool) -> Normalizer:
     mean, std = channel_stats([s.frames for s in train])
     return Normalizer(mean, std if use_std else None)

@@ -25,14 +25,15 @@ def network_flows(model, images: np.ndarray, batch: int = 16) -> dict[str, np.nd
     """(N, 2, H, W, 3) uint8 pairs -> {stage name: (N, H, W, 2) flow}."""
     names = stage_names(model)
     out = {n: [] for n in names}
+    device = next(model.parameters()).device
     for s in range(0, len(images), batch):
-        x = torch.from_numpy(np.asarray(images[s : s + batch], np.float32)).permute(0, 4, 1, 2, 3)
+        x = torch.from_numpy(np.asarray(images[s : s + batch], np.float32)).permute(0, 4, 1, 2, 3).to(device)
         if isinstance(model, FlowNet2CS):
             flows = model.flows(nvidia_normalize(x))
         else:
             flows = [model(x)]
         for n, f in zip(names, flows):
-            out[n].append(f.permute(0, 2, 3, 1).numpy())
+            out[n].append(f.permute(0, 2, 3, 1).cpu().numpy())
     return {n: np.concatenate(v) for n, v in out.items()}
 
 

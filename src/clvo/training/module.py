@@ -34,8 +34,23 @@ class VOModule(L.LightningModule):
         self.restore_weights = False  # ... from the stage-best weights (a stage that ended in its ramp has none)
 
     # -- the loop ---------------------------------------------------------------------------
+    def global_batch(self) -> tuple[int, float]:
+        """(sub-trajectories an optimizer step takes over all processes, the learning rate used):
+        ``data.batch_size`` is per process; ``lr_scaling: linear`` multiplies ``lr`` by the global
+        batch over ``data.batch_size`` (Goyal et al.'s rule), ``none`` (the default) keeps it."""
+        trainer = getattr(self, "_trainer", None)
+        world = trainer.world_size if trainer is not None else 1
+        factor = world * self.cfg.accumulate_grad_batches
+        return self.cfg.data.batch_size * factor, self.cfg.lr * (factor if self.cfg.lr_scaling == "linear" else 1)
+
+    def on_fit_start(self):
+        batch, lr = self.global_batch()
+        if self.trainer.is_global_zero and (self.trainer.world_size > 1 or self.cfg.accumulate_grad_batches > 1):
+            print(f"global batch {batch} sub-trajectories a step ({self.cfg.data.batch_size} a process x {self.trainer.world_size} processes x "
+                  f"{self.cfg.accumulate_grad_batches} accumulated), lr {lr:g} (lr_scaling {self.cfg.lr_scaling})")
+
     def configure_optimizers(self):
-        opt = torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.cfg.lr)
+        opt = torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.global_batch()[1])
         if self.cfg.lr_decay == 1.0:
             return opt
         return {"optimizer": opt, "lr_scheduler": {"scheduler": torch.optim.lr_scheduler.ExponentialLR(opt, self.cfg.lr_decay), "interval": "epoch"}}

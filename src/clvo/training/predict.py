@@ -33,16 +33,17 @@ def trajectory_from_relative(rel: np.ndarray) -> np.ndarray:
 
 
 def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, camera: str = "auto", cache_dir: str | None = None,
-                      progress: bool = False) -> dict[str, Path]:
-    """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``; decoded
-    frames are cached where the run cached its training frames unless ``cache_dir`` says."""
+                      progress: bool = False, device: str = "auto") -> dict[str, Path]:
+    """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``, run on
+    ``device`` (``auto``: CUDA where present); decoded frames are cached where the run cached its
+    training frames unless ``cache_dir`` says."""
     from ..io import write_kitti_poses
     from ..recordings.frames import FrameSpec
     from ..recordings.readers.kitti import find_sequence
     from .checkpoint import load_trained
     from .frame_cache import cached_frames
 
-    model, norm, cfg = load_trained(checkpoint)
+    model, norm, cfg = load_trained(checkpoint, device)
     spec = FrameSpec.of(cfg)
     files = {}
     for name in names:

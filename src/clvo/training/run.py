@@ -1,6 +1,7 @@
 """``clvo train``: data, module, trainer, resume. Lightning does the loop, checkpointing,
 logging, progress bars and DDP (start several processes with ``torchrun``)."""
 
+import json
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -14,7 +15,7 @@ from torch.utils.data import DataLoader
 from ..io.atomic import atomic_torch_save, remove_stale_temporaries
 from .checkpoint import safe_load
 from .config import TrainConfig, deterministic_mode, save_config
-from .data import fit_normalizer, load_sequences, split_tails
+from .data import fit_normalizer, frame_record, load_sequences, split_tails
 from .logs import keep_earlier_log
 from .module import VOModule
 from .sampling import EpochSampler
@@ -110,6 +111,9 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
         warnings.filterwarnings("ignore", message=r"Checkpoint directory .* exists and is not empty")  # resuming writes into it
     module, (train_dl, val_dl) = built
     save_config(cfg, out / "config.yaml")
+    d = cfg.data
+    record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), cfg.model.height, cfg.model.width, d.camera)
+    (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = list(callbacks or []) + [
         ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=best_monitor(module.val_sequences), mode="min", save_top_k=1, enable_version_counter=False),
@@ -129,6 +133,9 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
         limit_train_batches=cfg.max_batches_per_epoch or 1.0,
         num_sanity_val_steps=0,
         deterministic=deterministic_mode(cfg.deterministic),
+        precision=cfg.precision,
+        gradient_clip_val=cfg.gradient_clip_val or None,
+        accumulate_grad_batches=cfg.accumulate_grad_batches,
         log_every_n_steps=1,
         enable_model_summary=False,
         use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
