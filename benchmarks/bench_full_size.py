@@ -1,8 +1,10 @@
 """CL-VO at the paper's size: for 192x640 (the paper's input) and 384x1280 (KITTI's 1241x376 rounded
 up to multiples of 64), with the cascade frozen and fine-tuned, in float32 and bf16 autocast:
-parameters, bytes saved for backward per pair, peak memory of a training step of one batch,
-forward and forward + backward time per pair, with this machine's measured matmul peak beside
-them. Each case runs in a fresh process, so that its peak memory is its own.
+parameters, bytes saved for backward (per pair, and once a forward: bf16's weight copies), peak
+memory of a training step of one batch, the memory a training step of the KITTI plan's batch
+needs (estimated from those), forward and forward + backward time per pair, with this machine's
+measured matmul peak beside them. Each case runs in a fresh process, so that its peak memory is
+its own.
 
 Run: .venv/bin/python benchmarks/bench_full_size.py [--device cuda] [--sizes 192x640 384x1280] [--batch 1 --pairs 1]
 """
@@ -19,6 +21,8 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
+
+PLAN_PAIRS = 4 * 9  # configs/clvo_kitti.yaml: batch 4 of up to 10 frames
 
 
 def saved_bytes(model, x, autocast) -> int:
@@ -70,7 +74,8 @@ def run_case(size: str, frozen: bool, dtype: str, device: str, batch: int, pairs
             loss = model(x).float().square().mean()
         loss.backward()
 
-    saved = saved_bytes(model, x, autocast)
+    one, two = saved_bytes(model, x[:, :2], autocast), saved_bytes(model, x[:, :3], autocast)  # per pair, and what a forward keeps once
+    per_pair, fixed = two - one, 2 * one - two
     if dev.type == "cuda":
         torch.cuda.reset_peak_memory_stats()
     t_train = timed(train_step)
@@ -78,8 +83,10 @@ def run_case(size: str, frozen: bool, dtype: str, device: str, batch: int, pairs
         t_fwd = timed(lambda: model(x))
     peak = torch.cuda.max_memory_allocated() if dev.type == "cuda" else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     trainable = sum(p.numel() for p in model.parameters() if p.requires_grad)
-    return {"params": sum(p.numel() for p in model.parameters()), "trainable": trainable, "saved_per_pair": saved / n, "peak": peak,
-            "fwd_per_pair": t_fwd / n, "train_per_pair": t_train / n}
+    params = sum(p.numel() for p in model.parameters())
+    return {"params": params, "trainable": trainable, "saved_per_pair": per_pair, "saved_fixed": fixed, "peak": peak,
+            "fwd_per_pair": t_fwd / n, "train_per_pair": t_train / n,
+            "plan_step_bytes": 4 * params + 12 * trainable + fixed + PLAN_PAIRS * per_pair}
 
 
 def main():
@@ -107,15 +114,18 @@ def main():
                        "--batch", str(args.batch), "--pairs", str(args.pairs)]
                 out = subprocess.run(cmd, capture_output=True, text=True)
                 if out.returncode:
-                    rows.append([size, frozen, dtype, "failed: " + (out.stderr.strip().splitlines() or ["?"])[-1][:80], "", "", "", "", ""])
+                    rows.append([size, frozen, dtype, "failed: " + (out.stderr.strip().splitlines() or ["?"])[-1][:80], *[""] * 6])
                     continue
                 r = json.loads(out.stdout.strip().splitlines()[-1])
-                rows.append([size, frozen, dtype, f"{r['params'] / 1e6:.1f}", f"{r['trainable'] / 1e6:.1f}", f"{r['saved_per_pair'] / 1e6:.0f}",
-                             f"{r['peak'] / 2**30:.2f}", f"{r['fwd_per_pair']:.2f}", f"{r['train_per_pair']:.2f}"])
+                rows.append([size, frozen, dtype, f"{r['params'] / 1e6:.1f}", f"{r['trainable'] / 1e6:.1f}",
+                             f"{r['saved_per_pair'] / 1e6:.0f} + {r['saved_fixed'] / 1e6:.0f}", f"{r['peak'] / 2**30:.2f}",
+                             f"{r['plan_step_bytes'] / 2**30:.1f}", f"{r['fwd_per_pair']:.2f}", f"{r['train_per_pair']:.2f}"])
                 print(" | ".join(rows[-1]), flush=True)
     print_table(f"Full-size CL-VO, batch {args.batch} x {args.pairs} pair(s), device {args.device}, matmul peak {mm:.0f} GFLOP/s",
-                ["input", "cascade", "precision", "params (M)", "trainable (M)", "saved for backward MB/pair", f"peak {where} GiB",
-                 "forward s/pair", "fwd+bwd s/pair"], rows)
+                ["input", "cascade", "precision", "params (M)", "trainable (M)", "saved for backward MB: a pair + once",
+                 f"peak {where} GiB", f"plan's step ({PLAN_PAIRS} pairs) GiB, estimated", "forward s/pair", "fwd+bwd s/pair"], rows)
+    print("\nplan's step: fp32 weights, gradients and Adam's two moments of the trainable ones, plus what backward keeps for "
+          f"{PLAN_PAIRS} pairs; allocator slack and workspaces come on top")
 
 
 if __name__ == "__main__":

@@ -53,8 +53,8 @@ def test_onnx_stream_equals_pytorch_stream(exported):
     assert (again - theirs[3]).abs().max() > 1e-4  # the carried state mattered
 
 
-@pytest.mark.slow(60)
-def test_infer_with_onnx_runtime_writes_pytorchs_trajectory(exported, tmp_path):
+@pytest.mark.slow(80)
+def test_infer_and_eval_with_onnx_runtime_write_pytorchs_trajectory(exported, tmp_path):
     images = exported / "root" / "sequences" / "00" / "image_2"
     runs = {"torch": ["--checkpoint", str(SHIPPED)], "onnx file": ["--checkpoint", str(exported / "m.onnx")],
             "exported on the fly": ["--checkpoint", str(SHIPPED), "--runtime", "onnx"]}
@@ -66,6 +66,10 @@ def test_infer_with_onnx_runtime_writes_pytorchs_trajectory(exported, tmp_path):
     assert len(poses["torch"]) == 12 and np.abs(poses["torch"][-1, :3, 3]).max() > 1e-3
     for name in ("onnx file", "exported on the fly"):
         np.testing.assert_allclose(poses[name], poses["torch"], atol=1e-4, rtol=0)
+    for runtime in ("torch", "onnx"):  # clvo eval: chunks of the whole sequence on PyTorch, one step at a time on ONNX Runtime
+        assert main(["eval", "--checkpoint", str(SHIPPED), "--data", str(exported / "root"), "--sequences", "00", "--out", str(tmp_path / runtime),
+                     "--runtime", runtime, "--cache-dir", str(tmp_path / "cache"), "--no-plots", "--no-progress"]) == 0
+        np.testing.assert_allclose(read_kitti_poses(tmp_path / runtime / "00.txt").poses, poses["torch"], atol=1e-4, rtol=0)
 
 
 @pytest.mark.slow(20)

@@ -17,6 +17,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--camera", default="auto", choices=["auto", "image_0", "image_2"], help="auto: image_2 (colour) where present, else image_0")
     p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
     p.add_argument("--device", default="auto", help="torch device: auto (CUDA where present), cpu, cuda, cuda:N, mps")
+    p.add_argument("--runtime", default="torch", choices=["torch", "onnx"], help="onnx: export once, stream on ONNX Runtime (CPU)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_overwrite(p, "trajectories, metrics and plots")
@@ -35,7 +36,7 @@ def run(args) -> int:
     out = Path(args.out)
     refuse_earlier([out / "metrics.json", *(out / f"{n}.txt" for n in args.sequences)], args.overwrite)
     files = predict_sequences(Path(args.checkpoint), args.data, args.sequences, out, args.camera, args.cache_dir,
-                              progress=not args.no_progress, device=args.device)
+                              progress=not args.no_progress, device=args.device, runtime=args.runtime)
     pairs = [load_pair(n, find_sequence(args.data, n, args.camera).poses_path, f, "kitti", "kitti", "devkit") for n, f in files.items()]
     result, arrays = evaluate_sequences(pairs)
     print(format_table(result))

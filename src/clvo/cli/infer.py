@@ -41,18 +41,14 @@ def load_model(args):
     from ..training.checkpoint import load_trained
 
     if Path(args.checkpoint).suffix == ".onnx" or args.runtime == "onnx":
-        from ..inference import export_onnx, load_onnx
+        from ..inference import load_onnx, onnx_of
 
         if args.device not in ("auto", "cpu"):
             raise ValueError(f"--runtime onnx runs on the CPU; --device {args.device} needs --runtime torch")
         if Path(args.checkpoint).suffix == ".onnx":
             return (*load_onnx(args.checkpoint), torch.device("cpu"))
-        import tempfile
-
         model, norm, cfg = load_trained(args.checkpoint, "cpu")
-        with tempfile.TemporaryDirectory() as tmp:
-            vo = load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": cfg, "normalizer": norm.state()}))[0]
-        return vo, norm, cfg, torch.device("cpu")
+        return onnx_of(model, norm, cfg), norm, cfg, torch.device("cpu")
     model, norm, cfg = load_trained(args.checkpoint, args.device)
     return model, norm, cfg, next(model.parameters()).device
 

@@ -60,3 +60,16 @@ def load_onnx(path: str | Path):
         raise FormatError(path, None, f"is not an ONNX model ONNX Runtime can run ({str(exc).splitlines()[0][:200]})") from None
     meta = json.loads(vo.session.get_modelmeta().custom_metadata_map[METADATA_KEY])
     return vo, Normalizer.from_state(meta["normalizer"]), meta["config"]
+
+
+def onnx_of(model, normalizer, config: dict, device: str = "cpu") -> OnnxVO:
+    """A trained PyTorch model as an ``OnnxVO``, exported to a temporary file (what ``clvo export``
+    writes, kept only as long as the session needs it). ONNX Runtime runs here on the CPU."""
+    import tempfile
+
+    from .export import export_onnx
+
+    if str(device) not in ("auto", "cpu"):
+        raise ValueError(f"--runtime onnx runs on the CPU; --device {device} needs --runtime torch")
+    with tempfile.TemporaryDirectory() as tmp:
+        return load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": config, "normalizer": normalizer.state()}))[0]

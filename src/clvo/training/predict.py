@@ -27,15 +27,26 @@ def predict_relative(model, frames: np.ndarray, normalizer, chunk: int = 32, pro
     return torch.cat(out).double().numpy()
 
 
+def predict_relative_stream(vo, frames: np.ndarray, normalizer, progress: bool = False) -> np.ndarray:
+    """(N, H, W, 3) uint8 frames -> (N-1, 6) relative poses by ``vo.step`` one frame at a time
+    (an ``OnnxVO``, or a model), as ``clvo infer`` streams them."""
+    from tqdm import tqdm
+
+    vo.reset()
+    out = [vo.step(normalizer(f[None])) for f in tqdm(frames, disable=not progress, desc="inference", unit="frame")]
+    return torch.cat(out[1:]).double().numpy()
+
+
 def trajectory_from_relative(rel: np.ndarray) -> np.ndarray:
     """(N-1, 6) relative pose vectors -> (N, 4, 4) camera-to-world poses, frame 0 at the identity."""
     return compose_trajectory(pose_to_matrix(torch.from_numpy(np.asarray(rel, np.float64)))).numpy()
 
 
 def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, camera: str = "auto", cache_dir: str | None = None,
-                      progress: bool = False, device: str = "auto") -> dict[str, Path]:
+                      progress: bool = False, device: str = "auto", runtime: str = "torch") -> dict[str, Path]:
     """A trained model's trajectory of each sequence, as KITTI pose files ``out/NN.txt``, run on
-    ``device`` (``auto``: CUDA where present); decoded frames are cached where the run cached its
+    ``device`` (``auto``: CUDA where present), or with ``runtime="onnx"`` exported once and
+    streamed by ONNX Runtime on the CPU; decoded frames are cached where the run cached its
     training frames unless ``cache_dir`` says."""
     from ..io import write_kitti_poses
     from ..recordings.frames import FrameSpec
@@ -43,11 +54,19 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     from .checkpoint import load_trained
     from .frame_cache import cached_frames
 
-    model, norm, cfg = load_trained(checkpoint, device)
+    if runtime not in ("torch", "onnx"):
+        raise ValueError(f"runtime must be torch or onnx, got {runtime!r}")
+    model, norm, cfg = load_trained(checkpoint, "cpu" if runtime == "onnx" else device)
+    predict = lambda frames: predict_relative(model, frames, norm, progress=progress)
+    if runtime == "onnx":
+        from ..inference import onnx_of
+
+        vo = onnx_of(model, norm, cfg, device)
+        predict = lambda frames: predict_relative_stream(vo, frames, norm, progress=progress)
     spec = FrameSpec.of(cfg)
     files = {}
     for name in names:
         seq = find_sequence(root, name, camera, need_poses=False)
         frames = cached_frames(seq.images, spec.height, spec.width, cache_dir or cfg["data"]["cache_dir"], name, progress, spec.grey)
-        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict_relative(model, frames, norm, progress=progress)))
+        files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict(frames)))
     return files
