@@ -83,3 +83,20 @@ def test_infer_from_a_tum_folder_writes_its_time_stamps(checkpoint, tmp_path):
     assert main(["infer", "--checkpoint", str(d / "m.ckpt"), "--images", str(d / "root" / "sequences" / "00" / "image_2"), "--out",
                  str(tmp_path / "i.txt"), "--out-format", "tum"]) == 0
     np.testing.assert_allclose(traj.poses, read_tum(tmp_path / "i.txt").poses, atol=1e-9)  # the same pixels give the same poses
+
+
+def test_device_option_is_checked(checkpoint, tmp_path, capsys):
+    """``--device``: ``auto`` runs where CUDA is, else on the CPU; a device this machine lacks or a
+    name torch does not know is a clear error before any frame is read."""
+    from clvo.models.device import resolve_device
+
+    assert resolve_device("auto") == torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    assert resolve_device("cpu") == torch.device("cpu")
+    images = checkpoint / "root" / "sequences" / "00" / "image_2"
+    missing = f"cuda:{torch.cuda.device_count()}"
+    for device, says in [("gpu", "is not a torch device"), (missing, "no such CUDA device here")]:
+        assert main(["infer", "--checkpoint", str(checkpoint / "m.ckpt"), "--images", str(images), "--out", str(tmp_path / "t.txt"),
+                     "--device", device]) == 2
+        assert says in capsys.readouterr().err
+        assert not (tmp_path / "t.txt").exists()
+    assert main(["infer", "--checkpoint", str(checkpoint / "m.ckpt"), "--images", str(images), "--out", str(tmp_path / "t.txt"), "--device", "cpu"]) == 0
