@@ -74,7 +74,8 @@ def run_case(size: str, frozen: bool, dtype: str, device: str, batch: int, pairs
             loss = model(x).float().square().mean()
         loss.backward()
 
-    one, two = saved_bytes(model, x[:, :2], autocast), saved_bytes(model, x[:, :3], autocast)  # per pair, and what a forward keeps once
+    probe = torch.randn(1, 3, 3, h, w, device=dev) * 0.3  # one pair, then two: per pair, and what a forward keeps once
+    one, two = saved_bytes(model, probe[:, :2], autocast), saved_bytes(model, probe, autocast)
     per_pair, fixed = two - one, 2 * one - two
     if dev.type == "cuda":
         torch.cuda.reset_peak_memory_stats()

@@ -47,6 +47,25 @@ def reproduced(tmp_path_factory):
     return plan, out, json.loads((out / "results.json").read_text())
 
 
+def test_the_tested_checkpoint_is_recorded(reproduced):
+    """done.json, results.json and the report say which weights each learned run was tested with:
+    best.ckpt's epoch, the curriculum stage that epoch trained, and the validation value."""
+    import torch
+
+    _, folder, results = reproduced
+    run = folder / "runs" / slug("DeepVO (GA-CL)") / "seed0"
+    ck = torch.load(run / "checkpoints" / "best.ckpt", map_location="cpu", weights_only=False)
+    last = ck["clvo"]["curriculum"]["history"][-1]
+    tested = json.loads((run / "done.json").read_text())["tested"]
+    assert (tested["epoch"], tested["global_step"], tested["stage"], tested["val_loss"]) == (ck["epoch"] + 1, ck["global_step"], last["stage"],
+                                                                                            pytest.approx(last["val_loss"]))
+    assert tested["alpha"] == (1.0, 0.5, 0.1)[last["stage"]]  # GA-CL's stages
+    assert results["methods"]["DeepVO (GA-CL)"]["seeds"]["0"]["tested"] == tested
+    assert results["methods"]["VISO2-M-like"]["seeds"]["0"]["tested"] is None
+    report = (folder / "report.md").read_text()
+    assert f"DeepVO (GA-CL): seed 0: best.ckpt of epoch {tested['epoch']} (stage {tested['stage'] + 1}, alpha {tested['alpha']:g}" in report
+
+
 def test_every_number_equals_clvo_metrics_on_the_file_it_names(reproduced, tmp_path):
     """results.json names each file relative to itself; clvo metrics on those files gives the numbers."""
     _, folder, results = reproduced

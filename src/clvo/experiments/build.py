@@ -8,7 +8,7 @@ import yaml
 
 from . import figures
 from .plan import Plan
-from .report import reading, status, table_i, write_report
+from .report import reading, status, table_i, tested_lines, write_report
 from .results import collect
 from .runs import plan_runs
 
@@ -138,6 +138,11 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
                    "on a GPU, so a small budget measures early training, not convergence.")
     blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note, plan.table))]
+    tested = tested_lines(results)
+    if tested:
+        blocks += [("h", "Checkpoints tested"),
+                   ("p", "Each learned run is tested with its best.ckpt, the epoch of lowest validation error over all curriculum stages:"),
+                   ("ul", tested)]
     col, shown = figure_colours(plan), {n: arrays[n] for n in main}
     figs = [
         (figures.trajectories(shown, plan.data.test, figdir / "fig5_trajectories.png", col), "Fig. 5: top views of the test sequences against ground truth"),

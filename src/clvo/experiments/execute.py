@@ -17,6 +17,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..training.checkpoint import tested_checkpoint
 from ..training.predict import predict_sequences
 from .plan import Plan
 from .runs import Run, reference_files, resolve, run_config
@@ -53,7 +54,7 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     if run.finished():
         return "skipped"
     t0 = time.time()
-    kind, wall = run.method.kind, None
+    kind, wall, tested = run.method.kind, None, None
     test_root = plan.data.test_root or root
     if kind == "orbslam3":
         reason = orbslam3_missing()
@@ -63,6 +64,7 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         files = _orbslam3(plan, run, test_root)
     elif kind == "learned":
         files, wall = _learned(plan, plan_file, run, root, factor, progress)
+        tested = tested_checkpoint(run.dir / "checkpoints" / "best.ckpt")
     elif kind == "checkpoint":
         files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress)
     elif kind == "adapted":
@@ -75,7 +77,8 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     protocol, alignment = ("kitti-odom-eval", "7dof") if kind == "orbslam3" else ("devkit", "none")
     done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
             "wall_s": round(time.time() - t0 if wall is None else wall, 1),
-            "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()}, **reference_files(test_root, files)}
+            "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()}, **reference_files(test_root, files),
+            **({"tested": tested} if tested else {})}
     tmp = run.done_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(done, indent=2) + "\n")
     tmp.replace(run.done_file)

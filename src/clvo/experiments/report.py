@@ -121,6 +121,24 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
     return " ".join(p for p in parts if p)
 
 
+def tested_lines(results: dict) -> list[str]:
+    """One line per learned method: the checkpoint each seed was tested with (``done.json``'s
+    ``tested``): the epoch, the curriculum stage and its alpha, and the validation value that chose it."""
+    lines = []
+    for name, entry in results["methods"].items():
+        parts = []
+        for seed, res in entry["seeds"].items():
+            t = res.get("tested")
+            if not t:
+                continue
+            value = "" if t.get("monitor_value") is None else f", {t['monitor']} {t['monitor_value']:.4g}"
+            stage = "" if t.get("stage") is None else f" (stage {t['stage'] + 1}, alpha {t['alpha']:g}, its epoch {t['epoch_in_stage']})"
+            parts.append(f"seed {seed}: {t['file']} of epoch {t['epoch']}{stage}{value}")
+        if parts:
+            lines.append(f"{name}: " + "; ".join(parts))
+    return lines
+
+
 def _html_table(head, rows) -> str:
     th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
     trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)

@@ -55,3 +55,25 @@ def export_checkpoint(source_path: str | Path, out: str | Path, half: bool | Non
     if state is None:
         state = {k.removeprefix("model."): v for k, v in source["state_dict"].items() if k.startswith("model.")}
     return atomic_torch_save(slim(source, state, half, **extra), out)
+
+
+def tested_checkpoint(path: str | Path) -> dict:
+    """Which weights a ``clvo train`` checkpoint holds, for the record of a tested run: the epoch
+    (1-based) and optimizer step it was written after, the curriculum stage that epoch trained
+    (its alpha and window, Eq. 3-6) and the epoch within it, the validation loss, and the value
+    of ``best.ckpt``'s monitor (validation t_err, or the loss where the validation sequences are
+    under 100 m)."""
+    path = Path(path)
+    ckpt = safe_load(path, "cpu")
+    state = ckpt.get("clvo", {}).get("curriculum", {})
+    history = state.get("history") or [{}]
+    last = history[-1]
+    stage = (state.get("stages") or [{}])[last["stage"]] if "stage" in last else {}
+    monitor, value = None, None
+    for k, v in (ckpt.get("callbacks") or {}).items():
+        if k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
+            monitor, score = v["monitor"], v.get("current_score")
+            value = None if score is None else float(score)
+    return {"file": path.name, "epoch": int(ckpt["epoch"]) + 1, "global_step": int(ckpt["global_step"]), "stage": last.get("stage"),
+            "alpha": stage.get("alpha"), "window": stage.get("window"), "epoch_in_stage": last.get("epoch_in_stage"),
+            "val_loss": last.get("val_loss"), "monitor": monitor, "monitor_value": value}
