@@ -297,6 +297,23 @@ def test_precision_clipping_and_accumulation_reach_the_trainer(data, tmp_path, c
         load_config(None, overrides(data, tmp_path / "x", precision="fp8"))
 
 
+def test_final_stage_rule_tests_a_last_stage_checkpoint(data, tmp_path):
+    """``checkpoint_rule: final-stage``: best.ckpt is the best epoch of GA-CL's last stage (alpha
+    0.1), whatever the earlier stages' validation values were."""
+    from clvo.training.checkpoint import tested_checkpoint
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    cfg = load_config(None, overrides(data, tmp_path / "r", **{"checkpoint_rule": "final-stage", "curriculum.preset": "ga-cl",
+                                                               "curriculum.max_epochs": 2, "max_batches_per_epoch": 1}))
+    out = train(cfg)
+    t = tested_checkpoint(out / "checkpoints" / "best.ckpt")
+    assert (t["rule"], t["stage"], t["alpha"], t["monitor"]) == ("final-stage", 2, 0.1, "val/final_stage")
+    assert t["epoch"] in (5, 6) and t["monitor_value"] == pytest.approx(t["val_loss"])
+    with pytest.raises(ValueError, match="checkpoint_rule must be best or final-stage"):
+        load_config(None, overrides(data, tmp_path / "x", checkpoint_rule="last"))
+
+
 def test_deterministic_setting_is_checked(data, tmp_path):
     from clvo.training.config import load_config
 

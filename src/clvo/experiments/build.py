@@ -141,7 +141,8 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     tested = tested_lines(results)
     if tested:
         blocks += [("h", "Checkpoints tested"),
-                   ("p", "Each learned run is tested with its best.ckpt, the epoch of lowest validation error over all curriculum stages:"),
+                   ("p", "Each learned run is tested with its best.ckpt: the epoch of lowest validation error over all curriculum stages "
+                         "(checkpoint_rule: best, the default), or within the last stage where a run says so (final-stage):"),
                    ("ul", tested)]
     col, shown = figure_colours(plan), {n: arrays[n] for n in main}
     figs = [

@@ -133,7 +133,8 @@ def tested_lines(results: dict) -> list[str]:
                 continue
             value = "" if t.get("monitor_value") is None else f", {t['monitor']} {t['monitor_value']:.4g}"
             stage = "" if t.get("stage") is None else f" (stage {t['stage'] + 1}, alpha {t['alpha']:g}, its epoch {t['epoch_in_stage']})"
-            parts.append(f"seed {seed}: {t['file']} of epoch {t['epoch']}{stage}{value}")
+            rule = " within the last stage" if t.get("rule") == "final-stage" else ""
+            parts.append(f"seed {seed}: {t['file']}{rule} of epoch {t['epoch']}{stage}{value}")
         if parts:
             lines.append(f"{name}: " + "; ".join(parts))
     return lines

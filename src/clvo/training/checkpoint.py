@@ -74,6 +74,7 @@ def tested_checkpoint(path: str | Path) -> dict:
         if k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
             monitor, score = v["monitor"], v.get("current_score")
             value = None if score is None else float(score)
-    return {"file": path.name, "epoch": int(ckpt["epoch"]) + 1, "global_step": int(ckpt["global_step"]), "stage": last.get("stage"),
+    rule = ckpt.get("clvo", {}).get("config", {}).get("checkpoint_rule", "best")
+    return {"file": path.name, "rule": rule, "epoch": int(ckpt["epoch"]) + 1, "global_step": int(ckpt["global_step"]), "stage": last.get("stage"),
             "alpha": stage.get("alpha"), "window": stage.get("window"), "epoch_in_stage": last.get("epoch_in_stage"),
             "val_loss": last.get("val_loss"), "monitor": monitor, "monitor_value": value}

@@ -81,6 +81,7 @@ class TrainConfig:
     gradient_clip_val: float = 0.0  # clip the gradient norm to this (0 = never, as the paper)
     accumulate_grad_batches: int = 1  # an optimizer step every N batches: N x data.batch_size sub-trajectories a step
     lr_scaling: str = "none"  # none | linear: lr x (processes x accumulate_grad_batches), the global batch over data.batch_size
+    checkpoint_rule: str = "best"  # best.ckpt: best = lowest validation error over all stages | final-stage = within the curriculum's last stage
     audit: bool = False  # each rank writes the sub-trajectories it trained on and a digest of its final weights
 
 
@@ -131,6 +132,8 @@ def _load_config(path, overrides) -> TrainConfig:
     deterministic_mode(cfg.deterministic)
     if cfg.precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {cfg.precision!r}")
+    if cfg.checkpoint_rule not in ("best", "final-stage"):
+        raise ValueError(f"checkpoint_rule must be best or final-stage, got {cfg.checkpoint_rule!r}")
     if cfg.lr_scaling not in ("none", "linear"):
         raise ValueError(f"lr_scaling must be none or linear, got {cfg.lr_scaling!r}")
     if cfg.gradient_clip_val < 0 or cfg.accumulate_grad_batches < 1:

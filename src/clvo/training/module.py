@@ -30,6 +30,7 @@ class VOModule(L.LightningModule):
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
         self.stage_best_path = Path(cfg.out) / "stage_best.pt"
+        self.monitor = "val/loss"  # what best.ckpt is chosen on (select_monitor)
         self.pending_restore = False  # a stage ended: start the next one at the next epoch's start
         self.restore_weights = False  # ... from the stage-best weights (a stage that ended in its ramp has none)
 
@@ -113,6 +114,10 @@ class VOModule(L.LightningModule):
         self.log_dict({"val/t_err_pct": metrics[0], "val/r_err_deg_per_100m": metrics[1],
                        "curriculum/alpha": float(self.curriculum.alpha), "curriculum/window": float(self.curriculum.window),
                        "curriculum/stage": float(self.curriculum.stage), "lr": float(self.optimizers().param_groups[0]["lr"])}, sync_dist=True)
+        if self.cfg.checkpoint_rule == "final-stage":
+            value = val_loss if self.monitor == "val/loss" else metrics[0]
+            final = self.curriculum.stage == len(self.curriculum.stages) - 1
+            self.log("val/final_stage", float(value) if final else math.inf, sync_dist=True)
         step = self.curriculum.update(val_loss)
         if self.trainer.is_global_zero and step["improved"]:
             atomic_torch_save(self.model.state_dict(), self.stage_best_path)
@@ -122,6 +127,13 @@ class VOModule(L.LightningModule):
         self.restore_weights = bool(step["restore"])
         if step["finished"]:
             self.trainer.should_stop = True
+
+    def select_monitor(self, monitor: str) -> str:
+        """The metric ``best.ckpt`` keeps the lowest of: ``monitor`` itself (``checkpoint_rule:
+        best``), or ``val/final_stage``, the same value in the curriculum's last stage and infinite
+        before it (``final-stage``: a GA-CL run is then never tested with an alpha = 1 checkpoint)."""
+        self.monitor = monitor
+        return monitor if self.cfg.checkpoint_rule == "best" else "val/final_stage"
 
     def start_stage(self) -> None:
         """Begin the stage the curriculum moved to: the best weights of the stage just ended, and

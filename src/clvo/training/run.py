@@ -116,7 +116,8 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
     (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = list(callbacks or []) + [
-        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=best_monitor(module.val_sequences), mode="min", save_top_k=1, enable_version_counter=False),
+        ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=module.select_monitor(best_monitor(module.val_sequences)), mode="min", save_top_k=1,
+                        enable_version_counter=False),
         ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1, enable_version_counter=False),
     ]
     trainer = L.Trainer(
