@@ -34,8 +34,8 @@ def test_onnx_stream_equals_pytorch_stream(exported):
     from clvo.training.checkpoint import load_trained
 
     model, norm, cfg = load_trained(SHIPPED, "cpu")
-    vo, norm2, cfg2 = load_onnx(exported / "m.onnx")
-    assert cfg2 == cfg and norm2.state() == norm.state()
+    vo, meta = load_onnx(exported / "m.onnx")
+    assert meta == {"config": cfg, "normalizer": norm.state()}
     g = torch.Generator().manual_seed(1)
     frames = [torch.rand(1, 3, 64, 192, generator=g) - 0.5 for _ in range(6)]
     model.reset()

@@ -39,6 +39,7 @@ def load_model(args):
     import torch
 
     from ..training.checkpoint import load_trained
+    from ..training.subtrajectories import Normalizer
 
     if Path(args.checkpoint).suffix == ".onnx" or args.runtime == "onnx":
         from ..inference import load_onnx, onnx_of
@@ -46,9 +47,10 @@ def load_model(args):
         if args.device not in ("auto", "cpu"):
             raise ValueError(f"--runtime onnx runs on the CPU; --device {args.device} needs --runtime torch")
         if Path(args.checkpoint).suffix == ".onnx":
-            return (*load_onnx(args.checkpoint), torch.device("cpu"))
+            vo, meta = load_onnx(args.checkpoint)
+            return vo, Normalizer.from_state(meta["normalizer"]), meta["config"], torch.device("cpu")
         model, norm, cfg = load_trained(args.checkpoint, "cpu")
-        return onnx_of(model, norm, cfg), norm, cfg, torch.device("cpu")
+        return onnx_of(model, norm.state(), cfg), norm, cfg, torch.device("cpu")
     model, norm, cfg = load_trained(args.checkpoint, args.device)
     return model, norm, cfg, next(model.parameters()).device
 

@@ -44,10 +44,10 @@ class OnnxVO:
         return torch.from_numpy(pose)
 
 
-def load_onnx(path: str | Path):
-    """(OnnxVO, its Normalizer, the run's config dict) from a file ``clvo export`` wrote."""
+def load_onnx(path: str | Path) -> tuple[OnnxVO, dict]:
+    """(OnnxVO, its metadata: the run's ``config`` dict and its image ``normalizer`` state) from a
+    file ``clvo export`` wrote."""
     from ..io import FormatError
-    from ..training.subtrajectories import Normalizer
 
     path = Path(path)
     if not path.is_file():
@@ -58,11 +58,10 @@ def load_onnx(path: str | Path):
         raise FormatError(path, None, str(exc)) from None
     except Exception as exc:  # ONNX Runtime raises its own Fail / InvalidProtobuf
         raise FormatError(path, None, f"is not an ONNX model ONNX Runtime can run ({str(exc).splitlines()[0][:200]})") from None
-    meta = json.loads(vo.session.get_modelmeta().custom_metadata_map[METADATA_KEY])
-    return vo, Normalizer.from_state(meta["normalizer"]), meta["config"]
+    return vo, json.loads(vo.session.get_modelmeta().custom_metadata_map[METADATA_KEY])
 
 
-def onnx_of(model, normalizer, config: dict, device: str = "cpu") -> OnnxVO:
+def onnx_of(model, normalizer_state: dict, config: dict, device: str = "cpu") -> OnnxVO:
     """A trained PyTorch model as an ``OnnxVO``, exported to a temporary file (what ``clvo export``
     writes, kept only as long as the session needs it). ONNX Runtime runs here on the CPU."""
     import tempfile
@@ -72,4 +71,4 @@ def onnx_of(model, normalizer, config: dict, device: str = "cpu") -> OnnxVO:
     if str(device) not in ("auto", "cpu"):
         raise ValueError(f"--runtime onnx runs on the CPU; --device {device} needs --runtime torch")
     with tempfile.TemporaryDirectory() as tmp:
-        return load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": config, "normalizer": normalizer.state()}))[0]
+        return load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": config, "normalizer": normalizer_state}))[0]

@@ -61,7 +61,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     if runtime == "onnx":
         from ..inference import onnx_of
 
-        vo = onnx_of(model, norm, cfg, device)
+        vo = onnx_of(model, norm.state(), cfg, device)
         predict = lambda frames: predict_relative_stream(vo, frames, norm, progress=progress)
     spec = FrameSpec.of(cfg)
     files = {}
