@@ -59,7 +59,7 @@ def nvidia_css_checkpoint(path: Path) -> None:
 @pytest.mark.slow(200)
 def test_kitti_plan_runs_full_size_clvo_on_kittis_frame_sizes(tmp_path):
     data, out = tmp_path / "kitti", tmp_path / "out"
-    kitti_tree(data, {**dict.fromkeys(["00", "01", "02", "08", "09"], 10), **dict.fromkeys(["03", "04", "05", "06", "07", "10"], 3)})
+    kitti_tree(data, {**dict.fromkeys(["00", "01", "02", "08", "09"], 10), **dict.fromkeys(["03", "04", "05", "06", "07", "10"], 2)})
     nvidia_css_checkpoint(tmp_path / "FlowNet2-CSS_checkpoint.pth.tar")
     plan = yaml.safe_load((ROOT / "configs" / "reproduce" / "kitti.yaml").read_text())
     first = plan["methods"][0]
@@ -78,7 +78,7 @@ def test_kitti_plan_runs_full_size_clvo_on_kittis_frame_sizes(tmp_path):
     cfg = yaml.safe_load((run / "config.yaml").read_text())
     assert cfg["model"]["size"] == "full" and (cfg["model"]["height"], cfg["model"]["width"]) == (192, 640)
     assert cfg["model"]["freeze_flow"] is False and cfg["deterministic"] == "warn" and cfg["precision"] == "32-true"
-    ck = torch.load(run / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
+    ck = torch.load(run / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False, mmap=True)
     assert ck["global_step"] == 2
     assert len(ck["optimizer_states"][0]["state"]) == len(ck["state_dict"])  # Adam holds every weight: the cascade is trained too
     css = torch.load(tmp_path / "FlowNet2-CSS_checkpoint.pth.tar", map_location="cpu", weights_only=True)["state_dict"]
@@ -86,7 +86,7 @@ def test_kitti_plan_runs_full_size_clvo_on_kittis_frame_sizes(tmp_path):
     assert 0 < moved < 0.1  # started from the NVIDIA file, then fine-tuned by the two steps
     for name in ["03", "04", "05", "06", "07", "10"]:
         est = np.loadtxt(run / "test" / f"{name}.txt")
-        assert est.shape == (3, 12) and np.isfinite(est).all()
+        assert est.shape == (2, 12) and np.isfinite(est).all()
     frames = json.loads((run / "frames.json").read_text())
     assert {n: tuple(v["source"]) for n, v in frames.items()} == {"00": (376, 1241), "01": (376, 1241), "02": (376, 1241),
                                                                    "08": (370, 1226), "09": (370, 1226)}

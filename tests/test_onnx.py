@@ -56,17 +56,15 @@ def test_onnx_stream_equals_pytorch_stream(exported):
 @pytest.mark.slow(80)
 def test_infer_and_eval_with_onnx_runtime_write_pytorchs_trajectory(exported, tmp_path):
     images = exported / "root" / "sequences" / "00" / "image_2"
-    runs = {"torch": ["--checkpoint", str(SHIPPED)], "onnx file": ["--checkpoint", str(exported / "m.onnx")],
-            "exported on the fly": ["--checkpoint", str(SHIPPED), "--runtime", "onnx"]}
+    runs = {"torch": ["--checkpoint", str(SHIPPED)], "onnx file": ["--checkpoint", str(exported / "m.onnx")]}
     poses = {}
     for name, args in runs.items():
         out = tmp_path / f"{name}.txt"
         assert main(["infer", *args, "--images", str(images), "--out", str(out), "--no-progress"]) == 0
         poses[name] = read_kitti_poses(out).poses
     assert len(poses["torch"]) == 12 and np.abs(poses["torch"][-1, :3, 3]).max() > 1e-3
-    for name in ("onnx file", "exported on the fly"):
-        np.testing.assert_allclose(poses[name], poses["torch"], atol=1e-4, rtol=0)
-    for runtime in ("torch", "onnx"):  # clvo eval: chunks of the whole sequence on PyTorch, one step at a time on ONNX Runtime
+    np.testing.assert_allclose(poses["onnx file"], poses["torch"], atol=1e-4, rtol=0)
+    for runtime in ("torch", "onnx"):  # clvo eval: chunks on PyTorch; exported on the fly (onnx_of, as infer --runtime onnx) and streamed
         assert main(["eval", "--checkpoint", str(SHIPPED), "--data", str(exported / "root"), "--sequences", "00", "--out", str(tmp_path / runtime),
                      "--runtime", runtime, "--cache-dir", str(tmp_path / "cache"), "--no-plots", "--no-progress"]) == 0
         np.testing.assert_allclose(read_kitti_poses(tmp_path / runtime / "00.txt").poses, poses["torch"], atol=1e-4, rtol=0)
