@@ -42,10 +42,9 @@ def load_model(args):
     from ..training.subtrajectories import Normalizer
 
     if Path(args.checkpoint).suffix == ".onnx" or args.runtime == "onnx":
-        from ..inference import load_onnx, onnx_of
+        from ..inference import load_onnx, onnx_of, require_cpu
 
-        if args.device not in ("auto", "cpu"):
-            raise ValueError(f"--runtime onnx runs on the CPU; --device {args.device} needs --runtime torch")
+        require_cpu(args.device)
         if Path(args.checkpoint).suffix == ".onnx":
             vo, meta = load_onnx(args.checkpoint)
             return vo, Normalizer.from_state(meta["normalizer"]), meta["config"], torch.device("cpu")

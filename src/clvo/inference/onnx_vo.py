@@ -61,14 +61,19 @@ def load_onnx(path: str | Path) -> tuple[OnnxVO, dict]:
     return vo, json.loads(vo.session.get_modelmeta().custom_metadata_map[METADATA_KEY])
 
 
+def require_cpu(device) -> None:
+    """ONNX Runtime runs here on the CPU: any other ``--device`` is an error, not ignored."""
+    if str(device) not in ("auto", "cpu"):
+        raise ValueError(f"--runtime onnx runs on the CPU; --device {device} needs --runtime torch")
+
+
 def onnx_of(model, normalizer_state: dict, config: dict, device: str = "cpu") -> OnnxVO:
     """A trained PyTorch model as an ``OnnxVO``, exported to a temporary file (what ``clvo export``
-    writes, kept only as long as the session needs it). ONNX Runtime runs here on the CPU."""
+    writes, kept only as long as the session needs it)."""
     import tempfile
 
     from .export import export_onnx
 
-    if str(device) not in ("auto", "cpu"):
-        raise ValueError(f"--runtime onnx runs on the CPU; --device {device} needs --runtime torch")
+    require_cpu(device)
     with tempfile.TemporaryDirectory() as tmp:
         return load_onnx(export_onnx(model, Path(tmp) / "model.onnx", {"config": config, "normalizer": normalizer_state}))[0]

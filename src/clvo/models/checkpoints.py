@@ -8,10 +8,11 @@ from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S
 from .vo import CLVO
 
 
-def safe_load(path: str | Path, device: str = "cpu", what: str = "checkpoint") -> dict:
+def safe_load(path: str | Path, device: str = "cpu", what: str = "checkpoint", mmap: bool = False) -> dict:
     """``torch.load`` restricted to tensors and plain containers (``weights_only=True``): a file that
     would run code when unpickled is refused, not executed. Empty, truncated and foreign files are
-    a FormatError naming the file."""
+    a FormatError naming the file. ``mmap`` maps the tensors instead of reading them (zip-format
+    files, as clvo writes them), for callers that want only the metadata."""
     import pickle
     import zipfile
 
@@ -23,7 +24,7 @@ def safe_load(path: str | Path, device: str = "cpu", what: str = "checkpoint") -
     if path.stat().st_size == 0:
         raise FormatError(path, None, f"is empty (0 bytes): not a {what}; copy it again")
     try:
-        obj = torch.load(path, map_location=device, weights_only=True)
+        obj = torch.load(path, map_location=device, weights_only=True, mmap=mmap)
     except pickle.UnpicklingError as exc:
         first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
         raise FormatError(path, None, f"refused: it holds objects other than tensors and plain containers, which loading would "

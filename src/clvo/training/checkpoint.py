@@ -64,7 +64,7 @@ def tested_checkpoint(path: str | Path) -> dict:
     of ``best.ckpt``'s monitor (validation t_err, or the loss where the validation sequences are
     under 100 m)."""
     path = Path(path)
-    ckpt = safe_load(path, "cpu")
+    ckpt = safe_load(path, "cpu", mmap=True)  # metadata only: a full-size checkpoint's 2.8 GB of weights stay on disk
     state = ckpt.get("clvo", {}).get("curriculum", {})
     history = state.get("history") or [{}]
     last = history[-1]
