@@ -1,5 +1,6 @@
 """Classical baselines on rendered KITTI-like sequences (192x640, stereo, exact poses): frames/s
-and KITTI t_err / r_err and ATE for the monocular (camera-height scale) and stereo VO.
+and KITTI t_err / r_err and ATE for the monocular (camera-height scale: from the road's pixels, and
+from a plane fitted to triangulated tracks as before) and stereo VO.
 ORB-SLAM3 monocular joins the table where the ``peers`` extra (pyorbslam3) is installed; its
 scale is arbitrary, so every method is also given after Sim(3) alignment (kitti-odom-eval's 7dof).
 
@@ -19,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
 from clvo.baselines import MonoVO, StereoVO  # noqa: E402
+from clvo.baselines.mono import MonoConfig  # noqa: E402
 from clvo.evaluation import ate  # noqa: E402
 from clvo.evaluation.kitti_devkit import SegmentErrors, mean_errors, segment_errors  # noqa: E402
 from clvo.evaluation.kitti_odom_eval import evaluate as odom_eval  # noqa: E402
@@ -34,8 +36,8 @@ def main():
     root = Path(tempfile.mkdtemp()) / "synth"
     names = ["00", "01"]
     generate_dataset(root, SynthConfig(sequences=names, frames=args.frames, height=192, width=640, stereo=True, seed=21), workers=2, progress=False)
-    results = {"mono": [], "stereo": []}
-    times = {"mono": 0.0, "stereo": 0.0}
+    results = {"mono": [], "mono, ground from points": [], "stereo": []}
+    times = dict.fromkeys(results, 0.0)
     n = 0
     for name in names:
         d = root / "sequences" / name
@@ -47,6 +49,10 @@ def main():
         t0 = time.perf_counter()
         mono, _ = MonoVO(K).run(left)
         times["mono"] += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        points, _ = MonoVO(K, MonoConfig(ground="points")).run(left)
+        times["mono, ground from points"] += time.perf_counter() - t0
+        results["mono, ground from points"].append((gt, points))
         t0 = time.perf_counter()
         stereo, _ = StereoVO(K, 0.54).run(zip(left, right))
         times["stereo"] += time.perf_counter() - t0

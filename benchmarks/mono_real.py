@@ -1,11 +1,14 @@
 """VISO2-M-like where the real-images issue measures it: the shared real KITTI clips
 (``../shared/data/kitti_mini``, 51 frames of 06 and 01) and renders that replay the first 160
-frames of KITTI 00-10 (``clvo synth --preset kitti-like --motion replay:``). Each row twice: scale
+frames of KITTI 00-10 (``clvo synth --preset kitti-like --motion replay:``) at KITTI's frame size
+(384x1216, the nearest multiple of 64 to its 370x1226; at 192x640 the tracks' noise doubles and the
+road's pixels quarter, which measures the rendering more than the method). Each row twice: scale
 from the camera height (the method) and from the ground truth (a diagnosis: what is left is the
 rotation's and the translation direction's error). Sequences 00 01 02 08 09 are KITTI's
 training sequences, on which the method may be developed; the others are test sequences.
 
-Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160]
+Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160] [--size 384x1216]
+(rendering the eleven replays once takes about 15 minutes on one core)
 """
 
 import argparse
@@ -38,7 +41,7 @@ def score(root: Path, name: str, scale: str) -> dict:
             "frames": len(poses), "s": time.perf_counter() - t0}
 
 
-def render_replays(out: Path, frames: int) -> list[tuple[Path, str]]:
+def render_replays(out: Path, frames: int, size: str) -> list[tuple[Path, str]]:
     from clvo.cli.main import main
 
     done = []
@@ -48,7 +51,7 @@ def render_replays(out: Path, frames: int) -> list[tuple[Path, str]]:
             continue
         root = out / n
         if not (root / "poses" / f"{n}.txt").exists():
-            assert main(["synth", "--preset", "kitti-like", "--sequences", n, "--frames", str(frames), "--size", "192x640", "--motion", f"replay:{poses}",
+            assert main(["synth", "--preset", "kitti-like", "--sequences", n, "--frames", str(frames), "--size", size, "--motion", f"replay:{poses}",
                          "--out", str(root), "--no-progress", "--overwrite"]) == 0
         done.append((root, n))
     return done
@@ -56,15 +59,16 @@ def render_replays(out: Path, frames: int) -> list[tuple[Path, str]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--replays", default=str(ROOT / "runs" / "mono-replays"), help="where the replays are rendered (once)")
+    ap.add_argument("--replays", default=None, help="where the replays are rendered (once; default runs/mono-replays-SIZE)")
     ap.add_argument("--frames", type=int, default=160)
+    ap.add_argument("--size", default="384x1216", help="HEIGHTxWIDTH of the replays")
     args = ap.parse_args()
     jobs = []
     if (SHARED / "kitti_mini").is_dir():
         jobs += [("real clip", SHARED / "kitti_mini", n) for n in ("06", "01")]
     else:
         print(f"{SHARED / 'kitti_mini'} is absent: the real clips are skipped")
-    jobs += [("replay", root, n) for root, n in render_replays(Path(args.replays), args.frames)]
+    jobs += [("replay", root, n) for root, n in render_replays(Path(args.replays or ROOT / "runs" / f"mono-replays-{args.size}"), args.frames, args.size)]
     rows = []
     for kind, root, n in jobs:
         h, g = score(root, n, "height"), score(root, n, "gt")

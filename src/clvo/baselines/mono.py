@@ -27,6 +27,7 @@ import numpy as np
 
 from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix, skew
 from .features import detect_spread, track
+from .road import highpass, motion_pitch, road_region, road_step
 
 
 @dataclass
@@ -50,6 +51,10 @@ class MonoConfig:
     ground_support: float = 0.9  # of the planes with this share of the best plane's inliers, the lowest is the road
     prior_turn_deg: float = 15.0  # a translation this far from straight ahead is checked against forward motion; 0: never
     prior_support: float = 0.8  # forward motion, refined, wins where it keeps this share of the essential matrix's inliers
+    ground: str = "road"  # road: the road's homography over its pixels (baselines.road); points: a plane fitted to triangulated tracks
+    road_width_px: int = 608  # the road is compared at this width (wider frames reduced; half of 1216, chosen on the training replays)
+    road_pitch_window: int = 15  # the camera's pitch over the road: the median of this many frames' motion pitches
+    road_min_contrast: float = 0.15  # a road whose best alignment is not this much better than standing still tells nothing
 
 
 def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200, tol: float = 0.03, lowest_support: float = 0.9) -> float | None:
@@ -96,6 +101,8 @@ class MonoVO:
         self._rejected_k: list[int] = []
         self._accepted: list[float] = []  # the agreeing scales that started the history, then every accepted step
         self._raw = float("nan")  # the last frame's step from the ground before any gate
+        self._pitches: list[float] = []  # fitted pitches of the camera over the road (radians)
+        self._road = None  # (region, reference frame's high-passed image, current frame's)
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
@@ -110,12 +117,17 @@ class MonoVO:
         self.rng = np.random.default_rng(self.seed)
         cv2.setRNGSeed(self.seed)  # OpenCV's RANSAC draws from a process-wide generator: a run depends on no earlier one
         self._scales, self._scale_k, self._rejected, self._rejected_k, self._accepted = [], [], [], [], []
+        self._pitches, region, ref_hp = [], None, None
         poses, log, unscaled = [np.eye(4)], [], []
         prev, pts, ref_pts, ref_k = None, None, None, 0
         last_rel = np.eye(4)
         for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame", total=total)):
             t0 = time.perf_counter()
+            factor = min(1.0, cfg.road_width_px / grey.shape[1])
+            hp = highpass(grey, factor) if cfg.ground == "road" else None
             if prev is None:
+                if cfg.ground == "road":
+                    region, ref_hp = road_region(grey.shape, self.K, factor), hp
                 prev, pts = grey, detect_spread(grey, cfg.n_features, cfg.road_from)
                 ref_pts = pts
                 log.append({"frame": 0, "features": len(pts), "inliers": 0, "state": "init", "scale": float("nan"), "time_s": time.perf_counter() - t0})
@@ -148,6 +160,7 @@ class MonoVO:
                         state = "wait_parallax"
                     else:
                         self._raw = float("nan")
+                        self._road = (region, ref_hp, hp)
                         scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k)
                         state = state + "_prior" if from_prior else state
                         T = np.eye(4)
@@ -176,7 +189,7 @@ class MonoVO:
                 if len(p1) < cfg.min_tracks:
                     p1 = np.concatenate([p1, detect_spread(grey, cfg.n_features, cfg.road_from)])
                 prev, pts = grey, p1.astype(np.float32)
-                ref_pts, ref_k = pts, k
+                ref_pts, ref_k, ref_hp = pts, k, hp
             log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale / gap, "time_s": time.perf_counter() - t0})
         return _rescale_start(np.stack(poses), unscaled, self._accepted[:3]), log
 
@@ -216,13 +229,12 @@ class MonoVO:
             if gt_poses is None:
                 raise ValueError("--scale gt needs ground-truth poses")
             return float(np.linalg.norm((np.linalg.inv(gt_poses[k - gap]) @ gt_poses[k])[:3, 3])), "ok_gt_scale"
-        inl = mask.ravel() > 0
-        P1 = self.K @ np.hstack([np.eye(3), np.zeros((3, 1))])
-        P2 = self.K @ np.hstack([R, t])
-        Xh = cv2.triangulatePoints(P1, P2, p0[inl].T.astype(np.float64), p1[inl].T.astype(np.float64))
-        X = (Xh[:3] / Xh[3]).T
-        below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
-        h = fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
+        if cfg.ground == "road":
+            h = self._road_height(R, t, gap)
+        elif cfg.ground == "points":
+            h = self._points_height(p0, p1, R, t, mask)
+        else:
+            raise ValueError(f"ground must be road or points, got {cfg.ground!r}")
         if h is None or h <= 0:
             return self._fallback() * gap, "no_ground"
         s = cfg.camera_height / h / gap
@@ -245,6 +257,32 @@ class MonoVO:
         self._scale_k.append(k)
         self._accepted = self._accepted + [s] if self._accepted else list(self._scales)  # the first: the scales that agreed
         return float(np.median(self._scales[-cfg.smooth :])) * gap, "ok"
+
+    def _points_height(self, p0, p1, R, t, mask) -> float | None:
+        """The camera's height over the ground in units of the step: a plane fitted to the triangulated tracks."""
+        cfg = self.cfg
+        inl = mask.ravel() > 0
+        P1 = self.K @ np.hstack([np.eye(3), np.zeros((3, 1))])
+        P2 = self.K @ np.hstack([R, t])
+        Xh = cv2.triangulatePoints(P1, P2, p0[inl].T.astype(np.float64), p1[inl].T.astype(np.float64))
+        X = (Xh[:3] / Xh[3]).T
+        below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
+        return fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
+
+    def _road_height(self, R, t, gap) -> float | None:
+        """The camera's height over the road in units of the step, from the road's pixels (:func:`road_step`), the
+        road's normal the median of the recent motions' pitches (:func:`motion_pitch`): one frame's translation
+        is off by a degree now and then, the camera's mounting and the road's slope change slowly."""
+        cfg = self.cfg
+        region, I0, I1 = self._road
+        p = motion_pitch(R, t)
+        if abs(p) < np.radians(10.0):
+            self._pitches.append(p)
+        if not self._pitches:
+            return None
+        pitch = float(np.median(self._pitches[-cfg.road_pitch_window :]))
+        fit = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap)
+        return None if fit is None or fit.contrast < cfg.road_min_contrast else cfg.camera_height / fit.step
 
     def _plausible(self, s: float, k: int) -> bool:
         """Whether a per-frame step ``s`` is within ``speed_gate`` of the recent ones, widened by what ``max_accel``

@@ -1,0 +1,119 @@
+"""Metric scale from the road in front of the car, read densely: the step length that makes the road
+plane's homography warp one frame onto the other.
+
+Triangulating tracked corners and fitting a plane to them (as VISO2-M does) needs corners on the
+road, and asphalt has few that a tracker keeps: on KITTI's highway most frames' plane rests on a
+handful of points. Every road pixel with some texture votes here instead. For the road plane
+``n . X = h`` in the first camera (``n`` the road's downward normal, ``h`` the camera height) and
+the motion ``X1 = R X0 + s t`` with unit ``t``, the road moves by the homography
+``K (R + s t n^T / h) K^-1``; ``s`` is the step that makes the warped road agree with the first
+frame, under a truncated absolute difference of high-passed images (exposure changes and the cars
+and shadows in the region cost little), found on a grid and refined.
+"""
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RoadRegion:
+    """The pixels searched for the road: a trapezoid ahead of the car below the horizon, at a
+    reduced resolution (``K`` already scaled to it)."""
+
+    K: np.ndarray
+    rows: slice
+    cols: slice
+    mask: np.ndarray  # inside the box (rows, cols)
+
+
+def road_region(shape: tuple[int, int], K: np.ndarray, factor: float = 0.5, below_horizon: float = 0.12,
+                top_width: float = 0.3) -> RoadRegion:
+    """The trapezoid from ``below_horizon`` (tangent of the angle below the optical axis) down to the
+    bottom row, ``top_width`` of the image wide at its top and nearly the image's width at the bottom,
+    for frames of ``shape`` (full resolution) resampled by ``factor``."""
+    Ks = K.astype(np.float64).copy()
+    Ks[:2] *= factor
+    h, w = int(round(shape[0] * factor)), int(round(shape[1] * factor))
+    top = int(min(max(Ks[1, 2] + below_horizon * Ks[1, 1], 0.5 * h), h - 8))
+    cx = Ks[0, 2]
+    corners = np.array([[cx - top_width / 2 * w, top], [cx + top_width / 2 * w, top], [0.95 * w, h - 1], [0.05 * w, h - 1]])
+    full = np.zeros((h, w), np.uint8)
+    cv2.fillConvexPoly(full, np.round(corners).astype(np.int32), 1)
+    r, c = np.nonzero(full)
+    rows, cols = slice(int(r.min()), int(r.max()) + 1), slice(int(c.min()), int(c.max()) + 1)
+    return RoadRegion(Ks, rows, cols, full[rows, cols].astype(bool))
+
+
+def highpass(grey: np.ndarray, factor: float = 0.5, sigma: float = 3.0) -> np.ndarray:
+    """The frame resampled by ``factor`` (area average) less its local mean: texture, without the
+    exposure and the slow shading that differ between frames."""
+    g = grey.astype(np.float32) / (255.0 if grey.dtype == np.uint8 else 1.0)
+    if factor != 1.0:
+        g = cv2.resize(g, None, fx=factor, fy=factor, interpolation=cv2.INTER_AREA)
+    return g - cv2.GaussianBlur(g, (0, 0), sigma)
+
+
+def road_normal(pitch: float) -> np.ndarray:
+    """The road's downward unit normal in the camera frame (y down, z ahead) of a camera pitched
+    ``pitch`` radians down."""
+    return np.array([0.0, np.cos(pitch), np.sin(pitch)])
+
+
+def motion_pitch(R: np.ndarray, t: np.ndarray) -> float:
+    """The pitch (radians, down) of a camera whose motion ``X1 = R X0 + t`` runs parallel to the road,
+    forwards or backwards."""
+    c = -R.T @ np.asarray(t, np.float64).ravel()
+    return float(np.arctan(-c[1] / c[2])) if abs(c[2]) > 1e-9 else float("nan")
+
+
+def road_cost(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, R: np.ndarray, t: np.ndarray, step: float, pitch: float,
+              height: float, truncate: float = 0.1) -> float:
+    """Mean truncated absolute difference over the road region between ``I0`` and ``I1`` warped by the
+    road's homography for the step ``step`` (metres along the unit ``t``); inf where the warp leaves
+    too little of the region inside ``I1``."""
+    K = region.K
+    H = K @ (R + np.outer(step * t, road_normal(pitch)) / height) @ np.linalg.inv(K)
+    box = np.array([[1.0, 0.0, region.cols.start], [0.0, 1.0, region.rows.start], [0.0, 0.0, 1.0]])
+    size = (region.cols.stop - region.cols.start, region.rows.stop - region.rows.start)
+    warped = cv2.warpPerspective(I1, H @ box, size, flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                                 borderMode=cv2.BORDER_CONSTANT, borderValue=np.nan)
+    d = np.abs(warped[region.mask] - I0[region.rows, region.cols][region.mask])
+    d = d[np.isfinite(d)]
+    if len(d) < 0.3 * region.mask.sum():
+        return float("inf")
+    return float(np.mean(np.minimum(d, truncate)))
+
+
+@dataclass(frozen=True)
+class RoadStep:
+    step: float  # metres from the first frame to the second
+    contrast: float  # 1 - the best cost over the cost of standing still: how much the road told
+
+
+def road_step(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, R: np.ndarray, t: np.ndarray, height: float, pitch: float,
+              max_step: float) -> RoadStep | None:
+    """The step that best aligns the road of two high-passed frames under the motion ``(R, unit t)`` of
+    a camera ``height`` above the road and pitched ``pitch`` over it: a grid of 41 steps up to
+    ``max_step``, refined between the best one's neighbours. None where the road's image did not
+    change, or the best step is at the end of the search."""
+    from scipy.optimize import minimize_scalar
+
+    t = np.asarray(t, np.float64).ravel()
+    t = t / (np.linalg.norm(t) + 1e-12)
+    grid = np.linspace(0.0, max_step, 41)
+    costs = np.array([road_cost(I0, I1, region, R, t, s, pitch, height) for s in grid])
+    finite = np.isfinite(costs)
+    if not finite.any():
+        return None
+    i = int(np.argmin(np.where(finite, costs, np.inf)))
+    if i == len(grid) - 1:
+        return None
+    res = minimize_scalar(lambda s: min(road_cost(I0, I1, region, R, t, s, pitch, height), 1.0), bounds=(grid[max(i - 1, 0)], grid[i + 1]),
+                          method="bounded", options={"xatol": 1e-4})
+    step, best = float(res.x), min(float(res.fun), costs[i])
+    still = costs[0] if finite[0] else costs[finite].max()
+    if not 0.0 < step < max_step or still < 1e-4:  # the road's image did not change at all
+        return None
+    return RoadStep(step, float(1.0 - best / still))
