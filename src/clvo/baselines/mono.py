@@ -51,6 +51,7 @@ class MonoConfig:
     ground_support: float = 0.9  # of the planes with this share of the best plane's inliers, the lowest is the road
     prior_turn_deg: float = 15.0  # a translation this far from straight ahead is checked against forward motion; 0: never
     prior_support: float = 0.8  # forward motion, refined, wins where it keeps this share of the essential matrix's inliers
+    flip_backward: bool = True  # a translation backwards is taken forwards (a car; the essential matrix is the same)
     ground: str = "road"  # road: the road's homography over its pixels (baselines.road); points: a plane fitted to triangulated tracks
     road_width_px: int = 608  # the road is compared at this width (wider frames reduced; half of 1216, chosen on the training replays)
     road_pitch_window: int = 15  # the camera's pitch over the road: the median of this many frames' motion pitches
@@ -202,6 +203,8 @@ class MonoVO:
         the way the car goes, so of two motions that explain the tracks the forward one is the motion."""
         cfg = self.cfg
         ahead = np.array([0.0, 0.0, -1.0])  # x1 = R x0 + t: the scene comes towards the camera
+        if cfg.flip_backward and _angle_deg(t.ravel(), ahead) > 90.0:
+            t = -t  # the same essential matrix: cheirality decided on a few far or planar points
         if _angle_deg(t.ravel(), ahead) < cfg.prior_turn_deg:
             return n_inl, R, t, mask, False
         R2, t2 = refine_motion(p0, p1, self.K, np.eye(3), ahead, cfg.ransac_threshold_px)
