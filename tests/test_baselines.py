@@ -202,3 +202,27 @@ def test_mono_takes_forward_motion_over_the_planar_twin_and_keeps_a_real_sideway
     _, R_out, t_out, _, from_prior = vo._check_against_forward(p0, p1, R_e, t_e, m, n)
     assert not from_prior
     assert np.degrees(np.arccos(t_out.ravel() @ side / np.linalg.norm(side))) < 3.0
+
+
+def test_mono_takes_a_backward_translation_forwards():
+    """In open country the tracks are a few far points and the road: recoverPose's cheirality then put the
+    translation behind the camera on runs of frames of rendered replays (KITTI 09's frames 149-158: 176-178
+    degrees off), and the forward check's refinement, whose own cheirality test sent it back too, did not save
+    them. The essential matrix is the same for t and -t; a driving camera's is the forward one, taken as it is
+    (rotation and direction exactly the essential matrix's, no refinement). Off, the refinement decides."""
+    from clvo.baselines.mono import MonoConfig
+
+    K = np.array([[360.0, 0, 320], [0, 360.0, 96], [0, 0, 1]])
+    R = Rotation.from_euler("y", 0.3, degrees=True).as_matrix()
+    t = np.array([0.02, 0.0, -1.0])
+    rng = np.random.default_rng(1)
+    scene = np.stack([rng.uniform(-8, 8, 300), rng.uniform(-3, 1.6, 300), rng.uniform(30, 150, 300)], 1)
+    p0, p1 = _two_views(scene, R, t, K, 0.2, 3)
+    mask = np.ones((len(p0), 1), np.uint8)
+    back = -t[:, None] / np.linalg.norm(t)
+    _, R_out, t_out, _, from_prior = MonoVO(K, MonoConfig())._check_against_forward(p0, p1, R, back, mask, len(p0))
+    assert not from_prior
+    np.testing.assert_allclose(t_out, -back)
+    np.testing.assert_allclose(R_out, R)
+    _, _, t_off, _, from_prior = MonoVO(K, MonoConfig(flip_backward=False))._check_against_forward(p0, p1, R, back, mask, len(p0))
+    assert from_prior and not np.allclose(t_off, -back, atol=1e-3)
