@@ -71,12 +71,13 @@ def test_mono_survives_bad_frames(rendered):
     np.testing.assert_allclose(rel, prev, atol=1e-9)  # constant-velocity guess
 
 
-@pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.6, (0.85, 1.18)), ("01", 1.0, (0.85, 1.18))])
+@pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.3, (0.85, 1.18)), ("01", 0.6, (0.85, 1.18))])
 def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
     """Real frames (../shared/data/kitti_mini, 51 each): 06 a town loop, 01 a highway; the path
-    length within the real-images issue's 0.85-1.18 of the ground truth's (measured 1.001 and 0.885;
-    0.964 and 0.852 while the first frames, before three scales agree, were written standing still).
-    Those first steps now move (at their own ground step, capped by the first agreeing scales)."""
+    length within the real-images issue's 0.85-1.18 of the ground truth's. Measured with the scale read
+    off the road's pixels: ATE 0.101 and 0.329 m, path ratios 1.026 and 1.041 (with a plane fitted to
+    triangulated tracks: 0.458 and 0.690 m, 1.001 and 0.885, which the bounds of 0.6 and 1.0 m were
+    set for). The first steps, before three scales agree, move at their own step, capped by those three."""
     root = shared("kitti_mini")
     assert main(["baseline", "mono", "--data", str(root), "--sequences", seq, "--out", str(tmp_path)]) == 0
     gt = read_kitti_poses(root / "poses" / f"{seq}.txt").poses
