@@ -102,8 +102,7 @@ class MonoVO:
         self._rejected_k: list[int] = []
         self._accepted: list[float] = []  # the agreeing scales that started the history, then every accepted step
         self._raw = float("nan")  # the last frame's step from the ground before any gate
-        self._pitches: list[float] = []  # fitted pitches of the camera over the road (radians)
-        self._road = None  # (region, reference frame's high-passed image, current frame's)
+        self._pitches: list[float] = []  # the motions' pitches over the road (radians), for its normal
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
@@ -161,8 +160,7 @@ class MonoVO:
                         state = "wait_parallax"
                     else:
                         self._raw = float("nan")
-                        self._road = (region, ref_hp, hp)
-                        scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k)
+                        scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k, (region, ref_hp, hp))
                         state = state + "_prior" if from_prior else state
                         T = np.eye(4)
                         T[:3, :3] = R
@@ -224,16 +222,17 @@ class MonoVO:
         q = cv2.perspectiveTransform(p0.reshape(-1, 1, 2).astype(np.float64), H).reshape(-1, 2)
         return float(np.median(np.linalg.norm(p1 - q, axis=1)))
 
-    def _scale(self, p0, p1, R, t, mask, gap, gt_poses, k):
+    def _scale(self, p0, p1, R, t, mask, gap, gt_poses, k, road):
         """Metres of the unit translation from frame ``k - gap`` to ``k``, from the camera height over the ground,
-        gated per frame against the accepted history."""
+        gated per frame against the accepted history. ``road``: the road's region and the two frames' high-passed
+        images (:mod:`.road`)."""
         cfg = self.cfg
         if cfg.scale_mode == "gt":
             if gt_poses is None:
                 raise ValueError("--scale gt needs ground-truth poses")
             return float(np.linalg.norm((np.linalg.inv(gt_poses[k - gap]) @ gt_poses[k])[:3, 3])), "ok_gt_scale"
         if cfg.ground == "road":
-            h = self._road_height(R, t, gap)
+            h = self._road_height(R, t, gap, *road)
         elif cfg.ground == "points":
             h = self._points_height(p0, p1, R, t, mask)
         else:
@@ -272,12 +271,11 @@ class MonoVO:
         below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
         return fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
 
-    def _road_height(self, R, t, gap) -> float | None:
+    def _road_height(self, R, t, gap, region, I0, I1) -> float | None:
         """The camera's height over the road in units of the step, from the road's pixels (:func:`road_step`), the
         road's normal the median of the recent motions' pitches (:func:`motion_pitch`): one frame's translation
         is off by a degree now and then, the camera's mounting and the road's slope change slowly."""
         cfg = self.cfg
-        region, I0, I1 = self._road
         p = motion_pitch(R, t)
         if abs(p) < np.radians(10.0):
             self._pitches.append(p)

@@ -8,7 +8,9 @@ handful of points. Every road pixel with some texture votes here instead. For th
 the motion ``X1 = R X0 + s t`` with unit ``t``, the road moves by the homography
 ``K (R + s t n^T / h) K^-1``; ``s`` is the step that makes the warped road agree with the first
 frame, under a truncated absolute difference of high-passed images (exposure changes and the cars
-and shadows in the region cost little), found on a grid and refined.
+and shadows in the region cost little), found on a grid and refined. The road's normal comes from the
+motion: a car drives along its road, so the translation's pitch is the camera's pitch over it
+(:func:`motion_pitch`; a degree of pitch is worth about 10 % of scale).
 """
 
 from dataclasses import dataclass
