@@ -66,9 +66,11 @@ def test_mono_survives_bad_frames(rendered):
     est, log = MonoVO(seq.camera.K).run(frames)
     assert len(est) == 60 and np.isfinite(est).all()
     assert log[40]["state"] != "ok" and log[41]["state"] != "ok"
+    from clvo.baselines.mono import _root
+
+    k0, k1 = [k for k in range(40) if log[k]["state"] != "wait_parallax"][-2:]  # the last motion found, over k1 - k0 frames
     rel = np.linalg.inv(est[39]) @ est[40]
-    prev = np.linalg.inv(est[38]) @ est[39]
-    np.testing.assert_allclose(rel, prev, atol=1e-9)  # constant-velocity guess
+    np.testing.assert_allclose(rel, _root(np.linalg.inv(est[k0]) @ est[k1], k1 - k0), atol=1e-9)  # constant-velocity guess
 
 
 @pytest.mark.parametrize("seq, max_ate, scale_range", [("06", 0.3, (0.85, 1.18)), ("01", 0.6, (0.85, 1.18))])
@@ -227,3 +229,83 @@ def test_mono_takes_a_backward_translation_forwards():
     np.testing.assert_allclose(R_out, R)
     _, _, t_off, _, from_prior = MonoVO(K, MonoConfig(flip_backward=False))._check_against_forward(p0, p1, R, back, mask, len(p0))
     assert from_prior and not np.allclose(t_off, -back, atol=1e-3)
+
+
+def test_rotation_from_tracks_without_parallax_where_the_essential_matrix_finds_none():
+    """A camera turning 3 degrees on the spot: every track fits an essential matrix and recoverPose keeps almost
+    none of them (the points triangulate beyond its range), the failure that left a handheld camera's fast turns
+    with the previous frame's rotation. One rotation turns the tracks' bearings onto each other: found to a
+    hundredth of a degree among 30 % wrong tracks, which it tells apart."""
+    from clvo.baselines.rotation import kabsch, rotation_only
+
+    K = np.array([[525.0, 0, 320], [0, 525.0, 240], [0, 0, 1]])
+    rng = np.random.default_rng(0)
+    X = np.stack([rng.uniform(-3, 3, 400), rng.uniform(-2, 2, 400), rng.uniform(2, 8, 400)], 1)
+    R = Rotation.from_rotvec(np.radians(3.0) * np.array([0.3, 0.9, 0.1]) / np.linalg.norm([0.3, 0.9, 0.1])).as_matrix()
+    p0, p1 = _two_views(X, R, np.zeros(3), K, 0.3, 1)
+    E, m = cv2.findEssentialMat(p0, p1, K, cv2.RANSAC, 0.999, 1.0)
+    assert cv2.recoverPose(E, p0, p1, K, mask=m)[0] < 30
+    wrong = rng.random(len(p1)) < 0.3
+    p1[wrong] += rng.uniform(-40, 40, (wrong.sum(), 2))
+    R_est, inl = rotation_only(p0, p1, K, 2.0, np.random.default_rng(0))
+    assert np.degrees(Rotation.from_matrix(R_est.T @ R).magnitude()) < 0.01
+    assert (inl == ~wrong).mean() > 0.97
+    b0 = rng.normal(size=(5, 4, 3))
+    Rs = Rotation.random(5, random_state=1).as_matrix()
+    np.testing.assert_allclose(kabsch(b0, b0 @ np.swapaxes(Rs, 1, 2)), Rs, atol=1e-9)
+
+
+def test_mono_keeps_the_rotation_of_a_camera_turning_on_the_spot():
+    """A handheld pan (yaw sweeping 25 degrees at 0.5 Hz, pitch 5 degrees, up to 2.6 degrees a frame at 30 Hz) with
+    no translation at all, as a user turning on the spot in TUM RGB-D's handheld sequences: the rotation comes from
+    the tracks in every frame, also in the frames that wait for parallax and the ones after the last key frame. The
+    five-point pipeline alone had too few inliers on 30 of these 40 frames and a rotation error of 1.6 degrees a
+    frame, as large as the motion; the measured error now is 0.03."""
+    from clvo.baselines.sequence import mono_config
+    from clvo.geometry.np_se3 import euler_matrix, homogeneous, rot_y
+
+    n = 40
+    seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=n, height=192, width=256, seed=0, motion="walk"), 0, n, Path("unused"))
+    t = np.arange(n) / 30
+    R = rot_y(np.radians(25) * np.sin(np.pi * t)) @ euler_matrix("xz", np.stack([np.radians(5) * np.sin(0.6 * np.pi * t), 0 * t], 1))
+    poses = seq.path.poses[0] @ homogeneous(R, np.zeros((n, 3)))
+    left = [cv2.cvtColor(seq.photo.apply(seq.renderer.render(T)[0], k), cv2.COLOR_RGB2GRAY) for k, T in enumerate(poses)]
+    est, log = MonoVO(seq.camera.K, mono_config(None)).run(left)
+    rot, _, _, _ = per_frame(poses, est)
+    motion = np.degrees(Rotation.from_matrix((np.linalg.inv(poses[:-1]) @ poses[1:])[:, :3, :3]).magnitude())
+    assert np.sqrt(np.mean(rot**2)) < 0.1 * np.sqrt(np.mean(motion**2)), (np.sqrt(np.mean(rot**2)), [r["state"] for r in log])
+    assert rot.max() < 0.3
+
+
+def test_mono_without_a_road_is_up_to_scale_and_carries_it_on():
+    """A helmet camera walking from rest (clvo's walk: 0 to 1.4 m/s in 2 s, a yaw sweep of 20-30 degrees) with
+    ``camera_height=None``: no ground, no car's priors, each motion's length from the depths of the tracks it
+    shares with the last. After one scale for the whole run, the path's shape holds (ATE after Sim(3) under 5 % of
+    it; seeds 0-3 of the walk gave 0.7-3.8 %), and so does the start from rest: the speed over frames 10-40 against
+    frames 45-75, 0.48 in the truth, was 0.48-0.73 over seeds 0-3 where a constant step would give about 1. The
+    rotation error a frame was 0.16-0.32 of the motion's."""
+    from clvo.baselines.sequence import mono_config
+
+    n = 90
+    seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=n, height=192, width=256, seed=2, motion="walk"), 0, n, Path("unused"))
+    left = [cv2.cvtColor(seq.photo.apply(seq.renderer.render(T)[0], k), cv2.COLOR_RGB2GRAY) for k, T in enumerate(seq.path.poses)]
+    est, log = MonoVO(seq.camera.K, mono_config(None)).run(left)
+    gt = seq.path.poses
+    rot, step_gt, step_est, _ = per_frame(gt, est)
+    assert not any(r["state"].startswith("no_ground") for r in log)
+    assert ate(gt, est, "sim3")[0] < 0.05 * step_gt.sum()
+    speed = lambda s: s[10:40].sum() / s[45:75].sum()
+    assert 0.7 < speed(step_est) / speed(step_gt) < 1.6, (speed(step_est), speed(step_gt))
+    motion = np.degrees(Rotation.from_matrix((np.linalg.inv(gt[:-1]) @ gt[1:])[:, :3, :3]).magnitude())
+    assert np.sqrt(np.mean(rot**2)) < 0.35 * np.sqrt(np.mean(motion**2))
+
+
+def test_baseline_cli_without_a_camera_height_says_up_to_scale(tmp_path, capsys):
+    """``clvo baseline mono --camera-height none``: a pose a frame, and the summary says the poses are up to scale."""
+    from clvo.synth.generate import generate_dataset
+
+    generate_dataset(tmp_path / "root", SynthConfig(sequences=["00"], frames=12, height=64, width=192, seed=4), progress=False)
+    args = ["baseline", "mono", "--data", str(tmp_path / "root"), "--sequences", "00", "--out", str(tmp_path / "m"), "--no-progress"]
+    assert main(args + ["--camera-height", "none"]) == 0
+    assert "up to scale" in capsys.readouterr().out
+    assert len(read_kitti_poses(tmp_path / "m" / "00.txt").poses) == 12

@@ -240,6 +240,9 @@ CASES = [
     # baseline
     ("baseline --camera-height -1.65", lambda b, w: ["baseline", "mono", "--data", str(b / "root"), "--sequences", "00", "--out", str(w / "m"),
                                                     "--camera-height", "-1.65"], ["--camera-height"]),
+    ("baseline up to scale with the ground truth's scale", lambda b, w: ["baseline", "mono", "--data", str(b / "root"), "--sequences", "00",
+                                                                         "--out", str(w / "m"), "--camera-height", "none", "--scale", "gt"],
+     ["--camera-height none", "--scale gt"]),
     ("baseline into an earlier result", _baseline_existing_out, ["00.txt", "--overwrite"]),
     ("calib without P2", _calib_without_p2, ["calib.txt", "P2"]),
     ("stereo without a right camera", _stereo_without_right, ["image_3"]),

@@ -15,6 +15,12 @@ tracks is taken instead if it explains nearly as many of them: scenes dominated 
 two motions that fit (the planar ambiguity), and RANSAC's pick between them rotated rendered
 replays of KITTI's motions by degrees in one frame.
 
+A frame whose tracks show no translation (a camera turning on the spot, a start from rest)
+still shows its rotation: every frame that waits for parallax, and one whose essential matrix
+keeps too few tracks in front of both cameras, takes the rotation that turns its tracks' bearings
+(:mod:`.rotation`). ``ground="none"`` is for a handheld camera, which sees no road: poses up to
+scale, each motion's length carried on from the last by the depths of the tracks both triangulate.
+
 A bad frame (too few tracks or inliers, too little parallax, no ground plane) never stops the
 run: it gets a constant-velocity guess and a flag in the per-frame log.
 """
@@ -28,6 +34,7 @@ import numpy as np
 from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix, skew
 from .features import detect_spread, track
 from .road import highpass, motion_pitch, road_region, road_step
+from .rotation import rotation_only
 
 
 @dataclass
@@ -52,7 +59,11 @@ class MonoConfig:
     prior_turn_deg: float = 15.0  # a translation this far from straight ahead is checked against forward motion; 0: never
     prior_support: float = 0.8  # forward motion, refined, wins where it keeps this share of the essential matrix's inliers
     flip_backward: bool = True  # a translation backwards is taken forwards (a car; the essential matrix is the same)
-    ground: str = "road"  # road: the road's homography over its pixels (baselines.road); points: a plane fitted to triangulated tracks
+    ground: str = "road"  # road: the road's homography over its pixels (baselines.road); points: a plane fitted to triangulated tracks;
+    # none: no ground in view (handheld), poses up to scale, each step's length from the depths of the tracks it shares with the last
+    rotation_from_tracks: bool = True  # frames without parallax wait for it and take the rotation their tracks show (rotation.py)
+    rotation_threshold_px: float = 2.0  # a frame without parallax: the tracks one rotation turns within this are its inliers
+    relative_min_tracks: int = 10  # ground none: tracks triangulated in both of two consecutive motions needed to carry the scale on
     road_width_px: int = 608  # the road is compared at this width (wider frames reduced; half of 1216, chosen on the training replays)
     road_pitch_window: int = 15  # the camera's pitch over the road: the median of this many frames' motion pitches
     road_min_contrast: float = 0.15  # a road whose best alignment is not this much better than standing still tells nothing
@@ -103,6 +114,7 @@ class MonoVO:
         self._accepted: list[float] = []  # the agreeing scales that started the history, then every accepted step
         self._raw = float("nan")  # the last frame's step from the ground before any gate
         self._pitches: list[float] = []  # the motions' pitches over the road (radians), for its normal
+        self._depths = (-1, np.zeros(0, np.int64), np.zeros(0))  # ground none: frame, track ids and depths there (path units)
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
@@ -118,8 +130,10 @@ class MonoVO:
         cv2.setRNGSeed(self.seed)  # OpenCV's RANSAC draws from a process-wide generator: a run depends on no earlier one
         self._scales, self._scale_k, self._rejected, self._rejected_k, self._accepted = [], [], [], [], []
         self._pitches, region, ref_hp = [], None, None
+        self._depths = (-1, np.zeros(0, np.int64), np.zeros(0))
         poses, log, unscaled = [np.eye(4)], [], []
-        prev, pts, ref_pts, ref_k = None, None, None, 0
+        prev, pts, ref_pts, ref_k, ids, next_id = None, None, None, 0, None, 0
+        turns = []  # the rotation from the reference frame to each frame that waited for parallax (None: not found)
         last_rel = np.eye(4)
         for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame", total=total)):
             t0 = time.perf_counter()
@@ -129,11 +143,11 @@ class MonoVO:
                 if cfg.ground == "road":
                     region, ref_hp = road_region(grey.shape, self.K, factor), hp
                 prev, pts = grey, detect_spread(grey, cfg.n_features, cfg.road_from)
-                ref_pts = pts
+                ref_pts, ids, next_id = pts, np.arange(len(pts)), len(pts)
                 log.append({"frame": 0, "features": len(pts), "inliers": 0, "state": "init", "scale": float("nan"), "time_s": time.perf_counter() - t0})
                 continue
             _, p1, kept = track(prev, grey, pts, return_mask=True)
-            p0, gap = ref_pts[kept], k - ref_k
+            p0, gap, ids = ref_pts[kept], k - ref_k, ids[kept]
             rel_key, state, n_inl, scale = None, "ok", 0, float("nan")
             parallax = float(np.median(np.linalg.norm(p1 - p0, axis=1))) if len(p0) else 0.0
             can_wait = gap < cfg.max_key_gap and len(p1) >= cfg.min_tracks
@@ -143,24 +157,30 @@ class MonoVO:
                 state = "wait_parallax" if can_wait else "no_parallax"
                 if not can_wait and parallax < 0.1:
                     rel_key = np.eye(4)
+                elif not can_wait:
+                    rel_key, state = self._rotation_only(p0, p1, gap, last_rel, state)
             else:
                 E, mask = cv2.findEssentialMat(p0, p1, self.K, cv2.USAC_ACCURATE, 0.999, cfg.ransac_threshold_px)
                 if E is None or E.shape != (3, 3):
                     E, mask = cv2.findEssentialMat(p0, p1, self.K, cv2.RANSAC, 0.999, cfg.ransac_threshold_px)
                 if E is None or E.shape != (3, 3):
-                    state = "no_essential"
+                    state = "wait_parallax" if can_wait and cfg.rotation_from_tracks else "no_essential"
+                    if state != "wait_parallax":
+                        rel_key, state = self._rotation_only(p0, p1, gap, last_rel, state)
                 else:
                     n_inl, R, t, mask = cv2.recoverPose(E, p0, p1, self.K, mask=mask)
                     from_prior = False
                     if cfg.prior_turn_deg > 0 and n_inl >= cfg.min_inliers:
                         n_inl, R, t, mask, from_prior = self._check_against_forward(p0, p1, R, t, mask, n_inl)
-                    if n_inl < cfg.min_inliers:
-                        state = "few_inliers"
+                    if n_inl < cfg.min_inliers:  # no parallax (points beyond recoverPose's range), or no motion that fits
+                        state = "wait_parallax" if can_wait and cfg.rotation_from_tracks else "few_inliers"
+                        if state != "wait_parallax":
+                            rel_key, state = self._rotation_only(p0, p1, gap, last_rel, state)
                     elif can_wait and self._translation_parallax(p0, p1, R) < cfg.key_parallax_px:
                         state = "wait_parallax"
                     else:
                         self._raw = float("nan")
-                        scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k, (region, ref_hp, hp))
+                        scale, state = self._scale(p0, p1, R, t, mask, gap, gt_poses, k, (region, ref_hp, hp), ids)
                         state = state + "_prior" if from_prior else state
                         T = np.eye(4)
                         T[:3, :3] = R
@@ -175,6 +195,7 @@ class MonoVO:
                             rel_key[:3, 3] = last_rel[:3, 3] * gap
             if state == "wait_parallax":
                 poses.append(poses[-1] @ last_rel)
+                turns.append(self._turn(p0, p1))
                 prev, pts = grey, p1.astype(np.float32)
                 ref_pts = p0
             else:
@@ -183,13 +204,22 @@ class MonoVO:
                 else:
                     last_rel = _root(rel_key, gap)
                     del poses[ref_k + 1 :]
-                    for _ in range(gap):
-                        poses.append(poses[-1] @ last_rel)
+                    key_turn = self._turn(p0, p1) if gap > 1 and all(r is not None for r in turns) else None
+                    if key_turn is not None:
+                        poses += [poses[ref_k] @ M for M in _in_between(rel_key, turns, key_turn)]
+                    else:
+                        for _ in range(gap):
+                            poses.append(poses[-1] @ last_rel)
+                turns = []
                 if len(p1) < cfg.min_tracks:
-                    p1 = np.concatenate([p1, detect_spread(grey, cfg.n_features, cfg.road_from)])
+                    new = detect_spread(grey, cfg.n_features, cfg.road_from)
+                    p1, ids, next_id = np.concatenate([p1, new]), np.concatenate([ids, next_id + np.arange(len(new))]), next_id + len(new)
                 prev, pts = grey, p1.astype(np.float32)
                 ref_pts, ref_k, ref_hp = pts, k, hp
             log.append({"frame": k, "features": len(p0), "inliers": int(n_inl), "state": state, "scale": scale / gap, "time_s": time.perf_counter() - t0})
+        if turns and all(r is not None for r in turns):  # the run ended waiting for parallax: its turns, constant velocity
+            del poses[ref_k + 1 :]
+            poses += [poses[ref_k] @ M for M in _in_between(np.linalg.matrix_power(last_rel, len(turns) + 1), turns)[:-1]]
         return _rescale_start(np.stack(poses), unscaled, self._accepted[:3]), log
 
     def _check_against_forward(self, p0, p1, R, t, mask, n_inl):
@@ -216,27 +246,49 @@ class MonoVO:
             return n_inl, R, t, mask, False
         return n2, R2, t2, mask2, True
 
+    def _rotation_only(self, p0, p1, gap, last_rel, state):
+        """A motion for a frame whose tracks show no translation: the rotation they show (:meth:`_turn`) with the
+        constant-velocity translation, and the state ``rotation_only``; or none (the constant-velocity guess) and
+        ``state`` where no rotation explains ``min_inliers`` tracks. Without it a handheld camera's fast turn on
+        the spot kept the last frame's rotation."""
+        turn = self._turn(p0, p1)
+        if turn is None:
+            return None, state
+        rel = np.eye(4)
+        rel[:3, :3], rel[:3, 3] = turn, last_rel[:3, 3] * gap
+        return rel, "rotation_only"
+
+    def _turn(self, p0, p1) -> np.ndarray | None:
+        """The camera's rotation (camera-to-reference) from the reference frame to this one, from its tracks alone
+        (:func:`.rotation.rotation_only`): a turn is seen in every frame, a translation only once it has parallax."""
+        if not self.cfg.rotation_from_tracks or len(p0) < self.cfg.min_inliers:
+            return None
+        R, inl = rotation_only(p0, p1, self.K, self.cfg.rotation_threshold_px, self.rng)
+        return R.T if inl.sum() >= self.cfg.min_inliers else None
+
     def _translation_parallax(self, p0, p1, R) -> float:
         """Median image motion left once the rotation ``R`` is undone: what the translation alone moved the tracks."""
         H = self.K @ R @ np.linalg.inv(self.K)
         q = cv2.perspectiveTransform(p0.reshape(-1, 1, 2).astype(np.float64), H).reshape(-1, 2)
         return float(np.median(np.linalg.norm(p1 - q, axis=1)))
 
-    def _scale(self, p0, p1, R, t, mask, gap, gt_poses, k, road):
+    def _scale(self, p0, p1, R, t, mask, gap, gt_poses, k, road, ids):
         """Metres of the unit translation from frame ``k - gap`` to ``k``, from the camera height over the ground,
         gated per frame against the accepted history. ``road``: the road's region and the two frames' high-passed
-        images (:mod:`.road`)."""
+        images (:mod:`.road`); ``ids``: the tracks' identities (ground none)."""
         cfg = self.cfg
         if cfg.scale_mode == "gt":
             if gt_poses is None:
                 raise ValueError("--scale gt needs ground-truth poses")
             return float(np.linalg.norm((np.linalg.inv(gt_poses[k - gap]) @ gt_poses[k])[:3, 3])), "ok_gt_scale"
+        if cfg.ground == "none":
+            return self._relative_step(p0, p1, R, t, mask, ids, gap, k), "ok"
         if cfg.ground == "road":
             h = self._road_height(R, t, gap, *road)
         elif cfg.ground == "points":
             h = self._points_height(p0, p1, R, t, mask)
         else:
-            raise ValueError(f"ground must be road or points, got {cfg.ground!r}")
+            raise ValueError(f"ground must be road, points or none, got {cfg.ground!r}")
         if h is None or h <= 0:
             return self._fallback() * gap, "no_ground"
         s = cfg.camera_height / h / gap
@@ -260,14 +312,32 @@ class MonoVO:
         self._accepted = self._accepted + [s] if self._accepted else list(self._scales)  # the first: the scales that agreed
         return float(np.median(self._scales[-cfg.smooth :])) * gap, "ok"
 
+    def _relative_step(self, p0, p1, R, t, mask, ids, gap, k) -> float:
+        """Ground none: the length of this motion in the path's units (the first motion's step a frame is 1),
+        from the tracks triangulated both by the last motion, which ended where this one starts, and by this one:
+        the median ratio of their depths in the shared frame (monocular VO's relative scale; Nister et al. 2004).
+        Without ``relative_min_tracks`` of them the last step a frame is kept."""
+        inl = mask.ravel() > 0
+        X = _triangulate(self.K, R, t, p0[inl], p1[inl])
+        z0, z1, tid = X[:, 2], (X @ R.T + t.ravel())[:, 2], ids[inl]
+        good = (z0 > 0) & (z1 > 0) & (z0 < 200.0)  # beyond 200 steps the depth is a guess (under 0.3 degrees of parallax)
+        k_prev, prev_ids, prev_z = self._depths
+        shared, i_prev, i_cur = np.intersect1d(prev_ids, tid[good], return_indices=True) if k_prev == k - gap else ([], [], [])
+        if len(shared) >= self.cfg.relative_min_tracks:
+            step = float(np.exp(np.median(np.log(prev_z[i_prev] / z0[good][i_cur]))))
+        else:
+            step = (float(np.median(self._scales[-3:])) if self._scales else 1.0) * gap
+        self._scales.append(step / gap)
+        self._scale_k.append(k)
+        self._accepted.append(step / gap)
+        self._depths = (k, tid[good], z1[good] * step)
+        return step
+
     def _points_height(self, p0, p1, R, t, mask) -> float | None:
         """The camera's height over the ground in units of the step: a plane fitted to the triangulated tracks."""
         cfg = self.cfg
         inl = mask.ravel() > 0
-        P1 = self.K @ np.hstack([np.eye(3), np.zeros((3, 1))])
-        P2 = self.K @ np.hstack([R, t])
-        Xh = cv2.triangulatePoints(P1, P2, p0[inl].T.astype(np.float64), p1[inl].T.astype(np.float64))
-        X = (Xh[:3] / Xh[3]).T
+        X = _triangulate(self.K, R, t, p0[inl], p1[inl])
         below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
         return fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
 
@@ -298,6 +368,29 @@ class MonoVO:
 
     def _fallback(self):
         return float(np.median(self._scales[-3:])) if self._scales else float("nan")
+
+
+def _in_between(rel_key: np.ndarray, turns: list[np.ndarray], key_turn: np.ndarray | None = None) -> list[np.ndarray]:
+    """The motions from a reference frame to each of the ``len(turns) + 1`` frames up to the key frame whose
+    motion is ``rel_key``: the rotation each frame's tracks show, the translation spread evenly. A camera that
+    also translates biases a rotation fitted to its tracks in proportion to the translation; with ``key_turn``,
+    the same fit at the key frame, that bias is taken out in proportion too, so the rotations end at the key's."""
+    gap = len(turns) + 1
+    bias = np.zeros(3) if key_turn is None else matrix_to_rotvec(key_turn.T @ rel_key[:3, :3])
+    out = []
+    for j, R in enumerate(turns, 1):
+        M = np.eye(4)
+        M[:3, :3], M[:3, 3] = R @ rotvec_to_matrix(bias * j / gap), rel_key[:3, 3] * j / gap
+        out.append(M)
+    return out + [rel_key]
+
+
+def _triangulate(K, R, t, p0, p1) -> np.ndarray:
+    """Points (N, 3) in the first camera's frame, in units of the translation ``t`` (x1 = R x0 + t)."""
+    P1 = K @ np.hstack([np.eye(3), np.zeros((3, 1))])
+    P2 = K @ np.hstack([R, t.reshape(3, 1)])
+    Xh = cv2.triangulatePoints(P1, P2, p0.T.astype(np.float64), p1.T.astype(np.float64))
+    return (Xh[:3] / Xh[3]).T
 
 
 def _rescale_start(poses: np.ndarray, unscaled: list, first: list[float]) -> np.ndarray:

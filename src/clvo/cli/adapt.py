@@ -3,7 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
-from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, read_source
+from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, camera_height, read_source
 
 HELP = "fine-tune a trained CL-VO on unlabeled frames of the target camera (self-supervised: flow, epipolar and road losses)"
 
@@ -28,18 +28,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
     add_source_options(p, required=False)
     p.set_defaults(fps=None)
     return p
-
-
-def camera_height(text: str) -> float | None:
-    if text.lower() == "none":
-        return None
-    try:
-        h = float(text)
-    except ValueError:
-        raise ValueError(f"--camera-height must be metres above the road or 'none', got {text!r}") from None
-    if not h > 0:
-        raise ValueError(f"--camera-height must be positive (metres above the road), got {text}")
-    return h
 
 
 def run(args) -> int:

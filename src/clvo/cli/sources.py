@@ -119,3 +119,14 @@ def _read(args, fov_default):
     return readers.read_mocap(frames, args.mocap, T_BC, readers.MocapColumns.parse(args.columns), args.max_gap)
 
 
+def camera_height(text: str) -> float | None:
+    """``--camera-height``: metres above the road, or ``none`` (handheld: no road, no metric scale)."""
+    if text.lower() == "none":
+        return None
+    try:
+        h = float(text)
+    except ValueError:
+        raise ValueError(f"--camera-height must be metres above the road or 'none', got {text!r}") from None
+    if not h > 0:
+        raise ValueError(f"--camera-height must be positive (metres above the road), got {text}")
+    return h
