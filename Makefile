@@ -15,11 +15,11 @@ $(STAMP): pyproject.toml
 
 # Two workers, one per core; the tests marked slow start first (tests/conftest.py).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist load --maxschedchunk 1
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 # The same without the end-to-end tests marked slow (training to a bound, kills and resumes).
 test-quick: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist load --maxschedchunk 1 -m "not slow"
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_geometry.py

@@ -39,7 +39,7 @@ def main():
     t0 = time.perf_counter()
     frames = 0
     for i in range(len(ds)):
-        x, _ = ds[i]
+        x = ds[i][0]
         frames += x.shape[0]
     t_cached = time.perf_counter() - t0
     aug = SubTrajectories(seqs, norm, per_sequence=40, min_len=5, max_len=10, seed=0, augment=Augment((1, 2), mirror=0.5))
@@ -77,7 +77,34 @@ def main():
         dt = time.perf_counter() - t0
         train_rows.append([f"{name} tiny 64x192", f"{n_samples / dt:.1f}", f"{n_frames / dt:.0f}"])
     print_table("Training step (forward, backward, Adam), batches of 4 sub-trajectories of 5-10 poses", ["model", "samples/s", "frames/s"], train_rows)
+    print_table(f"Frozen-prior tiny CL-VO (the demo and real plans' rows), seconds an epoch of {len(ds)} augmented sub-trajectories, "
+                "the cascade's features cached once per distinct pair (frozen_cache_mb) or computed every step",
+                ["epoch", "computed every step", "cached", "ratio", "pairs kept"], frozen_epochs(seqs, norm, len(ds)))
     print(f"\npeak resident memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+def frozen_epochs(seqs, norm, n: int, epochs: int = 4) -> list[list[str]]:
+    """Seconds per epoch of frozen CL-VO training, each epoch other sub-trajectories of the same frames
+    (strides 1-2, mirrored half the time, as the demo config), without and with the feature cache."""
+    from clvo.models.feature_cache import PairFeatureCache
+
+    times = {}
+    for cached in (False, True):
+        torch.manual_seed(0)
+        model = build_model(model_config("clvo", "tiny", freeze_flow=True))
+        model.feature_cache = PairFeatureCache(2048) if cached else None
+        opt = torch.optim.Adam([q for q in model.parameters() if q.requires_grad], lr=1e-3)
+        for e in range(epochs):
+            ds = SubTrajectories(seqs, norm, per_sequence=n // len(seqs), min_len=5, max_len=10, seed=e, augment=Augment((1, 2), mirror=0.5))
+            t0 = time.perf_counter()
+            for k in range(0, len(ds) - 7, 8):
+                x, y = crop_collate([ds[j] for j in range(k, k + 8)])
+                opt.zero_grad()
+                bounded_pose_loss(model(x), y, 0.5, 2).backward()
+                opt.step()
+            times[cached, e] = time.perf_counter() - t0, len(model.feature_cache) if cached else 0
+    return [[str(e + 1), f"{times[False, e][0]:.1f}", f"{times[True, e][0]:.1f}", f"{times[False, e][0] / times[True, e][0]:.2f}", str(times[True, e][1])]
+            for e in range(epochs)]
 
 
 if __name__ == "__main__":

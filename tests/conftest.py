@@ -24,9 +24,11 @@ def shared(*parts) -> Path:
 
 def pytest_collection_modifyitems(config, items):
     """Tests marked ``slow(seconds)`` start first, longest first, each followed by a quick one:
-    ``make test`` runs two workers (pytest-xdist, ``--maxschedchunk 1``) that each hold the test
-    they run and the next; a long test started last would run alone while the other core idles,
-    and two long ones queued on one worker would run one after the other."""
+    ``make test`` runs two workers (pytest-xdist, ``--dist loadgroup``) that each hold the few tests
+    they run next; a long test started last would run alone while the other core idles, and two
+    long ones queued on one worker would run one after the other. A module marked ``xdist_group``
+    runs on one worker, so that its module-scoped fixture (a reproduction, a render, an export) is
+    built once rather than on both."""
     def seconds(item):
         mark = item.get_closest_marker("slow")
         return mark.args[0] if mark and mark.args else 0

@@ -17,6 +17,8 @@ from clvo.synth.generate import SequenceRenderer
 
 from .conftest import shared
 
+pytestmark = pytest.mark.xdist_group("baselines")  # one worker builds the module's fixture, not both
+
 
 @pytest.fixture(scope="module")
 def rendered():

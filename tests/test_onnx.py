@@ -12,6 +12,8 @@ from clvo.cli.main import main
 from clvo.io import read_kitti_poses
 from clvo.synth import SynthConfig, generate_dataset
 
+pytestmark = pytest.mark.xdist_group("onnx")  # one worker builds the module's fixture, not both
+
 pytest.importorskip("onnxruntime", reason="the onnx extra is not installed (pip install -e '.[onnx]')")
 
 ROOT = Path(__file__).resolve().parents[1]

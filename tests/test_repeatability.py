@@ -12,6 +12,8 @@ import torch
 from clvo.cli.main import main
 from clvo.synth import SynthConfig, generate_dataset
 
+pytestmark = pytest.mark.xdist_group("repeatability")  # one worker builds the module's fixture, not both
+
 
 def digest(folder) -> dict[str, str]:
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.rglob("*")) if p.is_file()}

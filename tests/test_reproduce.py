@@ -16,6 +16,8 @@ from clvo.experiments.results import _stats, validation_curve
 
 from .helpers import tiny_budget
 
+pytestmark = pytest.mark.xdist_group("reproduce")  # one worker builds the module's fixture, not both
+
 ROOT = Path(__file__).resolve().parents[1]
 
 PLAN = """

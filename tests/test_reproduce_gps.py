@@ -11,6 +11,8 @@ from clvo.synth.generate import generate_dataset, preset_config
 
 from .helpers import malaga_tree_from_kitti, tiny_budget
 
+pytestmark = pytest.mark.xdist_group("reproduce_gps")  # one worker builds the module's fixture, not both
+
 # As the Malaga plan: the test recording's sequence 03 is another recording than the training root's 03.
 PLAN = """
 name: tiny-malaga

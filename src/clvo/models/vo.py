@@ -24,6 +24,7 @@ class _SequenceVO(nn.Module):
         self.regressor = PoseRegressor(n_features, config.lstm_hidden, config.lstm_layers, config.dropout)
         self._last = None
         self._state = None
+        self.feature_cache = None  # a PairFeatureCache while a frozen cascade trains (training.module); never saved
 
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
@@ -40,7 +41,8 @@ class _SequenceVO(nn.Module):
         self._check(images)
         B, T1 = images.shape[:2]
         pairs = torch.cat([images[:, :-1], images[:, 1:]], 2).flatten(0, 1)
-        feats = self.pair_features(pairs).reshape(B, T1 - 1, -1)
+        feats = self.pair_features(pairs) if self.feature_cache is None else self.feature_cache(self.pair_features, pairs)
+        feats = feats.reshape(B, T1 - 1, -1)
         poses, state = self.regressor(feats, state)
         return (poses, state) if return_state else poses
 

@@ -81,6 +81,7 @@ class TrainConfig:
     gradient_clip_val: float = 0.0  # clip the gradient norm to this (0 = never, as the paper)
     accumulate_grad_batches: int = 1  # an optimizer step every N batches: N x data.batch_size sub-trajectories a step
     lr_scaling: str = "none"  # none | linear: lr x (processes x accumulate_grad_batches), the global batch over data.batch_size
+    frozen_cache_mb: float = 2048.0  # a frozen cascade's features of each distinct pair are kept, up to this many MB (0: computed every step)
     checkpoint_rule: str = "best"  # best.ckpt: best = lowest validation error over all stages | final-stage = within the curriculum's last stage
     audit: bool = False  # each rank writes the sub-trajectories it trained on and a digest of its final weights
 

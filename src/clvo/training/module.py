@@ -12,6 +12,7 @@ from ..evaluation.kitti_devkit import mean_errors, segment_errors
 from ..io.atomic import atomic_torch_save
 from ..losses import bounded_pose_loss_terms
 from ..models import build_model
+from ..models.feature_cache import PairFeatureCache, check_cacheable
 from .config import TrainConfig
 from .predict import predict_relative, trajectory_from_relative
 
@@ -25,6 +26,9 @@ class VOModule(L.LightningModule):
         super().__init__()
         self.cfg = cfg
         self.model = build_model(cfg.model)
+        if cfg.model.name == "clvo" and cfg.model.freeze_flow and cfg.frozen_cache_mb > 0:
+            check_cacheable(self.model.flow_modules())
+            self.model.feature_cache = PairFeatureCache(cfg.frozen_cache_mb)
         c = cfg.curriculum
         self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience, c.alphas), ramp_epochs=c.ramp_epochs)
         self.normalizer_state = normalizer_state
