@@ -34,15 +34,17 @@ class PairFeatureCache:
     def __call__(self, fn, pairs: torch.Tensor) -> torch.Tensor:
         flat = pairs.detach().contiguous().cpu().flatten(1)
         keys = [hashlib.blake2b(row.numpy().tobytes(), digest_size=16).digest() for row in flat]
-        new = list({k: i for i, k in reversed(list(enumerate(keys))) if k not in self._store}.items())[::-1]
-        self.hits += len(keys) - len(new)
-        self.misses += len(new)
-        found: dict[bytes, torch.Tensor] = {}
+        first: dict[bytes, int] = {}  # each pair not kept yet, at its first row
+        for i, key in enumerate(keys):
+            if key not in self._store and key not in first:
+                first[key] = i
+        self.hits += len(keys) - len(first)
+        self.misses += len(first)
+        new, found = list(first.items()), {}
         for c in range(0, len(new), self.chunk):
             part = new[c : c + self.chunk]
             rows = [i for _, i in part]
-            rows += rows[-1:] * (self.chunk - len(rows))
-            out = fn(pairs[rows]).detach()
+            out = fn(pairs[rows + rows[-1:] * (self.chunk - len(rows))]).detach()
             for j, (key, _) in enumerate(part):
                 found[key] = out[j].clone()
         for key, feature in found.items():
