@@ -311,3 +311,14 @@ def test_baseline_cli_without_a_camera_height_says_up_to_scale(tmp_path, capsys)
     assert main(args + ["--camera-height", "none"]) == 0
     assert "up to scale" in capsys.readouterr().out
     assert len(read_kitti_poses(tmp_path / "m" / "00.txt").poses) == 12
+
+
+def test_an_unknown_ground_or_scale_is_refused_before_any_frame():
+    """A misspelt setting fails at construction, not after a run has tracked up to its first scaled frame."""
+    from clvo.baselines.mono import MonoConfig
+
+    K = np.array([[360.0, 0, 320], [0, 360.0, 96], [0, 0, 1]])
+    with pytest.raises(ValueError, match="ground must be road, points or none, got 'plane'"):
+        MonoVO(K, MonoConfig(ground="plane"))
+    with pytest.raises(ValueError, match="scale_mode must be height or gt"):
+        MonoVO(K, MonoConfig(scale_mode="metric"))

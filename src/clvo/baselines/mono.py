@@ -106,6 +106,10 @@ def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200,
 class MonoVO:
     def __init__(self, K: np.ndarray, config: MonoConfig | None = None, seed: int = 0):
         self.K, self.cfg = K.astype(np.float64), config or MonoConfig()
+        if self.cfg.ground not in ("road", "points", "none"):
+            raise ValueError(f"ground must be road, points or none, got {self.cfg.ground!r}")
+        if self.cfg.scale_mode not in ("height", "gt"):
+            raise ValueError(f"scale_mode must be height or gt, got {self.cfg.scale_mode!r}")
         self.seed, self.rng = seed, np.random.default_rng(seed)
         self._scales: list[float] = []  # accepted per-frame steps (m) and their frames; rejected ones since the last accepted
         self._scale_k: list[int] = []
@@ -285,10 +289,8 @@ class MonoVO:
             return self._relative_step(p0, p1, R, t, mask, ids, gap, k), "ok"
         if cfg.ground == "road":
             h = self._road_height(R, t, gap, *road)
-        elif cfg.ground == "points":
-            h = self._points_height(p0, p1, R, t, mask)
         else:
-            raise ValueError(f"ground must be road, points or none, got {cfg.ground!r}")
+            h = self._points_height(p0, p1, R, t, mask)
         if h is None or h <= 0:
             return self._fallback() * gap, "no_ground"
         s = cfg.camera_height / h / gap
