@@ -168,18 +168,14 @@ class MonoVO:
                 if E is None or E.shape != (3, 3):
                     E, mask = cv2.findEssentialMat(p0, p1, self.K, cv2.RANSAC, 0.999, cfg.ransac_threshold_px)
                 if E is None or E.shape != (3, 3):
-                    state = "wait_parallax" if can_wait and cfg.rotation_from_tracks else "no_essential"
-                    if state != "wait_parallax":
-                        rel_key, state = self._rotation_only(p0, p1, gap, last_rel, state)
+                    rel_key, state = self._no_translation(p0, p1, gap, last_rel, can_wait, "no_essential")
                 else:
                     n_inl, R, t, mask = cv2.recoverPose(E, p0, p1, self.K, mask=mask)
                     from_prior = False
                     if cfg.prior_turn_deg > 0 and n_inl >= cfg.min_inliers:
                         n_inl, R, t, mask, from_prior = self._check_against_forward(p0, p1, R, t, mask, n_inl)
                     if n_inl < cfg.min_inliers:  # no parallax (points beyond recoverPose's range), or no motion that fits
-                        state = "wait_parallax" if can_wait and cfg.rotation_from_tracks else "few_inliers"
-                        if state != "wait_parallax":
-                            rel_key, state = self._rotation_only(p0, p1, gap, last_rel, state)
+                        rel_key, state = self._no_translation(p0, p1, gap, last_rel, can_wait, "few_inliers")
                     elif can_wait and self._translation_parallax(p0, p1, R) < cfg.key_parallax_px:
                         state = "wait_parallax"
                     else:
@@ -249,6 +245,13 @@ class MonoVO:
         if _angle_deg(t2.ravel(), ahead) >= cfg.prior_turn_deg:  # the tracks put the scene behind the forward motion
             return n_inl, R, t, mask, False
         return n2, R2, t2, mask2, True
+
+    def _no_translation(self, p0, p1, gap, last_rel, can_wait, state):
+        """A frame whose essential matrix failed (``state``): it waits for parallax where it can (``wait_parallax``,
+        no motion yet), else takes the rotation its tracks show (:meth:`_rotation_only`)."""
+        if can_wait and self.cfg.rotation_from_tracks:
+            return None, "wait_parallax"
+        return self._rotation_only(p0, p1, gap, last_rel, state)
 
     def _rotation_only(self, p0, p1, gap, last_rel, state):
         """A motion for a frame whose tracks show no translation: the rotation they show (:meth:`_turn`) with the
