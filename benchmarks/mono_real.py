@@ -8,7 +8,9 @@ rotation's and the translation direction's error). Sequences 00 01 02 08 09 are 
 training sequences, on which the method may be developed; the others are test sequences.
 
 Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160] [--size 384x1216]
-(rendering the eleven replays once takes about 15 minutes on one core)
+(rendering the eleven replays once takes about 15 minutes on one core; replays rendered before the
+renderer's ground followed slopes smoothly, whose manifest has no ``steepest_grade``, are named: delete
+them to render them again)
 """
 
 import argparse
@@ -25,6 +27,8 @@ TRAIN = {"00", "01", "02", "08", "09"}
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
+from clvo.synth.motion import MAX_ROAD_GRADE  # noqa: E402
+
 
 def score(root: Path, name: str, scale: str) -> dict:
     from clvo.baselines.sequence import flagged_frames, run_baseline
@@ -39,6 +43,17 @@ def score(root: Path, name: str, scale: str) -> dict:
     path = float(trajectory_distances(gt, "float64")[-1])
     return {"ate": ate(gt, poses, "sim3")[0], "ratio": path_length_ratio(gt, poses), "path": path, "flagged": flagged_frames(log),
             "frames": len(poses), "s": time.perf_counter() - t0}
+
+
+def steepest(root: Path, name: str) -> float | None:
+    """The replay's steepest grade as ``clvo synth`` recorded it (None for real clips and older renders)."""
+    import json
+
+    manifest = root / "manifest.json"
+    if not manifest.is_file():
+        return None
+    seq = json.loads(manifest.read_text())["sequences"].get(name, {})
+    return seq.get("steepest_grade", {}).get("grade")
 
 
 def render_replays(out: Path, frames: int, size: str) -> list[tuple[Path, str]]:
@@ -69,17 +84,25 @@ def main() -> None:
     else:
         print(f"{SHARED / 'kitti_mini'} is absent: the real clips are skipped")
     jobs += [("replay", root, n) for root, n in render_replays(Path(args.replays or ROOT / "runs" / f"mono-replays-{args.size}"), args.frames, args.size)]
-    rows = []
+    rows, no_road = [], []
     for kind, root, n in jobs:
         h, g = score(root, n, "height"), score(root, n, "gt")
         ratio = "-" if h["ratio"] is None else f"{h['ratio']:.3f}"
-        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", f"{h['ate']:.3f}", ratio,
-                     str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
+        grade = steepest(root, n)
+        if kind == "replay" and grade is None:
+            print(f"{root} was rendered before slopes were smooth (terraces of 1 m on every grade): delete it to render it again")
+        if grade is not None and grade > MAX_ROAD_GRADE:
+            no_road.append(f"{kind} {n}")
+        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", "-" if grade is None else f"{grade:.2f}",
+                     f"{h['ate']:.3f}", ratio, str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
     print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
-                ["sequence", "KITTI split", "frames", "path m", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
-    ate_h = np.array([float(r[4]) for r in rows])
-    ok = [r[5] != "-" and float(r[4]) <= 1.0 and 0.85 <= float(r[5]) <= 1.18 for r in rows]
+                ["sequence", "KITTI split", "frames", "path m", "steepest grade", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
+    ate_h = np.array([float(r[5]) for r in rows])
+    ok = [r[6] != "-" and float(r[5]) <= 1.0 and 0.85 <= float(r[6]) <= 1.18 for r in rows]
     print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m")
+    for name in no_road:
+        print(f"{name}: its ground truth climbs or falls more than {MAX_ROAD_GRADE} m a metre (steepest grade), so the replay renders a ramp "
+              "no road has: that row measures the ground truth's height drift, not the method")
 
 
 if __name__ == "__main__":

@@ -225,6 +225,50 @@ def test_replay_follows_the_file_exactly(tmp_path):
     assert path.centre[i, 1] - path.poses[100, 1, 3] == pytest.approx(1.65, abs=0.1)
 
 
+def test_a_sloping_road_is_one_smooth_surface():
+    """A replayed path that climbs at a constant 8 % grade (KITTI 02 climbs 7-9 % a grade for
+    60 frames): the rendered ground under the camera is the plane of that slope to the millimetre.
+    The nearest centreline sample's height made it terraces of 1 m, 8 cm a step, and the road plane
+    seen through its homography then gave no scale at all."""
+    from clvo.synth.render import Renderer
+    from clvo.synth.world import GROUND, build_world
+
+    grade, n = 0.08, 120
+    pitch = np.arctan(grade)
+    z = np.arange(n) * 1.0
+    poses = np.tile(np.eye(4), (n, 1, 1))
+    poses[:, 1, 3], poses[:, 2, 3] = -grade * z, z  # y down: climbing
+    poses[:, :3, :3] = Rotation.from_euler("x", pitch).as_matrix()  # the camera pitched up along the road
+    path = replay_path(poses)
+    world = build_world(path, seed=3)
+    hits = Renderer(world, kitti_camera(192, 640)).cast(poses[60])
+    X = hits.points[(hits.material == GROUND) & (hits.depth < 30.0)]
+    road = np.abs(X[:, 0]) < world.half_width
+    assert road.sum() > 10_000
+    plane_y = 1.65 - grade * X[road, 2]  # the road laid 1.65 m below the camera path
+    assert np.abs(X[road, 1] - plane_y).max() < 0.005
+
+
+def test_a_replay_steeper_than_a_road_is_named(tmp_path, capsys):
+    """KITTI 08's ground truth rises 0.18 m every frame over its first 100 frames, also while the car
+    stands (frames 20-45 move 2-7 cm a frame): its replay's road climbs about a metre a metre, and
+    ``clvo synth`` says so; KITTI 04's climbs at most 5 % (both measured from the shared pose files)."""
+    from clvo.synth.motion import MAX_ROAD_GRADE, steepest_grade
+
+    def grade(n):
+        return steepest_grade(replay_path(read_kitti_poses(shared("kitti_poses", f"{n}.txt")).poses[:160]))
+
+    g08, first, last = grade("08")
+    assert g08 > 2 * MAX_ROAD_GRADE and 10 <= first < last <= 70
+    assert grade("04")[0] < 0.06
+    assert main(["synth", "--out", str(tmp_path / "s"), "--motion", f"replay:{shared('kitti_poses', '08.txt')}", "--frames", "40",
+                 "--size", "64x192", "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: sequence 00" in err and "no road is that steep" in err
+    manifest = json.loads((tmp_path / "s" / "manifest.json").read_text())
+    assert manifest["sequences"]["00"]["steepest_grade"]["grade"] > MAX_ROAD_GRADE
+
+
 def test_bad_input_messages(tmp_path, capsys):
     with pytest.raises(ValueError, match=r"height 190 not a multiple of 64.*--size 192x640"):
         check_size(190, 640)

@@ -1,6 +1,7 @@
 """``clvo synth``: render a synthetic KITTI-format data set with exact poses, depth and flow."""
 
 import argparse
+import sys
 
 from .helpformat import HelpFormatter
 
@@ -25,6 +26,20 @@ def parse_sequences(values: list[str]) -> list[str]:
 
 # generate.PRESETS's keys, named here so that parsing does not import the renderer (a test keeps them equal)
 PRESET_NAMES = ["demo", "kitti-like", "walk", "flow", "flow-walk", "flow-street", "flow-corridor", "randomized"]
+
+
+def steep_warning(name: str, seq: dict, motion: str) -> str | None:
+    """A warning line for a replayed sequence whose road is steeper than roads are (its ground truth's
+    height drifts), or None."""
+    from ..synth.motion import MAX_ROAD_GRADE
+
+    steep = seq.get("steepest_grade")
+    if not steep or steep["grade"] <= MAX_ROAD_GRADE:
+        return None
+    first, last = steep["frames"]
+    return (f"clvo synth: warning: sequence {name} ({motion}) climbs or falls {steep['grade']:.2f} m a metre around frames {first}-{last}: "
+            f"no road is that steep (above {MAX_ROAD_GRADE}), so its heights drift there; the rendered road follows them, a ramp "
+            "no car drives, and what a method scores on those frames measures the ground truth\n")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -86,6 +101,8 @@ def run(args) -> int:
                    textures=args.textures, seed=args.seed)
     cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite, progress=not args.no_progress)
+    for name, seq in manifest["sequences"].items():
+        print(steep_warning(name, seq, cfg.motion) or "", end="", file=sys.stderr)
     total = sum(s["frames"] for s in manifest["sequences"].values())
     print(f"wrote {len(manifest['sequences'])} sequences, {total} frames at {cfg.height}x{cfg.width} to {args.out}")
     return 0

@@ -19,7 +19,7 @@ from ..recordings.interpolate import interpolate_poses
 from ..recordings.recording import IMAGE_SUFFIXES
 from .camera import Camera, kitti_camera
 from .look import PLAIN, Look, draw_look, with_overrides
-from .motion import CameraPath, car_path, jitter_path, replay_path, walk_path
+from .motion import CameraPath, car_path, jitter_path, replay_path, steepest_grade, walk_path
 from .photometric import Photometric, vignette
 from .render import NEAR, Renderer
 from .world import BLOB, build_world
@@ -343,6 +343,9 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
         manifest["sequences"][name] = {"frames": n, "motion": seq.path.kind, "path_length_m": round(float(steps.sum()), 3)}
         if seq.look != PLAIN:
             manifest["sequences"][name]["look"] = asdict(seq.look)
+        if seq.path.kind == "replay":
+            grade, first, last = steepest_grade(seq.path)
+            manifest["sequences"][name]["steepest_grade"] = {"grade": round(grade, 3), "frames": [first, last]}
         tasks += [(config, i, n, str(out), s, min(s + chunk, n)) for s in range(0, n, chunk)]
     total = sum(t[5] - t[4] for t in tasks)
     bar = tqdm(total=total, unit="frame", desc="clvo synth", disable=not progress, mininterval=1.0)

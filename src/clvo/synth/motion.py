@@ -205,6 +205,27 @@ def replay_path(poses: np.ndarray, fps: float = 10.0, camera_height: float = CAR
     return CameraPath(poses, np.arange(len(poses)) / fps, centre, tangent, "replay")
 
 
+MAX_ROAD_GRADE = 0.3  # the steepest public streets climb about 0.35 m a metre; a replay steeper than this follows no road
+
+
+def steepest_grade(path: CameraPath, window_m: float = 5.0) -> tuple[float, int, int]:
+    """The steepest climb or descent of a path's road (metres of height a metre of length, over
+    ``window_m`` of it) and the first and last frame on that stretch. A replayed trajectory's road
+    follows its heights, so a ground truth whose height drifts (KITTI 08's climbs 0.18 m a frame over
+    its first 100 frames, also while the car stands) renders a ramp no car could drive."""
+    w = max(1, int(round(window_m / CENTRELINE_STEP)))
+    s = np.arange(len(path.centre)) * CENTRELINE_STEP
+    if len(s) <= w:
+        return 0.0, 0, len(path) - 1
+    grade = np.abs(path.centre[w:, 1] - path.centre[:-w, 1]) / (s[w:] - s[:-w])
+    i = int(np.argmax(grade))
+    pos = path.poses[:, :3, 3]
+    s_frames = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pos[:, [0, 2]], axis=0), axis=1))])
+    on = np.flatnonzero((s_frames >= s[i]) & (s_frames <= s[i + w]))
+    first, last = (int(on[0]), int(on[-1])) if len(on) else (int(np.searchsorted(s_frames, s[i])),) * 2
+    return float(grade[i]), first, min(last, len(path) - 1)
+
+
 def jitter_path(n_frames: int, seed: int = 0, base: str = "car", rotation_deg: float = 2.0, lateral: float = 0.3, vertical: float = 0.1,
                 gaps: tuple[int, ...] = (1, 2, 3), gap_p: tuple[float, ...] = (0.5, 0.3, 0.2)) -> CameraPath:
     """Flow training paths (FlowNet learnt flow from random motion of rendered scenes): a car or

@@ -118,12 +118,8 @@ class Renderer:
         down = dy > 1e-6
         y0 = world.ground_height(np.array([o[0]]), np.array([o[2]]))[0]
         lam = np.where(down, (y0 - o[1]) / np.where(down, dy, 1.0), np.inf).astype(np.float32)
-        for _ in range(0 if world.flat else 2):
-            hit = down & (lam < self.max_depth)
-            x = o[0] + lam * d[..., 0]
-            z = o[2] + lam * d[..., 2]
-            yg = world.ground_height(np.where(hit, x, o[0]), np.where(hit, z, o[2])).astype(np.float32)
-            lam = np.where(down, (yg - o[1]) / np.where(down, dy, 1.0), np.inf).astype(np.float32)
+        if not world.flat:
+            lam = self._sloping_ground(d, o, down, np.minimum(lam, np.float32(self.max_depth)))
         hit = down & (lam > NEAR) & (lam < self.max_depth)
         depth[hit] = lam[hit]
         material[hit] = GROUND
@@ -133,6 +129,27 @@ class Renderer:
             hit = up & (lam > NEAR) & (lam < np.minimum(depth, self.max_depth))
             depth[hit] = lam[hit]
             material[hit] = CEILING
+
+    def _sloping_ground(self, d, o, down, lam, iters: int = 8, tol: float = 1e-3):
+        """Where each downward ray meets a ground that follows the path's slopes: Newton's method on
+        the ray's height above the ground, from ``lam`` (its hit on the level plane under the camera,
+        within the depth range), each ray until it is within ``tol`` metres. A ray that does not
+        settle misses."""
+        world = self.world
+        out = np.full(lam.shape, np.inf, np.float32).ravel()
+        idx = np.flatnonzero(down.ravel() & np.isfinite(lam.ravel()))
+        at, dr = lam.ravel()[idx], d.reshape(-1, 3)[idx]
+        for _ in range(iters):
+            yg, gx, gz = world.ground_gradient(o[0] + at * dr[:, 0], o[2] + at * dr[:, 2])
+            gap = o[1] + at * dr[:, 1] - yg  # metres the ray is above the ground (y down: negative)
+            done = np.abs(gap) <= tol
+            out[idx[done]] = at[done]
+            rate = dr[:, 1] - gx * dr[:, 0] - gz * dr[:, 2]  # how fast the ray descends towards the ground
+            go = ~done & (rate > 1e-6)  # the rest, and rays parallel to the slope or climbing away from it, miss
+            idx, at, dr = idx[go], (at - gap / np.where(go, rate, 1.0))[go].astype(np.float32), dr[go]
+            if not len(idx):
+                break
+        return out.reshape(lam.shape)
 
     def _box(self, b, d, o, depth, obj, material):
         """Slab test in the box's frame; boxes only turn about the vertical axis."""

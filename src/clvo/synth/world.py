@@ -63,6 +63,7 @@ class World:
         self._t32 = self.tangent.astype(np.float32)
         self._n32 = self.normal.astype(np.float32)
         self._s32 = self.s.astype(np.float32)
+        self._grade = np.gradient(self.centre[:, 1], self.s).astype(np.float32) if len(self.s) > 1 and not self.flat else None
 
     def box_table(self) -> np.ndarray:
         """(15, N boxes) float32, one row per field, gathered once per shaded pixel: cos and sin of
@@ -101,7 +102,24 @@ class World:
         return np.hypot(x - self.centre[i, 0], z - self.centre[i, 2])
 
     def ground_height(self, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-        return self.centre[self.nearest_sample(x, z), 1]
+        """The ground's height (y, down) under world points (x, z): the centreline's, linear in the
+        points' arc length, so that a sloping road is one smooth surface (the nearest sample's height
+        made 1 m terraces of it, steps of 8 cm on an 8 % grade, which no homography of a road plane
+        could follow)."""
+        return self.ground_gradient(x, z)[0]
+
+    def ground_gradient(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The ground's height under world points (x, z) and its horizontal gradient (dy/dx, dy/dz):
+        the path's grade along its tangent at each point's nearest sample (zero on a flat world)."""
+        if self.flat:
+            zero = np.zeros(np.shape(x), np.float32)
+            return np.full(np.shape(x), self.centre[0, 1]), zero, zero
+        shape = np.shape(x)
+        i, s, _ = self.path_coords(np.ravel(x), np.ravel(z))
+        inside = (s > self._s32[0]) & (s < self._s32[-1])  # beyond the path's ends the ground is level
+        grade, tan = np.where(inside, np.take(self._grade, i), np.float32(0.0)), np.take(self._t32, i, axis=0)
+        y = np.interp(s, self._s32, self._c32[:, 1]).astype(np.float32)
+        return y.reshape(shape), (grade * tan[:, 0]).reshape(shape), (grade * tan[:, 2]).reshape(shape)
 
 
 def _grid(centre: np.ndarray, margin: float):
