@@ -322,3 +322,30 @@ def test_an_unknown_ground_or_scale_is_refused_before_any_frame():
         MonoVO(K, MonoConfig(ground="plane"))
     with pytest.raises(ValueError, match="scale_mode must be height or gt"):
         MonoVO(K, MonoConfig(scale_mode="metric"))
+
+
+def test_mono_takes_the_refined_forward_motion_when_cheirality_points_it_backwards():
+    """On open road (tarmac, grass and far points: the ends of KITTI 02 and 09's replays) the essential
+    matrix moved the camera 55-85 degrees sideways and turned it by 1.4-6.5 degrees in one frame;
+    forward motion refined on the same tracks explained as many of them (0.99-1.1 times), but
+    ``recoverPose`` on it put the scene behind the camera and chose the backward motion, so the
+    sideways one stayed. As for the essential matrix's own motion, a backward translation is the same
+    essential matrix as the forward one: the refined forward motion is taken. Here every track is one
+    that only a backward motion puts in front of both cameras; without ``flip_backward`` the sideways
+    motion stays, as before."""
+    from clvo.baselines.mono import MonoConfig
+
+    K = np.array([[360.0, 0, 320], [0, 360.0, 96], [0, 0, 1]])
+    R = Rotation.from_euler("y", 0.3, degrees=True).as_matrix()
+    rng = np.random.default_rng(0)
+    scene = np.stack([rng.uniform(-8, 8, 300), rng.uniform(-3, 1.6, 300), rng.uniform(20, 60, 300)], 1)
+    p0, p1 = _two_views(scene, R, np.array([0.0, 0.0, 1.0]), K, 0.2, 10)
+    side = np.array([[-np.sin(np.radians(60))], [0.0], [-np.cos(np.radians(60))]])
+    mask = np.ones((len(p0), 1), np.uint8)
+    n, R_out, t_out, _, from_prior = MonoVO(K, MonoConfig())._check_against_forward(p0, p1, R, side, mask, 300)
+    assert from_prior and n == 300
+    assert np.degrees(np.arccos(-t_out.ravel()[2])) < 3.0  # straight ahead (the scene comes towards the camera: -z)
+    assert np.degrees(Rotation.from_matrix(R_out.T @ R).magnitude()) < 0.2
+    n, _, t_out, _, from_prior = MonoVO(K, MonoConfig(flip_backward=False))._check_against_forward(p0, p1, R, side, mask, 300)
+    assert not from_prior and np.allclose(t_out, side)
+

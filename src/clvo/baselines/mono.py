@@ -241,10 +241,12 @@ class MonoVO:
         n1 = int((sampson_px(p0, p1, self.K, skew(t) @ R) < cfg.ransac_threshold_px).sum())
         if inl2.sum() < cfg.prior_support * n1:
             return n_inl, R, t, mask, False
-        n2, R2, t2, mask2 = cv2.recoverPose(E2, p0, p1, self.K, mask=inl2.astype(np.uint8))
-        if _angle_deg(t2.ravel(), ahead) >= cfg.prior_turn_deg:  # the tracks put the scene behind the forward motion
-            return n_inl, R, t, mask, False
-        return n2, R2, t2, mask2, True
+        n2, R3, t3, mask2 = cv2.recoverPose(E2, p0, p1, self.K, mask=inl2.astype(np.uint8))
+        if _angle_deg(t3.ravel(), ahead) < cfg.prior_turn_deg:
+            return n2, R3, t3, mask2, True
+        if cfg.flip_backward and _angle_deg(t2, ahead) < cfg.prior_turn_deg:  # cheirality on a few far points, as for t above
+            return int(inl2.sum()), R2, t2.reshape(3, 1), inl2.astype(np.uint8).reshape(-1, 1), True
+        return n_inl, R, t, mask, False  # the tracks put the scene behind the forward motion
 
     def _no_translation(self, p0, p1, gap, last_rel, can_wait, state):
         """A frame whose essential matrix failed (``state``): it waits for parallax where it can (``wait_parallax``,
