@@ -498,3 +498,18 @@ def test_committed_real_results_recompute_from_their_committed_trajectories():
                 assert path_length_ratio(gt, est) == pytest.approx(s["path_length_ratio"], rel=1e-9)
                 checked += 1
     assert checked == 14  # 7 runs x 2 clips
+
+
+def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
+    """A learned run whose CSV logs are gone (a report rebuilt from its committed trajectories) has no
+    validation curve: Fig. 9 leaves it out, and with no curve at all there is no Fig. 9, where the
+    report used to stop with "max() arg is an empty sequence"."""
+    from clvo.experiments.figures import ablation_curves
+
+    curve = [{"epoch": e, "t_err_pct": 10.0 - e, "r_err_deg_per_100m": 3.0, "stage": e // 2} for e in range(4)]
+    col = {"logged": "tab:red", "gone": "tab:blue"}
+    assert ablation_curves({"gone": {"curves": {0: []}}}, {"gone": "gone"}, tmp_path / "none.png", col) is None
+    assert not (tmp_path / "none.png").exists()
+    out = ablation_curves({"gone": {"curves": {0: []}}, "logged": {"curves": {0: curve}}}, {"gone": "gone", "logged": "logged"},
+                          tmp_path / "fig9.png", col)
+    assert out is not None and out.stat().st_size > 1000

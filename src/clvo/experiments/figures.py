@@ -90,7 +90,7 @@ def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[
     """Fig. 9: validation t_err and r_err against epoch for the curriculum rows (GA-CL,
     anti-curriculum, relative only, bounded from the start); thin lines per seed, the mean over
     the seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
-    rows = [(m, labels[m]) for m in labels if arrays.get(m, {}).get("curves")]
+    rows = [(m, labels[m]) for m in labels if any(arrays.get(m, {}).get("curves", {}).values())]  # a run without logged epochs draws nothing
     if not rows:
         return None
     plt = pyplot()
