@@ -1,5 +1,6 @@
 """``clvo synth`` throughput: frames per second at 192x640 and at the demo size, 1 and 2 worker
-processes, PNG writing included; and peak memory against sequence length (it must stay flat).
+processes, PNG writing included; a replay on sloping ground against the same poses on flat ground
+(the rays' Newton steps on the slope); and peak memory against sequence length (it must stay flat).
 
 Run: .venv/bin/python benchmarks/bench_synth.py
 """
@@ -48,6 +49,32 @@ def render_only_fps(h: int, w: int, n: int = 100) -> float:
     return n / (time.perf_counter() - t0)
 
 
+def replay_fps(n: int = 60) -> tuple[float, float] | None:
+    """Rendering only, 192x640: a replay of KITTI 02's first ``n`` poses (grades of 7-9 %) on its
+    sloping ground, and the same poses with their heights set to zero (a flat world, the ground met
+    in one step); None without the shared pose files."""
+    from clvo.io import read_kitti_poses, write_kitti_poses
+    from clvo.synth.generate import SequenceRenderer
+
+    src = Path(__file__).resolve().parents[2] / "shared" / "data" / "kitti_poses" / "02.txt"
+    if not src.is_file():
+        return None
+    out = []
+    with tempfile.TemporaryDirectory() as d:
+        for flat in (False, True):
+            poses = read_kitti_poses(src).poses[40 : 40 + n].copy()
+            if flat:
+                poses[:, 1, 3] = 0.0
+            f = write_kitti_poses(Path(d) / f"{flat}.txt", poses)
+            seq = SequenceRenderer(SynthConfig(sequences=["00"], frames=n, height=192, width=640, motion=f"replay:{f}"), 0, n, Path("unused"))
+            assert seq.world.flat == flat
+            t0 = time.perf_counter()
+            for k in range(n):
+                seq.renderer.render(seq.path.poses[k])
+            out.append(n / (time.perf_counter() - t0))
+    return out[0], out[1]
+
+
 def main():
     rows = []
     base = SynthConfig(sequences=["00", "01"], frames=100)
@@ -66,6 +93,14 @@ def main():
     print_table("clvo synth, 2 sequences x 100 frames, PNGs written (frames/s)", ["size", "workers", "frames/s", "per core", "x 1 worker"], rows)
     worst = min(float(rows[0][3]), float(rows[2][3]))
     print(f"target: at least {TARGET_PER_CORE} frames/s per core at 192x640 with PNGs: {'met' if worst >= TARGET_PER_CORE else 'NOT met'} ({worst:.1f})")
+
+    slope = replay_fps()
+    if slope is None:
+        print("../shared/data/kitti_poses is absent: the sloping replay is skipped")
+    else:
+        sloping, flat = slope
+        print_table("Rendering a replay of KITTI 02's frames 40-99, 192x640, no PNG (frames/s)", ["ground", "frames/s", "x flat"],
+                    [["flat (the same poses at height 0)", f"{flat:.1f}", "1.00"], ["sloping (the replay)", f"{sloping:.1f}", f"{sloping / flat:.2f}"]])
 
     mem = []
     for n in (50, 400):
