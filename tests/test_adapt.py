@@ -141,9 +141,9 @@ def test_clvo_adapt_writes_a_checkpoint_infer_reads_and_reports_ground_truth(tin
     src = shared("kitti_mini", "sequences", "06")
     out = tmp_path / "adapted"
     assert main(["adapt", "--checkpoint", str(tiny_checkpoint), "--from", "kitti", str(src), "--out", str(out), "--steps", "3",
-                 "--no-progress"]) == 0
+                 "--no-progress", "--device", "cpu"]) == 0
     log = json.loads((out / "adapt.json").read_text())
-    assert log["pairs"] == 50 and set(log["ground_truth"]) == {"before", "after"}
+    assert log["pairs"] == 50 and set(log["ground_truth"]) == {"before", "after"} and log["device"] == "cpu"
     assert "ATE(Sim3)" in capsys.readouterr().out
     assert main(["infer", "--checkpoint", str(out / "adapted.ckpt"), "--from", "kitti", str(src), "--out", str(tmp_path / "t.txt")]) == 0
     after = np.loadtxt(out / "after.txt")
@@ -157,6 +157,10 @@ def test_clvo_adapt_bad_input(tiny_checkpoint, tmp_path, capsys):
     assert "--camera-height must be metres" in capsys.readouterr().err
     assert main(args + ["--steps", "0"]) == 2
     assert "--steps" in capsys.readouterr().err
+    assert main(args + ["--device", "cuda:99"]) == 2
+    assert "no such CUDA device" in capsys.readouterr().err
+    assert main(args + ["--device", "potato"]) == 2
+    assert "not a torch device" in capsys.readouterr().err
     import cv2
 
     video = tmp_path / "v.mp4"

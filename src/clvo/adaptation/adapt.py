@@ -65,6 +65,11 @@ class Correspondences:
     rw: torch.Tensor
     consistent: float  # share of pixels whose flow passed the forward-backward check
 
+    def to(self, device) -> "Correspondences":
+        """The same on ``device`` (the model's: the losses run where the pose head does)."""
+        tensors = {k: v.to(device) if isinstance(v, torch.Tensor) else v for k, v in vars(self).items()}
+        return Correspondences(**tensors)
+
 
 def _sample(points: torch.Tensor, mask: torch.Tensor, n: int, gen: torch.Generator):
     """Up to ``n`` of the masked points, padded with zero weight."""
@@ -118,17 +123,19 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
     if cfg.flow == "dis" and fine is None:
         raise ValueError("DIS correspondences need the frames at the finer size (fine=)")
     model.eval()
+    device = next(model.parameters()).device
     H, W = frames.shape[1:3]
     gen = torch.Generator().manual_seed(cfg.seed)
     factor = 1.0 if cfg.flow == "cascade" else fine.shape[2] / W
     cy = float(K[1, 2])
     feats, p1s, p2s, ws, r1s, r2s, rws, ok_share = [], [], [], [], [], [], [], []
     for s in range(0, len(frames) - 1, chunk):
-        x = normalizer(frames[s : s + chunk + 1])
+        x = normalizer(frames[s : s + chunk + 1]).to(device)
         fw, f = model.flow_and_features(torch.cat([x[:-1], x[1:]], 1))
-        feats.append(f)
+        feats.append(f.cpu())
         if cfg.flow == "cascade":
             bw, _ = model.flow_and_features(torch.cat([x[1:], x[:-1]], 1))
+            fw, bw = fw.cpu(), bw.cpu()
         else:
             fw, bw = dis_flows(fine[s : s + chunk + 1])
         target, ok = consistent(fw, bw, cfg)
@@ -180,8 +187,9 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
     head = model.regressor
+    c = c.to(next(head.parameters()).device)
     start = [p.detach().clone() for p in head.parameters()]
-    losses = PoseLosses(K, cfg)
+    losses = PoseLosses(K, cfg).to(c.features.device)
     n = len(c.features)
     with torch.no_grad():
         rel0 = head(c.features[None])[0][0]
@@ -228,10 +236,11 @@ def config_from_overrides(overrides: list[str], **defaults) -> AdaptConfig:
     return OmegaConf.to_object(OmegaConf.merge(base, OmegaConf.from_dotlist(list(overrides))))
 
 
-def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) -> dict:
-    """Load ``checkpoint``, adapt it on the Recording ``rec`` (undistorted and cropped as it says,
-    resized to the model's input), and return the model, its normaliser, the relative poses
-    before and after (N-1, 6) and the log. ``rec``'s poses are not read."""
+def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, device: str = "cpu") -> dict:
+    """Load ``checkpoint`` on ``device`` (:func:`clvo.models.device.resolve_device`), adapt it on the
+    Recording ``rec`` (undistorted and cropped as it says, resized to the model's input), and return
+    the model, its normaliser, the relative poses before and after (N-1, 6) and the log. ``rec``'s
+    poses are not read."""
     import time
 
     import cv2
@@ -241,7 +250,7 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
     from ..training.checkpoint import load_trained
     from ..training.predict import predict_relative
 
-    model, norm, train_cfg = load_trained(checkpoint)
+    model, norm, train_cfg = load_trained(checkpoint, device)
     spec = FrameSpec.of(train_cfg)
     H, W = spec.height, spec.width
     pipe = FramePipeline(rec.camera, rec.crop)
@@ -262,5 +271,6 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True) ->
     log = adapt(model, c, K, cfg, progress=progress)
     after = predict_relative(model, frames, norm)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
+               device=str(next(model.parameters()).device),
                intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])])
     return {"model": model, "normalizer": norm, "before": before, "after": after, "log": log}

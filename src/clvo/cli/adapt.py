@@ -24,6 +24,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
     p.add_argument("--lr", type=float, default=1e-4, help="Adam's learning rate for the LSTM and regressor")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
+    p.add_argument("--device", default="auto", help="torch device of the model: auto (CUDA where present), cpu, cuda, cuda:N, mps")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_source_options(p, required=False)
     p.set_defaults(fps=None)
@@ -36,6 +37,7 @@ def run(args) -> int:
 
     from ..adaptation.adapt import AdaptConfig, adapt_recording
     from ..io import write_kitti_poses
+    from ..models.device import resolve_device
     from ..training.checkpoint import export_checkpoint
     from ..training.predict import trajectory_from_relative
 
@@ -43,12 +45,13 @@ def run(args) -> int:
                       fit_tilt=args.fit_tilt)
     if cfg.steps < 1:
         raise ValueError(f"--steps must be at least 1, got {cfg.steps}")
+    resolve_device(args.device)  # before any frame is read
     out = Path(args.out)
     if out.is_file():
         raise FileExistsError(f"--out {out} is a file; give a folder")
     apply_shorthand_sources(args)
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
-    res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress)
+    res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=args.device)
     log = res["log"]
     before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
     out.mkdir(parents=True, exist_ok=True)
@@ -56,7 +59,8 @@ def run(args) -> int:
     write_kitti_poses(out / "after.txt", after)
     if rec.poses is not None:
         log["ground_truth"] = {"before": trajectory_scores(rec.poses, before), "after": trajectory_scores(rec.poses, after)}
-    export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=None, state=res["model"].state_dict(), adapted=log)
+    state = {k: v.cpu() for k, v in res["model"].state_dict().items()}  # a checkpoint loads on any machine
+    export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=None, state=state, adapted=log)
     (out / "adapt.json").write_text(json.dumps(log, indent=2) + "\n")
     lb, la = log["loss_before"], log["loss_after"]
     print(f"adapted on {log['frames']} frames in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; wrote {out / 'adapted.ckpt'}")

@@ -113,7 +113,7 @@ def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -
     checkpoint = resolve(run.method.checkpoint, plan_file)
     files = {}
     for name in plan.data.test:
-        res = adapt_recording(checkpoint, read_kitti(root, name, "auto"), cfg, progress=progress)
+        res = adapt_recording(checkpoint, read_kitti(root, name, "auto"), cfg, progress=progress, device="auto")  # as predict_sequences
         files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(res["after"]))
         (run.dir / "test" / f"{name}_adapt.json").write_text(json.dumps(res["log"], indent=2) + "\n")
     return files
