@@ -37,14 +37,20 @@ def pan(n: int, seed: int, size: tuple[int, int]):
     return [cv2.cvtColor(seq.photo.apply(seq.renderer.render(T)[0], k), cv2.COLOR_RGB2GRAY) for k, T in enumerate(poses)], poses, seq.camera.K
 
 
+WALKS = ("00", "01", "02")
+
+
 def walk(out: Path, name: str, frames: int, size: str):
+    """Grey frames, poses and intrinsics of walk ``name``; the three walks are rendered once, in one
+    call (a sequence's world and path are drawn from its place in ``--sequences``: rendered one at a
+    time, each would be the first, and the three walks one walk)."""
     from clvo.cli.main import main
     from clvo.recordings.convert import FramePipeline
     from clvo.recordings.readers import read_kitti
 
-    if not (out / "poses" / f"{name}.txt").exists():
-        assert main(["synth", "--preset", "walk", "--sequences", name, "--frames", str(frames), "--size", size, "--out", str(out),
-                     "--no-progress", "--overwrite"]) == 0
+    if not all((out / "poses" / f"{n}.txt").exists() for n in WALKS):
+        assert main(["synth", "--preset", "walk", "--sequences", *WALKS, "--frames", str(frames), "--size", size, "--out", str(out),
+                     "--no-progress", "--overwrite", "--workers", "2"]) == 0
     rec = read_kitti(out, name, "image_2", need_poses=True)
     left = FramePipeline(rec.camera, rec.crop)
     return list(left.grey(rec.frames)), rec.poses, left.camera.K
@@ -81,7 +87,7 @@ def main() -> None:
     size = tuple(int(v) for v in args.size.split("x"))
     road = dict(camera_height=1.70, frame_dt=1 / 30)
     rows = []
-    jobs = [(f"walk {n}", walk(Path(args.out), n, args.frames, args.size), True) for n in ("00", "01", "02")]
+    jobs = [(f"walk {n}", walk(Path(args.out), n, args.frames, args.size), True) for n in WALKS]
     jobs += [(f"pan seed {s}", pan(90, s, size), False) for s in (0, 1)]
     for label, (frames, gt, K), has_road in jobs:
         variants = [("five-point only, road 1.70 m", MonoConfig(rotation_from_tracks=False, **road)), ("road 1.70 m", MonoConfig(**road))] if has_road else []
