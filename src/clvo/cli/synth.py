@@ -39,7 +39,7 @@ def steep_warning(name: str, seq: dict, motion: str) -> str | None:
     first, last = steep["frames"]
     return (f"clvo synth: warning: sequence {name} ({motion}) climbs or falls {steep['grade']:.2f} m a metre around frames {first}-{last}: "
             f"no road is that steep (above {MAX_ROAD_GRADE}), so its heights drift there; the rendered road follows them, a ramp "
-            "no car drives, and what a method scores on those frames measures the ground truth\n")
+            "no car drives, and what a method scores on those frames measures the ground truth")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -102,7 +102,8 @@ def run(args) -> int:
     cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite, progress=not args.no_progress)
     for name, seq in manifest["sequences"].items():
-        print(steep_warning(name, seq, cfg.motion) or "", end="", file=sys.stderr)
+        if warning := steep_warning(name, seq, cfg.motion):
+            print(warning, file=sys.stderr)
     total = sum(s["frames"] for s in manifest["sequences"].values())
     print(f"wrote {len(manifest['sequences'])} sequences, {total} frames at {cfg.height}x{cfg.width} to {args.out}")
     return 0

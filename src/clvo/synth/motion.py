@@ -183,13 +183,17 @@ def walk_path(n_frames: int, seed: int = 0, fps: float = 30.0, speed: float = 1.
     return CameraPath(poses, t, centre, tangent, "walk", occluder)
 
 
+def horizontal_arc_length(points: np.ndarray) -> np.ndarray:
+    """(N,) distance along the points (N, 3) on the ground plane (x, z), from 0 at the first."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points[:, [0, 2]], axis=0), axis=1))])
+
+
 def replay_path(poses: np.ndarray, fps: float = 10.0, camera_height: float = CAR_CAMERA_HEIGHT) -> CameraPath:
     """Follow a real trajectory (e.g. KITTI ``poses/05.txt``): the camera poses are the file's, and
     the road is laid ``camera_height`` below the smoothed camera path."""
     poses = np.asarray(poses, dtype=np.float64)
     pos = poses[:, :3, 3]
-    steps = np.linalg.norm(np.diff(pos[:, [0, 2]], axis=0), axis=1)
-    s_frames = np.concatenate([[0.0], np.cumsum(steps)])
+    s_frames = horizontal_arc_length(pos)
     keep = np.concatenate([[True], np.diff(s_frames) > 1e-3])
     s_k, p_k = s_frames[keep], pos[keep]
     s = np.arange(0.0, s_k[-1] + 1e-9, CENTRELINE_STEP)
@@ -219,8 +223,7 @@ def steepest_grade(path: CameraPath, window_m: float = 5.0) -> tuple[float, int,
         return 0.0, 0, len(path) - 1
     grade = np.abs(path.centre[w:, 1] - path.centre[:-w, 1]) / (s[w:] - s[:-w])
     i = int(np.argmax(grade))
-    pos = path.poses[:, :3, 3]
-    s_frames = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pos[:, [0, 2]], axis=0), axis=1))])
+    s_frames = horizontal_arc_length(path.poses[:, :3, 3])
     on = np.flatnonzero((s_frames >= s[i]) & (s_frames <= s[i + w]))
     first, last = (int(on[0]), int(on[-1])) if len(on) else (int(np.searchsorted(s_frames, s[i])),) * 2
     return float(grade[i]), first, min(last, len(path) - 1)

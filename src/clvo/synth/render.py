@@ -133,11 +133,11 @@ class Renderer:
     def _sloping_ground(self, d, o, down, lam, iters: int = 8, tol: float = 1e-3):
         """Where each downward ray meets a ground that follows the path's slopes: Newton's method on
         the ray's height above the ground, from ``lam`` (its hit on the level plane under the camera,
-        within the depth range), each ray until it is within ``tol`` metres. A ray that does not
+        clipped to the depth range), each ray until it is within ``tol`` metres. A ray that does not
         settle misses."""
         world = self.world
         out = np.full(lam.shape, np.inf, np.float32).ravel()
-        idx = np.flatnonzero(down.ravel() & np.isfinite(lam.ravel()))
+        idx = np.flatnonzero(down.ravel())
         at, dr = lam.ravel()[idx], d.reshape(-1, 3)[idx]
         for _ in range(iters):
             yg, gx, gz = world.ground_gradient(o[0] + at * dr[:, 0], o[2] + at * dr[:, 2])
@@ -146,7 +146,7 @@ class Renderer:
             out[idx[done]] = at[done]
             rate = dr[:, 1] - gx * dr[:, 0] - gz * dr[:, 2]  # how fast the ray descends towards the ground
             go = ~done & (rate > 1e-6)  # the rest, and rays parallel to the slope or climbing away from it, miss
-            idx, at, dr = idx[go], (at - gap / np.where(go, rate, 1.0))[go].astype(np.float32), dr[go]
+            idx, at, dr = idx[go], (at[go] - gap[go] / rate[go]).astype(np.float32), dr[go]
             if not len(idx):
                 break
         return out.reshape(lam.shape)

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from .look import PLAIN, Look
-from .motion import CameraPath
+from .motion import CameraPath, horizontal_arc_length
 from .textures import fbm, make_tiles, photo_tiles
 
 # Materials.
@@ -271,7 +271,7 @@ def build_world(path: CameraPath, seed: int = 0, style: str | None = None, look:
     rng = np.random.default_rng(seed)
     centre, tangent = path.centre, path.tangent
     normal = np.stack([tangent[:, 2], np.zeros(len(tangent)), -tangent[:, 0]], 1)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(centre[:, [0, 2]], axis=0), axis=1))])
+    s = horizontal_arc_length(centre)
     origin, nearest = _grid(centre, margin=120.0 if style == "street" else 30.0)
     if style == "street":
         world = World(style, centre, tangent, normal, s, origin, nearest, half_width=rng.uniform(5.5, 7.0), pavement=rng.uniform(2.5, 4.0))
