@@ -149,19 +149,38 @@ def test_stage_switches_restore_stage_best_with_a_fresh_optimizer_and_checkpoint
 
 
 @pytest.mark.slow(15)
-def test_ddp_two_cpu_processes_disjoint_data_identical_weights(data, tmp_path):
+@pytest.mark.parametrize("launcher", ["torchrun", "lightning"])
+def test_ddp_two_cpu_processes_disjoint_data_identical_weights(data, tmp_path, launcher):
+    """Two processes started by ``torchrun`` or by Lightning itself (``clvo train strategy=ddp
+    devices=2``, which starts the second process inside the first one's run-folder lock)."""
     out = tmp_path / "ddp"
     ov = overrides(data, out, strategy="ddp", devices="2", audit="true", **{"curriculum.max_epochs": 1, "data.per_sequence": 6})
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    p = subprocess.run([sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc-per-node", "2", "-m", "clvo.cli.main", "train", *ov],
-                       cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
+    for k in ("RANK", "LOCAL_RANK", "NODE_RANK", "SLURM_PROCID", "WORLD_SIZE"):
+        env.pop(k, None)
+    start = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc-per-node", "2"] if launcher == "torchrun" else [sys.executable]
+    p = subprocess.run([*start, "-m", "clvo.cli.main", "train", *ov], cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "best val/loss" in p.stdout, p.stdout[-3000:]
     audit = out / "audit"
     for epoch in range(3):
         r0 = {tuple(s) for s in json.loads((audit / f"rank0_epoch{epoch}.json").read_text())}
         r1 = {tuple(s) for s in json.loads((audit / f"rank1_epoch{epoch}.json").read_text())}
         assert r0 and r1 and not (r0 & r1), f"epoch {epoch}: ranks share samples"
     assert (audit / "rank0_weights.sha256").read_text() == (audit / "rank1_weights.sha256").read_text()
+
+
+@pytest.mark.parametrize("env, first", [({}, True), ({"RANK": "0"}, True), ({"RANK": "1", "LOCAL_RANK": "0"}, False),
+                                        ({"LOCAL_RANK": "1", "NODE_RANK": "0"}, False), ({"LOCAL_RANK": "0", "NODE_RANK": "1"}, False),
+                                        ({"LOCAL_RANK": "0", "NODE_RANK": "0", "SLURM_PROCID": "3"}, True), ({"SLURM_PROCID": "2"}, False)])
+def test_only_the_first_process_of_a_run_owns_its_folder(monkeypatch, env, first):
+    from clvo.training.run import first_process
+
+    for k in ("RANK", "LOCAL_RANK", "NODE_RANK", "SLURM_PROCID"):
+        monkeypatch.delenv(k, raising=False)
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    assert first_process() is first
 
 
 def test_train_refuses_to_overwrite_and_resume_needs_a_run(data, tmp_path):

@@ -1,7 +1,8 @@
 """``clvo train``: data, module, trainer, resume. Lightning does the loop, checkpointing,
-logging, progress bars and DDP (start several processes with ``torchrun``)."""
+logging, progress bars and DDP (``strategy=ddp devices=N``, or several processes from ``torchrun``)."""
 
 import json
+import os
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -84,15 +85,25 @@ def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None)
         return _train(cfg, out, resume, callbacks, built)
 
 
+def first_process() -> bool:
+    """Whether this process is the first of its run, the one that owns the run folder: rank 0 under
+    ``torchrun`` (``RANK``), under Lightning's own launcher (which starts the others with
+    ``LOCAL_RANK`` and ``NODE_RANK``) or under SLURM, or the only process."""
+    env = os.environ
+    if "RANK" in env:
+        return env["RANK"] == "0"
+    if "LOCAL_RANK" in env or "NODE_RANK" in env:
+        return env.get("LOCAL_RANK", "0") == "0" and env.get("NODE_RANK", "0") == "0"
+    return env.get("SLURM_PROCID", "0") == "0"
+
+
 @contextmanager
 def training_lock(out: Path):
     """One training run per folder: a second one started on it is refused (the lock goes with the
-    process, however it ends)."""
-    import os
-
+    process, however it ends). The other processes of one DDP run work under the first one's lock."""
     from ..io.locks import pid_lock
 
-    if os.environ.get("RANK", "0") != "0":  # the other processes of one DDP run (torchrun): rank 0 holds the folder
+    if not first_process():
         yield
         return
     with pid_lock(out / "train.lock", lambda pid: FileExistsError(f"{out}: another process (pid {pid}) is training into this folder; "
@@ -103,17 +114,21 @@ def training_lock(out: Path):
 def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
     ckpt_dir = out / "checkpoints"
     last = ckpt_dir / "last.ckpt"
-    remove_stale_temporaries(ckpt_dir)
-    remove_stale_temporaries(out)
+    first = first_process()  # the folder's files are the first process's to clean, move and write
+    if first:
+        remove_stale_temporaries(ckpt_dir)
+        remove_stale_temporaries(out)
     if resume:
-        keep_earlier_log(out / "csv")
+        if first:
+            keep_earlier_log(out / "csv")
         warnings.filterwarnings("ignore", message=r"Experiment logs directory .* exists and is not empty")  # the earlier log is kept aside
         warnings.filterwarnings("ignore", message=r"Checkpoint directory .* exists and is not empty")  # resuming writes into it
     module, (train_dl, val_dl) = built
-    save_config(cfg, out / "config.yaml")
-    d = cfg.data
-    record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), cfg.model.height, cfg.model.width, d.camera)
-    (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
+    if first:
+        save_config(cfg, out / "config.yaml")
+        d = cfg.data
+        record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), cfg.model.height, cfg.model.width, d.camera)
+        (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
     total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
     callbacks = list(callbacks or []) + [
         ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=module.select_monitor(best_monitor(module.val_sequences)), mode="min", save_top_k=1,
