@@ -127,6 +127,17 @@ def test_adaptation_on_exact_flow_recovers_the_metric_trajectory():
     assert 0.9 < path_length_ratio(gt, after) < 1.1
 
 
+def test_the_adaptation_budget_follows_the_clip_length():
+    """Each pair is in about ``passes`` steps' stretches whatever the clip's length: a clip no longer
+    than a stretch is whole in every step, a longer one gets proportionally more steps."""
+    cfg = AdaptConfig()
+    assert cfg.steps_for(50) == cfg.steps_for(64) == cfg.passes == 240
+    assert cfg.steps_for(159) == 597 and cfg.steps_for(640) == 2400
+    assert AdaptConfig(steps=5).steps_for(159) == 5
+    with pytest.raises(ValueError, match="passes"):
+        AdaptConfig(passes=0).steps_for(10)
+
+
 @pytest.fixture(scope="module")
 def tiny_checkpoint(tmp_path_factory):
     from .helpers import tiny_checkpoint
@@ -143,7 +154,7 @@ def test_clvo_adapt_writes_a_checkpoint_infer_reads_and_reports_ground_truth(tin
     assert main(["adapt", "--checkpoint", str(tiny_checkpoint), "--from", "kitti", str(src), "--out", str(out), "--steps", "3",
                  "--no-progress", "--device", "cpu"]) == 0
     log = json.loads((out / "adapt.json").read_text())
-    assert log["pairs"] == 50 and set(log["ground_truth"]) == {"before", "after"} and log["device"] == "cpu"
+    assert log["pairs"] == 50 and log["steps"] == 3 and set(log["ground_truth"]) == {"before", "after"} and log["device"] == "cpu"
     assert "ATE(Sim3)" in capsys.readouterr().out
     assert main(["infer", "--checkpoint", str(out / "adapted.ckpt"), "--from", "kitti", str(src), "--out", str(tmp_path / "t.txt")]) == 0
     after = np.loadtxt(out / "after.txt")
@@ -157,6 +168,8 @@ def test_clvo_adapt_bad_input(tiny_checkpoint, tmp_path, capsys):
     assert "--camera-height must be metres" in capsys.readouterr().err
     assert main(args + ["--steps", "0"]) == 2
     assert "--steps" in capsys.readouterr().err
+    assert main(args + ["--passes", "0"]) == 2
+    assert "--passes" in capsys.readouterr().err
     assert main(args + ["--device", "cuda:99"]) == 2
     assert "no such CUDA device" in capsys.readouterr().err
     assert main(args + ["--device", "potato"]) == 2

@@ -11,10 +11,11 @@ error below the horizon (the metric scale); the camera is taken as level over th
 ``fit_tilt``. A weight pull to the checkpoint (L2-SP) keeps what the model learned elsewhere;
 without a road term the checkpoint's speed is kept instead.
 
-Chosen on rendered validation replays (KITTI 00, 02 and 08's first 160 poses under a randomized
-look, never the real test clips): DIS over the cascade's flow (which under-reads the road's
-motion by up to a third on frames unlike its training renders) and a level camera over a fitted
-tilt (which drifts to degrees and biases the scale).
+Chosen on rendered validation replays of KITTI's poses under randomized looks, never on the real
+test clips: DIS over the cascade's flow (which under-reads the road's motion by up to a third on
+frames unlike its training renders), a level camera over a fitted tilt (which drifts to degrees
+and biases the scale), and the budget (``config``: a number of passes over the clip, so that a
+clip of 160 frames gets more steps than one of 51; ``benchmarks/adapt_validation.py``).
 """
 
 from dataclasses import asdict, dataclass
@@ -25,31 +26,8 @@ import torch.nn.functional as F
 
 from ..evaluation.flow import forward_backward_ok
 from ..geometry import pose_to_matrix
+from .config import AdaptConfig
 from .geometry import cauchy, road_normal, road_px, sampson_px
-
-
-@dataclass
-class AdaptConfig:
-    """``clvo adapt``'s settings (a plan's adapted rows set them as KEY=VALUE overrides)."""
-
-    steps: int = 300
-    lr: float = 1e-4
-    segment: int = 64  # pairs a step: the whole clip when shorter, else a random stretch of it
-    camera_height: float | None = 1.65  # metres above the road; None (handheld): no road term, the model's speed kept
-    road_weight: float = 1.0
-    anchor: float = 1e-2  # weight of the pull of every weight to the checkpoint's value
-    speed_weight: float = 10.0  # without a road term: (|t| - |t| of the checkpoint)^2 in m^2
-    points: int = 2000  # correspondences a pair for the epipolar term
-    road_points: int = 1500
-    robust_px: float = 1.0  # scale of the Cauchy cost
-    road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
-    road_width: float = 0.6  # ... and this central share of the columns
-    fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
-    fb_relative: float = 0.01  # forward-backward check (evaluation.flow.forward_backward_ok): relative and absolute (px^2) terms
-    fb_absolute: float = 0.5
-    flow: str = "dis"  # the correspondences' flow: DIS (OpenCV) on the frames at fine_scale x the model's size, or the model's cascade
-    fine_scale: int = 2
-    seed: int = 0
 
 
 @dataclass
@@ -213,7 +191,8 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
     opt = torch.optim.Adam([{"params": list(head.parameters()), "lr": cfg.lr}, {"params": list(losses.parameters()), "lr": 10 * cfg.lr}])
     was_training = head.training
     head.eval()  # no dropout: the objective, not a regulariser, shapes the poses
-    for _ in tqdm(range(cfg.steps), desc="adapt", unit="step", disable=not progress, mininterval=1.0):
+    steps = cfg.steps_for(n)
+    for _ in tqdm(range(steps), desc="adapt", unit="step", disable=not progress, mininterval=1.0):
         s = 0 if n <= cfg.segment else int(rng.integers(0, n - cfg.segment + 1))
         idx = slice(s, min(n, s + cfg.segment))
         rel = head(c.features[idx][None])[0][0]
@@ -224,31 +203,19 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
         opt.step()
     head.train(was_training)
     after = whole()
-    return {"config": asdict(cfg), "pairs": n, "flow_consistent_share": round(c.consistent, 4), "loss_before": before, "loss_after": after,
+    return {"config": asdict(cfg), "pairs": n, "steps": steps, "flow_consistent_share": round(c.consistent, 4), "loss_before": before, "loss_after": after,
             "road_pitch_deg": float(np.degrees(losses.pitch.item())), "road_roll_deg": float(np.degrees(losses.roll.item()))}
 
 
-def config_from_overrides(overrides: list[str], **defaults) -> AdaptConfig:
-    """An AdaptConfig from ``KEY=VALUE`` strings (a plan's adapted rows), types checked by OmegaConf."""
-    from omegaconf import OmegaConf
-
-    base = OmegaConf.structured(AdaptConfig(**defaults))
-    return OmegaConf.to_object(OmegaConf.merge(base, OmegaConf.from_dotlist(list(overrides))))
-
-
-def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, device: str = "cpu") -> dict:
-    """Load ``checkpoint`` on ``device`` (:func:`clvo.models.device.resolve_device`), adapt it on the
-    Recording ``rec`` (undistorted and cropped as it says, resized to the model's input), and return
-    the model, its normaliser, the relative poses before and after (N-1, 6) and the log. ``rec``'s
-    poses are not read."""
-    import time
-
+def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
+    """``checkpoint`` loaded on ``device`` and the Recording ``rec``'s frames as the adaptation reads
+    them (undistorted and cropped as it says, resized to the model's input; in grey at
+    ``cfg.fine_scale`` x that size for DIS), with the intrinsics at the model's size."""
     import cv2
 
     from ..recordings.convert import FramePipeline
     from ..recordings.frames import FrameSpec, model_input
     from ..training.checkpoint import load_trained
-    from ..training.predict import predict_relative
 
     model, norm, train_cfg = load_trained(checkpoint, device)
     spec = FrameSpec.of(train_cfg)
@@ -265,8 +232,21 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, de
     frames = np.stack(frames)
     if len(frames) < 3:
         raise ValueError(f"{rec.source}: {len(frames)} frames; adaptation needs at least 3")
+    return {"model": model, "normalizer": norm, "K": K, "frames": frames, "fine": np.stack(fine) if fine else None}
+
+
+def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, device: str = "cpu") -> dict:
+    """Load ``checkpoint`` on ``device`` (:func:`clvo.models.device.resolve_device`), adapt it on the
+    Recording ``rec`` (:func:`load_frames`), and return the model, its normaliser, the relative poses
+    before and after (N-1, 6) and the log. ``rec``'s poses are not read."""
+    import time
+
+    from ..training.predict import predict_relative
+
+    d = load_frames(checkpoint, rec, cfg, device)
+    model, norm, K, frames = d["model"], d["normalizer"], d["K"], d["frames"]
     t0 = time.time()
-    c = correspondences(model, frames, norm, K, cfg, np.stack(fine) if fine else None)
+    c = correspondences(model, frames, norm, K, cfg, d["fine"])
     before = predict_relative(model, frames, norm)
     log = adapt(model, c, K, cfg, progress=progress)
     after = predict_relative(model, frames, norm)

@@ -2,6 +2,7 @@
 
 import argparse
 
+from ..adaptation.config import AdaptConfig
 from .helpformat import HelpFormatter
 from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, camera_height, read_source
 
@@ -18,11 +19,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--camera-height", default="1.65", metavar="METRES",
                    help="the camera's height above the road, which fixes the metric scale; 'none' for handheld data "
                    "(no road term: rotation and direction adapt, the model's speed is kept)")
-    p.add_argument("--steps", type=int, default=300, help="optimiser steps")
+    p.add_argument("--passes", type=float, default=AdaptConfig.passes,
+                   help="how often each pair is in a step's stretch of up to 64 pairs: 240 steps on a clip of up to 65 frames, 597 on 160")
+    p.add_argument("--steps", type=int, default=None, help="optimiser steps, in place of --passes")
     p.add_argument("--flow", default="dis", choices=["dis", "cascade"],
                    help="flow of the correspondences: OpenCV DIS at twice the model's input size, or the model's own cascade")
     p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
-    p.add_argument("--lr", type=float, default=1e-4, help="Adam's learning rate for the LSTM and regressor")
+    p.add_argument("--lr", type=float, default=AdaptConfig.lr, help="Adam's learning rate for the LSTM and regressor")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
     p.add_argument("--device", default="auto", help="torch device of the model: auto (CUDA where present), cpu, cuda, cuda:N, mps")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -35,23 +38,25 @@ def run(args) -> int:
     import json
     from pathlib import Path
 
-    from ..adaptation.adapt import AdaptConfig, adapt_recording
+    from ..adaptation.adapt import adapt_recording
     from ..io import write_kitti_poses
     from ..models.device import resolve_device
     from ..training.checkpoint import export_checkpoint
     from ..training.predict import trajectory_from_relative
 
-    cfg = AdaptConfig(steps=args.steps, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed, flow=args.flow,
-                      fit_tilt=args.fit_tilt)
-    if cfg.steps < 1:
-        raise ValueError(f"--steps must be at least 1, got {cfg.steps}")
-    resolve_device(args.device)  # before any frame is read
+    if args.steps is not None and args.steps < 1:
+        raise ValueError(f"--steps must be at least 1, got {args.steps}")
+    if args.passes <= 0:
+        raise ValueError(f"--passes must be above 0, got {args.passes}")
+    cfg = AdaptConfig(steps=args.steps or 0, passes=args.passes, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed,
+                      flow=args.flow, fit_tilt=args.fit_tilt)
+    device = resolve_device(args.device)  # before any frame is read
     out = Path(args.out)
     if out.is_file():
         raise FileExistsError(f"--out {out} is a file; give a folder")
     apply_shorthand_sources(args)
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
-    res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=args.device)
+    res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=device)
     log = res["log"]
     before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
     out.mkdir(parents=True, exist_ok=True)
@@ -63,7 +68,8 @@ def run(args) -> int:
     export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=None, state=state, adapted=log)
     (out / "adapt.json").write_text(json.dumps(log, indent=2) + "\n")
     lb, la = log["loss_before"], log["loss_after"]
-    print(f"adapted on {log['frames']} frames in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; wrote {out / 'adapted.ckpt'}")
+    print(f"adapted on {log['frames']} frames ({log['steps']} steps) in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; "
+          f"wrote {out / 'adapted.ckpt'}")
     if "ground_truth" in log:
         b, a = log["ground_truth"]["before"], log["ground_truth"]["after"]
         print(f"against the recording's ground truth (reported only): ATE(Sim3) {b['ate_sim3_m']:.3f} -> {a['ate_sim3_m']:.3f} m, "

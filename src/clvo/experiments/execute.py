@@ -104,7 +104,8 @@ def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
 def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -> dict[str, Path]:
     """The checkpoint adapted (clvo adapt) on each test sequence's own frames, seeded by the run's
     seed, then run on them; the sequence's poses are not read. Logs in ``test/NN_adapt.json``."""
-    from ..adaptation.adapt import adapt_recording, config_from_overrides
+    from ..adaptation.adapt import adapt_recording
+    from ..adaptation.config import config_from_overrides
     from ..io import write_kitti_poses
     from ..recordings.readers import read_kitti
     from ..training.predict import trajectory_from_relative

@@ -106,7 +106,7 @@ def slug(name: str) -> str:
 
 
 def adapt_override_problems(overrides: list[str]) -> list[str]:
-    from ..adaptation.adapt import AdaptConfig
+    from ..adaptation.config import AdaptConfig
 
     fields = AdaptConfig.__dataclass_fields__
     bad = [o for o in overrides if "=" not in o or o.split("=", 1)[0] not in fields]

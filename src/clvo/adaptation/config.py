@@ -1,0 +1,48 @@
+"""``clvo adapt``'s settings, without torch: the command line and the plans read them at start-up.
+
+Chosen on rendered validation replays, never on the real test clips (README, "Your own camera";
+``benchmarks/adapt_validation.py`` repeats the comparison).
+"""
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass
+class AdaptConfig:
+    """``clvo adapt``'s settings (a plan's adapted rows set them as KEY=VALUE overrides)."""
+
+    steps: int = 0  # optimiser steps; 0: from passes
+    passes: float = 240.0  # else steps enough that each pair is in about this many steps' stretches (240 steps up to 65 frames, 597 on 160)
+    lr: float = 3e-4
+    segment: int = 64  # pairs a step: the whole clip when shorter, else a random stretch of it
+    camera_height: float | None = 1.65  # metres above the road; None (handheld): no road term, the model's speed kept
+    road_weight: float = 1.0
+    anchor: float = 1e-2  # weight of the pull of every weight to the checkpoint's value
+    speed_weight: float = 10.0  # without a road term: (|t| - |t| of the checkpoint)^2 in m^2
+    points: int = 2000  # correspondences a pair for the epipolar term
+    road_points: int = 1500
+    robust_px: float = 1.0  # scale of the Cauchy cost
+    road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
+    road_width: float = 0.6  # ... and this central share of the columns
+    fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
+    fb_relative: float = 0.01  # forward-backward check (evaluation.flow.forward_backward_ok): relative and absolute (px^2) terms
+    fb_absolute: float = 0.5
+    flow: str = "dis"  # the correspondences' flow: DIS (OpenCV) on the frames at fine_scale x the model's size, or the model's cascade
+    fine_scale: int = 2
+    seed: int = 0
+
+    def steps_for(self, pairs: int) -> int:
+        """The optimiser steps on a clip of ``pairs`` consecutive pairs: ``steps``, or ``passes``
+        times the clip's pairs over the pairs a step sees."""
+        if self.steps < 0 or self.passes <= 0:
+            raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
+        return self.steps or max(1, math.ceil(self.passes * pairs / min(self.segment, pairs)))
+
+
+def config_from_overrides(overrides: list[str], **defaults) -> AdaptConfig:
+    """An AdaptConfig from ``KEY=VALUE`` strings (a plan's adapted rows), types checked by OmegaConf."""
+    from omegaconf import OmegaConf
+
+    base = OmegaConf.structured(AdaptConfig(**defaults))
+    return OmegaConf.to_object(OmegaConf.merge(base, OmegaConf.from_dotlist(list(overrides))))
