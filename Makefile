@@ -13,9 +13,9 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Two workers, one per core; the tests marked slow start first (tests/conftest.py).
+# Two workers, one per core; the tests marked slow start first (tests/conftest.py); the 15 slowest are listed.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup --durations=15
 
 # The same without the end-to-end tests marked slow (training to a bound, kills and resumes).
 test-quick: $(STAMP)

@@ -159,6 +159,11 @@ def test_clvo_adapt_writes_a_checkpoint_infer_reads_and_reports_ground_truth(tin
     assert main(["infer", "--checkpoint", str(out / "adapted.ckpt"), "--from", "kitti", str(src), "--out", str(tmp_path / "t.txt")]) == 0
     after = np.loadtxt(out / "after.txt")
     np.testing.assert_allclose(np.loadtxt(tmp_path / "t.txt"), after, atol=1e-4)  # infer runs the adapted weights
+    again = ["adapt", "--checkpoint", str(tiny_checkpoint), "--from", "kitti", str(src), "--out", str(out), "--steps", "1", "--no-progress"]
+    capsys.readouterr()
+    assert main(again) == 2 and "--overwrite" in capsys.readouterr().err  # an earlier adaptation is not replaced silently
+    assert json.loads((out / "adapt.json").read_text())["steps"] == 3
+    assert main([*again, "--overwrite"]) == 0 and json.loads((out / "adapt.json").read_text())["steps"] == 1
     assert not np.allclose(np.loadtxt(out / "before.txt"), after, atol=1e-6)
 
 

@@ -4,6 +4,7 @@ import argparse
 
 from ..adaptation.config import AdaptConfig
 from .helpformat import HelpFormatter
+from .outputs import add_overwrite, refuse_earlier
 from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, camera_height, read_source
 
 HELP = "fine-tune a trained CL-VO on unlabeled frames of the target camera (self-supervised: flow, epipolar and road losses)"
@@ -29,6 +30,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
     p.add_argument("--device", default="auto", help="torch device of the model: auto (CUDA where present), cpu, cuda, cuda:N, mps")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_overwrite(p, "the adapted checkpoint, log and trajectories")
     add_source_options(p, required=False)
     p.set_defaults(fps=None)
     return p
@@ -54,6 +56,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.is_file():
         raise FileExistsError(f"--out {out} is a file; give a folder")
+    refuse_earlier([out / n for n in ("adapted.ckpt", "adapt.json", "before.txt", "after.txt")], args.overwrite)
     apply_shorthand_sources(args)
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
     res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=device)
