@@ -123,7 +123,7 @@ def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, 
     real = torch.save
 
     def full_after_three(obj, f, *a, **k):
-        if str(f).endswith("last.ckpt.tmp"):
+        if Path(f).name.startswith("last.ckpt.") and str(f).endswith(".tmp"):
             calls["n"] += 1
             if calls["n"] == 3:
                 Path(f).write_bytes(b"\\0" * 100)  # a part of it reached the disk
@@ -196,3 +196,18 @@ def test_a_checkpoint_that_would_run_code_is_refused(data, tmp_path, capsys, com
     err = capsys.readouterr().err
     assert "refused" in err and "Traceback" not in err
     assert not MARKER.exists(), "unpickling ran the code"
+
+
+def test_processes_saving_one_checkpoint_at_once_leave_it_whole(tmp_path):
+    """The ranks of a DDP ``clvo pretrain-flow`` each save a stage's checkpoint to one path at the
+    same moment: every save succeeds and what is left loads whole (each writes its own temporary)."""
+    target = tmp_path / "stage.pt"
+    code = ("import sys, torch\nfrom clvo.io.atomic import atomic_torch_save\n"
+            "x = torch.full((1 << 21,), float(sys.argv[2]))\n"
+            "for _ in range(200):\n    atomic_torch_save({'x': x}, sys.argv[1])\n")
+    procs = [subprocess.Popen([sys.executable, "-c", code, str(target), str(k)], stderr=subprocess.PIPE, text=True) for k in (1, 2)]
+    errors = [p.communicate(timeout=120)[1] for p in procs]
+    assert all(p.returncode == 0 for p in procs), errors
+    x = torch.load(target)["x"]
+    assert x.shape == (1 << 21,) and float(x[0]) in (1.0, 2.0) and bool((x == x[0]).all())
+    assert not list(tmp_path.glob("*.tmp"))

@@ -1,6 +1,7 @@
 """Files written whole or not at all: a temporary beside the target, then a rename (torch is
 imported only by the call that saves with it)."""
 
+import os
 from pathlib import Path
 
 
@@ -11,7 +12,7 @@ def atomic_torch_save(obj, path: str | Path) -> Path:
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")  # its own: the ranks of a DDP run may save one file at once
     try:
         torch.save(obj, tmp)
     except OSError as exc:
