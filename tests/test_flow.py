@@ -191,6 +191,28 @@ def test_checkpoints_of_any_width_in_nvidias_layout(tmp_path):
         assert torch.equal(load_flownet2(bare)(x), ref)
 
 
+@pytest.mark.slow(15)
+def test_pretraining_on_two_ddp_processes_writes_one_whole_checkpoint(flow_data, tmp_path):
+    """``clvo pretrain-flow devices=2`` (DDP, Lightning starting the second process), where every
+    rank saves each stage's file: the run ends, says so once, and its checkpoint loads."""
+    import os
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    ov = [f"sets=[{{root: {flow_data}, train: ['00'], val: ['01']}}]", "size=tiny", "stages.0.steps=4", "stages.1.steps=3", "stages.2.steps=2",
+          "val_every=2", "val_pairs=4", "batch_size=2", f"out={out}", f"cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu",
+          "devices=2"]
+    env = {k: v for k, v in os.environ.items() if k not in ("RANK", "LOCAL_RANK", "NODE_RANK", "WORLD_SIZE", "SLURM_PROCID")}
+    p = subprocess.run([sys.executable, "-m", "clvo.cli.main", "pretrain-flow", "--config", str(ROOT / "configs" / "flownet2_tiny_synth.yaml"), *ov],
+                       cwd=ROOT, env=dict(env, OMP_NUM_THREADS="1"), capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert p.stdout.count("FlowNet2-CSS written to") == 1, p.stdout
+    net = load_flownet2(out / "FlowNet2-CSS_checkpoint.pth.tar")
+    assert all(torch.isfinite(v).all() for v in net.state_dict().values())
+    assert not list(out.rglob("*.tmp"))
+
+
 @pytest.fixture(scope="module")
 def pretrained(flow_data, tmp_path_factory):
     out = tmp_path_factory.mktemp("pretrain") / "run"

@@ -22,8 +22,10 @@ def run(args) -> int:
 
     cfg = load_flow_config(args.config, args.overrides)
     from ..training.flow_pretrain import pretrain
+    from ..training.run import first_process
 
     quiet_lightning()
     path = pretrain(cfg)
-    print(f"FlowNet2-CSS written to {path} (stage runs and config.yaml beside it)")
+    if first_process():  # once, not once a DDP rank
+        print(f"FlowNet2-CSS written to {path} (stage runs and config.yaml beside it)")
     return 0
