@@ -161,7 +161,7 @@ def test_ddp_two_cpu_processes_disjoint_data_identical_weights(data, tmp_path, l
     start = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc-per-node", "2"] if launcher == "torchrun" else [sys.executable]
     p = subprocess.run([*start, "-m", "clvo.cli.main", "train", *ov], cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    assert "best val/loss" in p.stdout, p.stdout[-3000:]
+    assert p.stdout.count("run written to") == 1 and "best val/loss" in p.stdout, p.stdout[-3000:]  # the summary once
     audit = out / "audit"
     for epoch in range(3):
         r0 = {tuple(s) for s in json.loads((audit / f"rank0_epoch{epoch}.json").read_text())}

@@ -21,10 +21,12 @@ def run(args) -> int:
     from ..training.logs import quiet_lightning, stage_summary
 
     cfg = load_config(args.config, args.overrides)
-    from ..training.run import train
+    from ..training.run import first_process, train
 
     quiet_lightning()
     out = train(cfg, resume=args.resume)
+    if not first_process():  # the summary once, not once a DDP rank
+        return 0
     for line in stage_summary(out / "csv"):
         print(line)
     print(f"run written to {out} (checkpoints/last.ckpt, checkpoints/best.ckpt, config.yaml, tb/, csv/)")
