@@ -333,7 +333,7 @@ def test_mono_takes_the_refined_forward_motion_when_cheirality_points_it_backwar
     essential matrix as the forward one: the refined forward motion is taken. Here every track is one
     that only a backward motion puts in front of both cameras; without ``flip_backward`` the sideways
     motion stays, as before."""
-    from clvo.baselines.mono import MonoConfig
+    from clvo.baselines.mono import MonoConfig, refine_motion
 
     K = np.array([[360.0, 0, 320], [0, 360.0, 96], [0, 0, 1]])
     R = Rotation.from_euler("y", 0.3, degrees=True).as_matrix()
@@ -342,6 +342,8 @@ def test_mono_takes_the_refined_forward_motion_when_cheirality_points_it_backwar
     p0, p1 = _two_views(scene, R, np.array([0.0, 0.0, 1.0]), K, 0.2, 10)
     side = np.array([[-np.sin(np.radians(60))], [0.0], [-np.cos(np.radians(60))]])
     mask = np.ones((len(p0), 1), np.uint8)
+    ahead = np.array([0.0, 0.0, -1.0])
+    assert refine_motion(p0, p1, K, np.eye(3), ahead, 1.0)[1] @ ahead > 0.99  # the sign it starts from (a machine once ended at -t)
     n, R_out, t_out, _, from_prior = MonoVO(K, MonoConfig())._check_against_forward(p0, p1, R, side, mask, 300)
     assert from_prior and n == 300
     assert np.degrees(np.arccos(-t_out.ravel()[2])) < 3.0  # straight ahead (the scene comes towards the camera: -z)

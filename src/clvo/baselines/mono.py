@@ -436,7 +436,9 @@ def sampson_px(p0: np.ndarray, p1: np.ndarray, K: np.ndarray, E: np.ndarray) -> 
 
 def refine_motion(p0, p1, K, R0, t0, threshold_px: float, iters: int = 20):
     """The relative motion (R, unit t; x1 = R x0 + t) nearest ``(R0, t0)`` that minimises the robust (Cauchy)
-    Sampson error of the tracks: a local refinement, so it stays in the basin of the motion it starts from."""
+    Sampson error of the tracks: a local refinement, so it stays in the basin of the motion it starts from.
+    ``t`` has ``t0``'s sign: the error does not see it, and the optimiser's path through a translation
+    near zero left it forward on one machine and backward on another."""
     from scipy.optimize import least_squares
 
     def residual(x):
@@ -445,7 +447,8 @@ def refine_motion(p0, p1, K, R0, t0, threshold_px: float, iters: int = 20):
 
     x0 = np.concatenate([matrix_to_rotvec(R0), t0])
     x = least_squares(residual, x0, loss="cauchy", f_scale=threshold_px, max_nfev=iters * 8).x
-    return rotvec_to_matrix(x[:3]), x[3:] / np.linalg.norm(x[3:])
+    t = x[3:] / np.linalg.norm(x[3:])
+    return rotvec_to_matrix(x[:3]), t if t @ t0 >= 0 else -t
 
 
 def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
