@@ -32,11 +32,13 @@ class AdaptConfig:
     fine_scale: int = 2
     seed: int = 0
 
+    def __post_init__(self):
+        if self.steps < 0 or self.passes <= 0:
+            raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
+
     def steps_for(self, pairs: int) -> int:
         """The optimiser steps on a clip of ``pairs`` consecutive pairs: ``steps``, or ``passes``
         times the clip's pairs over the pairs a step sees."""
-        if self.steps < 0 or self.passes <= 0:
-            raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
         return self.steps or max(1, math.ceil(self.passes * pairs / min(self.segment, pairs)))
 
 
