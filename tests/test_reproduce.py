@@ -36,6 +36,9 @@ seeds: [0]
   - {{name: "alpha=0", config: configs/deepvo_demo.yaml, overrides: ["curriculum.alphas=[0.0]"], group: alpha-sweep}}
   - {{name: "alpha=1", config: configs/deepvo_demo.yaml, overrides: ["curriculum.alphas=[1.0]"], group: alpha-sweep}}
 compare: [DeepVO (GA-CL), VISO2-M-like]
+choices:
+  - {{what: the mono row's parallax, chosen: "0.4", among: ["0.2"], data: {root}, sequences: ["03"], methods: [VISO2-M-like]}}
+  - {{what: the learning rate, chosen: "1e-4", data: {root}, sequences: ["02"]}}
 """
 
 
@@ -189,6 +192,18 @@ def test_report_holds_table_figures_and_header(reproduced):
     assert "alpha=0 t_err" not in md  # the sweep is Fig. 2's, not a row of Table I
 
 
+def test_a_choice_made_on_the_test_data_is_said_in_the_report(reproduced):
+    """The plan's first choice was made on its test sequence 03, the second on validation sequence
+    02: results.json records which touched the test data, and the report names that one instead of
+    calling the test data untouched."""
+    _, out, results = reproduced
+    assert [(c["what"], c["on_test"]) for c in results["choices"]] == [("the mono row's parallax", True), ("the learning rate", False)]
+    md = (out / "report.md").read_text()
+    assert "this choice was made with the test data in view" in md and "on which no setting was chosen" not in md
+    assert "the mono row's parallax: 0.4, on " in md and "(sequence 03), for VISO2-M-like" in md
+    assert "## Choices made on results" in md and "the learning rate: 1e-4; chosen on " in md
+
+
 @pytest.mark.parametrize("val, share, said", [([], 0.1, "validation the last 10% of each training sequence, test"),
                                               (["02"], 0.0, "validation 02, test"),
                                               (["02"], 0.1, "validation 02 + the last 10% of each training sequence, test")])
@@ -255,6 +270,9 @@ def test_reading_says_when_seeds_cannot_separate_two_methods():
     (lambda p: p.replace("kind: mono", "kind: viso3"), "kind must be one of"),
     (lambda p: p.replace("seeds: [0]", "seeds: [0]\nsedes: [1]"), "sedes"),
     (lambda p: p.replace("compare: [DeepVO (GA-CL), VISO2-M-like]", "compare: [DeepVO]"), "compare must name two"),
+    (lambda p: p.replace('sequences: ["03"], methods', 'sequences: ["03"], on_test: false, methods'), "on_test is false, but"),
+    (lambda p: p.replace("methods: [VISO2-M-like]}", "methods: [VISO2-M]}"), r"methods \['VISO2-M'\] are not rows"),
+    (lambda p: p.replace("what: the learning rate, ", ""), "what, chosen and data are needed"),
 ])
 def test_bad_plans_are_refused_naming_the_file(tmp_path, edit, message):
     plan = tmp_path / "bad.yaml"
@@ -408,6 +426,27 @@ def test_every_learned_run_of_every_shipped_plan_builds_its_training_config(plan
         cfg = run_config(plan, plan_file, r, plan.data.root)
         assert cfg.data.train == plan.data.train and cfg.seed == r.seed
         assert cfg.data.test == ([] if plan.data.test_root else plan.data.test)
+
+
+@pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)
+def test_committed_reports_say_which_choices_touched_their_test_data(results_file):
+    """Every committed results.json records the choices behind its rows, and its report's sentence on
+    the test data is the one those choices give: no report calls its test data untouched where a
+    recorded choice was made on it. The real plan's results were made with today's plan, so its
+    record is the plan's."""
+    from clvo.experiments.plan import choice_records
+    from clvo.experiments.report import held_out_sentence
+
+    results = json.loads(results_file.read_text())
+    md = (results_file.parent / "report.md").read_text()
+    assert "choices" in results
+    assert held_out_sentence(results) in md
+    for c in results["choices"]:
+        assert c["what"] in md and (not c["on_test"] or "made with the test data in view" in md)
+    if results["choices"] and any(c["on_test"] for c in results["choices"]):
+        assert "on which no setting was chosen" not in md
+    if results["plan"] == "real":
+        assert results["choices"] == choice_records(load_plan(ROOT / "configs" / "reproduce" / "real.yaml"))
 
 
 @pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)

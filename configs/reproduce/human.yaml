@@ -26,3 +26,13 @@ methods:
   - {name: DeepVO (GA-CL), config: configs/deepvo_human_tiny.yaml}
   - {name: mean motion, kind: mean-motion, group: reference}
 compare: ["CL-VO (GA-CL, frozen flow prior)", DeepVO]
+# Settings chosen by comparing results, and the data each was chosen on (the report lists them and says
+# where one touched the test data).
+choices:
+  - what: CL-VO's cascade frozen (model.freeze_flow=true)
+    chosen: frozen
+    among: [fine-tuned]
+    data: runs/demo/data
+    sequences: ["06", "07"]
+    methods: ["CL-VO (GA-CL, frozen flow prior)"]
+    note: "The prior plan's test streets: the frozen prior beat the fine-tuned one there at small budgets (docs/results/prior2), and trains three times faster."

@@ -1,6 +1,7 @@
 # Real frames, trained on renders only: tiny CL-VO trained on clvo's randomized streets (every
 # sequence its own look, camera and sensor), tested on the shared real KITTI clips (06 a town,
-# 01 a highway; ../shared/data/kitti_mini) that no run trained, validated or chose a setting on.
+# 01 a highway; ../shared/data/kitti_mini) that no run trained or validated on (two choices were made with clip 01
+# in view: see choices, below).
 #   clvo synth --preset randomized --seed 1000 --sequences 00-23 --out runs/synth-rand   (or let the plan render it)
 #   clvo reproduce --plan configs/reproduce/real.yaml --out runs/real-plan
 name: real
@@ -33,3 +34,33 @@ methods:
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
   - {name: mean motion, kind: mean-motion, group: reference}
+# Settings chosen by comparing results, and the data each was chosen on (the report lists them and says
+# where one touched the test data).
+choices:
+  - what: the randomized look's open country and top speeds above 15 m/s
+    chosen: added
+    among: [the earlier draw without them]
+    data: ../shared/data/kitti_mini
+    sequences: ["01"]
+    methods: ["CL-VO (GA-CL, frozen flow prior)", shipped model, shipped model + clvo adapt]
+    note: "A model trained on the earlier draw scored a path ratio of 0.49 on this clip."
+  - what: clvo adapt's flow (OpenCV DIS at 128x384, the camera taken level over the road)
+    chosen: DIS, level camera
+    among: [the cascade's own flow, a fitted road tilt, a looser forward-backward check]
+    data: rendered replays of KITTI 00 02 08's first 160 poses under randomized looks
+    sequences: ["00", "02", "08"]
+    methods: [shipped model + clvo adapt]
+    note: "With the model of an earlier draw; README, 'clvo adapt'."
+  - what: clvo adapt's budget (240 passes over the clip at a learning rate of 3e-4)
+    chosen: 240 passes at 3e-4
+    among: [150-1200 steps, rates 3e-5 / 1e-4 / 3e-4, anchors 1e-3 / 1e-2 / 1e-1, road weights 0.3 / 1 / 3]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + clvo adapt]
+  - what: VISO2-M-like's metric scale (from the road's pixels, the best alignment 15 % below standing still, a backward translation taken forwards)
+    chosen: road
+    among: [a plane fitted to triangulated tracks, the road with the pitch fitted, the road with pitch and step fitted, contrast floors 2 / 15 / 30 %]
+    data: ../shared/data/kitti_mini
+    sequences: ["01"]
+    methods: [VISO2-M-like]
+    note: "Also on rendered replays of KITTI 00 01 02 08 09's first 160 poses (benchmarks/mono_real.py); a first look at clip 06's frames chose nothing."

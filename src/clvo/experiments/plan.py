@@ -7,7 +7,7 @@ overrides; classical ones name a baseline.
 """
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -73,6 +73,24 @@ class Method:
 
 
 @dataclass
+class Choice:
+    """A setting of the plan's rows that was chosen by looking at results: what, the value kept,
+    the other values tried (``among``), and on which data. ``data`` is a KITTI root (a plan's own ``data.root`` or
+    ``data.test_root``, a shared folder) or, for data that is not a folder (a replayed motion), words
+    saying what it was; ``on_test`` says whether that data is this plan's test data, and may be left
+    out where ``data`` is a root: it then follows from the root and the sequences."""
+
+    what: str = ""
+    chosen: str = ""
+    among: list[str] = field(default_factory=list)
+    data: str = ""
+    sequences: list[str] = field(default_factory=list)
+    methods: list[str] = field(default_factory=list)  # the rows it changes ([] = every row)
+    on_test: bool | None = None
+    note: str = ""
+
+
+@dataclass
 class Plan:
     name: str = ""
     description: str = ""
@@ -85,6 +103,7 @@ class Plan:
     table: str = "kitti"
     paper_table: bool = False  # show the paper's Table I beside ours (the kitti plan only)
     compare: list[str] = field(default_factory=list)  # [A, B]: the report says how A's average t_err compares with B's
+    choices: list[Choice] = field(default_factory=list)  # what was chosen on results, among what, on which data (the report lists them)
 
     def method(self, slug_or_name: str) -> Method:
         for m in self.methods:
@@ -98,6 +117,28 @@ class Plan:
         if method.kind not in ("learned", "adapted"):
             return self.seeds[:1]
         return list(self.seeds[: method.seeds] if method.seeds else self.seeds)
+
+
+def testing_root(plan: Plan, root: str | None = None) -> str:
+    """Where the plan's test sequences are read: ``data.test_root``, else its data root (``root``, where
+    ``--data`` gave another)."""
+    return plan.data.test_root or root or plan.data.root
+
+
+def _same_root(a: str, b: str) -> bool:
+    return Path(a).expanduser().resolve() == Path(b).expanduser().resolve()
+
+
+def derived_on_test(plan: Plan, choice: Choice, root: str | None = None) -> bool:
+    """Whether ``choice.data`` is this plan's test root and its sequences meet the test sequences."""
+    where = testing_root(plan, root)
+    return bool(choice.data) and _same_root(choice.data, where) and bool(set(choice.sequences) & set(plan.data.test))
+
+
+def choice_records(plan: Plan, root: str | None = None) -> list[dict]:
+    """The plan's choices as results.json holds them, each with ``on_test`` decided: said so in the
+    plan, or its data the test root and its sequences test sequences."""
+    return [{**asdict(c), "on_test": bool(c.on_test) or derived_on_test(plan, c, root)} for c in plan.choices]
 
 
 def slug(name: str) -> str:
@@ -159,6 +200,15 @@ def load_plan(path: str | Path) -> Plan:
         problems.append(f"compare must name two of the methods, got {plan.compare}")
     if not plan.seeds:
         problems.append("no seeds")
+    for c in plan.choices:
+        c.sequences = sequence_names(c.sequences)
+        label = f"choice {c.what!r}"
+        if not (c.what and c.chosen and c.data):
+            problems.append(f"{label}: what, chosen and data are needed")
+        if [n for n in c.methods if n not in known]:
+            problems.append(f"{label}: methods {[n for n in c.methods if n not in known]} are not rows of the plan")
+        if c.on_test is False and derived_on_test(plan, c):
+            problems.append(f"{label}: on_test is false, but {c.data} {' '.join(c.sequences)} is the test data")
     if problems:
         raise ValueError(f"plan {path}: " + "; ".join(problems))
     return plan

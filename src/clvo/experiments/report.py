@@ -116,9 +116,45 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
         parts.append("The data are rendered, not KITTI: these numbers test the protocol and the relative ordering of the methods on "
                      "synthetic streets, and are not comparable with the paper's values.")
     parts.append(budget_note)
-    parts.append("Every number is computed from the trajectory files listed in results.json, on test sequences that no run trained on or "
-                 "used to choose a checkpoint (best.ckpt is chosen on the validation data).")
+    parts.append(held_out_sentence(results))
     return " ".join(p for p in parts if p)
+
+
+def _where(choice: dict) -> str:
+    seqs = choice["sequences"]
+    return choice["data"] + (f" (sequence{'s' * (len(seqs) > 1)} {', '.join(seqs)})" if seqs else "")
+
+
+def _rows(choice: dict) -> str:
+    return ", ".join(choice["methods"]) if choice["methods"] else "every row"
+
+
+def held_out_sentence(results: dict) -> str:
+    """What the test data decided, from ``results['choices']``: nothing but the numbers, or the
+    choices made with them in view, each named. A report without a record of its choices says so."""
+    head = ("Every number is computed from the trajectory files listed in results.json, on test sequences that no run trained on or "
+            "used to choose a checkpoint (best.ckpt is chosen on the validation data)")
+    choices = results.get("choices")
+    if choices is None:
+        return head + "; its plan recorded no choices, so whether a setting was chosen on them is not known."
+    touched = [c for c in choices if c["on_test"]]
+    if not touched:
+        others = f"the {len(choices)} recorded choices, below, were made on other data" if choices else "the plan records no choice made on results"
+        return head + f", and on which no setting was chosen ({others})."
+    named = "; ".join(f"{c['what']}: {c['chosen']}, on {_where(c)}, for {_rows(c)}" for c in touched)
+    return head + (f"; but {'this choice was' if len(touched) == 1 else f'these {len(touched)} choices were'} made with the test data in view, "
+                   f"so the rows they change are not free of it: {named}.")
+
+
+def choice_lines(results: dict) -> list[str]:
+    """One line per recorded choice: what, the value kept and the others tried, where, and whether on the test data."""
+    lines = []
+    for c in results.get("choices") or []:
+        among = f" (also tried: {', '.join(c['among'])})" if c["among"] else ""
+        note = f" {c['note']}" if c["note"] else ""
+        lines.append(f"{c['what']}: {c['chosen']}{among}; chosen on {_where(c)}{', the test data' if c['on_test'] else ''}; "
+                     f"for {_rows(c)}.{note}")
+    return lines
 
 
 def tested_lines(results: dict) -> list[str]:

@@ -15,7 +15,7 @@ from ..evaluation.kitti_devkit import SegmentErrors
 from ..evaluation.report import evaluate_sequences
 from ..evaluation.sequences import load_pair
 from ..training.logs import csv_logs
-from .plan import Plan
+from .plan import Plan, choice_records
 from .runs import plan_runs
 
 KEYS = ("t_err_pct", "r_err_deg_per_100m", "r_err_deg_per_m")
@@ -159,5 +159,5 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
     results = {"plan": plan.name, "commit": git_commit(), "versions": versions(), "seeds": list(plan.seeds),
                "data": {"root": root or plan.data.root, "real": plan.data.real, "train": plan.data.train, "val": plan.data.val,
                         "val_from_train": plan.data.val_from_train, "test": plan.data.test, "test_root": plan.data.test_root or None},
-               "methods": methods}
+               "methods": methods, "choices": choice_records(plan, root)}
     return results, arrays
