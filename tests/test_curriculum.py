@@ -42,6 +42,17 @@ def test_switches_at_max_epochs_and_restores_state():
     assert back == c and back.epoch_in_stage == 1 and back.best_loss == 4.0
 
 
+def test_validating_every_few_epochs_counts_the_epochs_between():
+    """Validated every 2 epochs: a stage of at most 5 epochs ends at the validation after its 6th
+    (stages end at a validation), and patience 4 is two validations without improvement."""
+    c = Curriculum([Stage(1.0, 2, max_epochs=5, patience=10), Stage(0.5, 2, max_epochs=50, patience=4)])
+    assert [c.update(v, epochs=2)["advance"] for v in (3.0, 2.0, 1.0)] == [False, False, True]
+    assert c.history[-1]["epoch_in_stage"] == 6 and c.stage == 1
+    events = [c.update(v, epochs=2) for v in (4.0, 3.0, 3.5, 3.2)]
+    assert [e["finished"] for e in events] == [False, False, False, True]
+    assert c.epoch_in_stage == 8 and c.since_best == 4
+
+
 def test_alpha_ramps_between_stages():
     c = Curriculum([Stage(1.0, 2, 1, 5), Stage(0.5, 2, 10, 5)], ramp_epochs=4)
     c.update(1.0)

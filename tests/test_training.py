@@ -1,6 +1,7 @@
 """Training end to end on a small synthetic set: exact resume after a kill, DDP on two CPU
 processes, and learning beyond trivial predictors."""
 
+import csv
 import json
 import os
 import signal
@@ -331,6 +332,27 @@ def test_final_stage_rule_tests_a_last_stage_checkpoint(data, tmp_path):
     assert t["epoch"] in (5, 6) and t["monitor_value"] == pytest.approx(t["val_loss"])
     with pytest.raises(ValueError, match="checkpoint_rule must be best or final-stage"):
         load_config(None, overrides(data, tmp_path / "x", checkpoint_rule="last"))
+
+
+@pytest.mark.slow(20)
+def test_validation_every_second_epoch_keeps_the_curriculums_epochs(data, tmp_path):
+    """``check_val_every_n_epoch=2`` with two stages of at most 3 epochs: validation runs after
+    epochs 1, 3, 5 and 7 only (0-based), each stage lasting 4 epochs (it ends at a validation), and
+    the whole run the 8 epochs that gives."""
+    from clvo.training.config import load_config
+    from clvo.training.logs import csv_logs
+    from clvo.training.run import train
+
+    cfg = load_config(None, overrides(data, tmp_path / "r", **{"check_val_every_n_epoch": 2, "curriculum.alphas": "[1.0,0.5]",
+                                                               "curriculum.max_epochs": 3, "max_batches_per_epoch": 1}))
+    out = train(cfg)
+    rows = [r for f in csv_logs(out / "csv") for r in csv.DictReader(f.open()) if r.get("val/loss")]
+    assert [int(r["epoch"]) for r in rows] == [1, 3, 5, 7]
+    assert [float(r["curriculum/stage"]) for r in rows] == [0.0, 0.0, 1.0, 1.0]
+    state = final_state(out)
+    assert state["epoch"] == 7 and state["clvo"]["curriculum"]["finished"]
+    with pytest.raises(ValueError, match="check_val_every_n_epoch must be at least 1"):
+        load_config(None, overrides(data, tmp_path / "x", check_val_every_n_epoch=0))
 
 
 def test_deterministic_setting_is_checked(data, tmp_path):

@@ -66,11 +66,13 @@ class Curriculum:
             return prev + (a - prev) * (self.epoch_in_stage + 1) / (self.ramp_epochs + 1)
         return a
 
-    def update(self, val_loss: float) -> dict:
-        """Record one epoch's validation loss. Returns {"improved", "advance", "restore",
-        "finished"}: on ``restore`` the caller restores the best weights of the stage just ended."""
+    def update(self, val_loss: float, epochs: int = 1) -> dict:
+        """Record the validation loss after ``epochs`` training epochs (more than one where the run
+        validates every few epochs: the stage's length and patience still count epochs, and a stage
+        ends at a validation). Returns {"improved", "advance", "restore", "finished"}: on ``restore``
+        the caller restores the best weights of the stage just ended."""
         ramping = self.alpha != self.current.alpha
-        self.epoch_in_stage += 1
+        self.epoch_in_stage += epochs
         if ramping:
             self.history.append({"stage": self.stage, "epoch_in_stage": self.epoch_in_stage, "val_loss": val_loss, "improved": False, "ramping": True})
             done = self.epoch_in_stage >= self.current.max_epochs
@@ -79,7 +81,7 @@ class Curriculum:
         if improved:
             self.best_loss, self.since_best = val_loss, 0
         else:
-            self.since_best += 1
+            self.since_best += epochs
         self.history.append({"stage": self.stage, "epoch_in_stage": self.epoch_in_stage, "val_loss": val_loss, "improved": improved})
         done = self.since_best >= self.current.patience or self.epoch_in_stage >= self.current.max_epochs
         return self._end_epoch(done, improved)

@@ -80,6 +80,7 @@ class TrainConfig:
     precision: str = "32-true"  # Lightning's: 32-true (the paper's float32), 16-mixed, bf16-mixed, bf16-true
     gradient_clip_val: float = 0.0  # clip the gradient norm to this (0 = never, as the paper)
     accumulate_grad_batches: int = 1  # an optimizer step every N batches: N x data.batch_size sub-trajectories a step
+    check_val_every_n_epoch: int = 1  # validate after every N-th epoch (the paper: every one); stages and patience still count epochs
     lr_scaling: str = "none"  # none | linear: lr x (processes x accumulate_grad_batches), the global batch over data.batch_size
     frozen_cache_mb: float = 2048.0  # a frozen cascade's features of each distinct pair are kept, up to this many MB (0: computed every step)
     checkpoint_rule: str = "best"  # best.ckpt: best = lowest validation error over all stages | final-stage = within the curriculum's last stage
@@ -137,6 +138,8 @@ def _load_config(path, overrides) -> TrainConfig:
         raise ValueError(f"checkpoint_rule must be best or final-stage, got {cfg.checkpoint_rule!r}")
     if cfg.lr_scaling not in ("none", "linear"):
         raise ValueError(f"lr_scaling must be none or linear, got {cfg.lr_scaling!r}")
+    if cfg.check_val_every_n_epoch < 1:
+        raise ValueError(f"check_val_every_n_epoch must be at least 1, got {cfg.check_val_every_n_epoch}")
     if cfg.gradient_clip_val < 0 or cfg.accumulate_grad_batches < 1:
         raise ValueError(f"gradient_clip_val must be >= 0 and accumulate_grad_batches >= 1, got {cfg.gradient_clip_val} and {cfg.accumulate_grad_batches}")
     if cfg.model.height % 64 or cfg.model.width % 64:

@@ -122,7 +122,7 @@ class VOModule(L.LightningModule):
             value = val_loss if self.monitor == "val/loss" else metrics[0]
             final = self.curriculum.stage == len(self.curriculum.stages) - 1
             self.log("val/final_stage", float(value) if final else math.inf, sync_dist=True)
-        step = self.curriculum.update(val_loss)
+        step = self.curriculum.update(val_loss, epochs=self.cfg.check_val_every_n_epoch)
         if self.trainer.is_global_zero and step["improved"]:
             atomic_torch_save(self.model.state_dict(), self.stage_best_path)
         # The weights stay those just validated until the checkpoint callbacks have saved them

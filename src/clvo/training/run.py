@@ -129,7 +129,8 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
         d = cfg.data
         record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), cfg.model.height, cfg.model.width, d.camera)
         (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
-    total_epochs = sum(s.max_epochs for s in module.curriculum.stages)
+    every = cfg.check_val_every_n_epoch
+    total_epochs = sum(-(-s.max_epochs // every) * every for s in module.curriculum.stages)  # a stage ends at a validation
     callbacks = list(callbacks or []) + [
         ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=module.select_monitor(best_monitor(module.val_sequences)), mode="min", save_top_k=1,
                         enable_version_counter=False),
@@ -152,6 +153,7 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
         precision=cfg.precision,
         gradient_clip_val=cfg.gradient_clip_val or None,
         accumulate_grad_batches=cfg.accumulate_grad_batches,
+        check_val_every_n_epoch=every,
         log_every_n_steps=1,
         enable_model_summary=False,
         use_distributed_sampler=False,  # EpochSampler splits the ranks and carries the epoch to the workers
