@@ -2,6 +2,7 @@
 1e-4 over a stream (the LSTM state carried between calls by the caller), ``clvo infer`` writes the
 same trajectory with either runtime, and foreign or broken files are clear errors."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -100,3 +101,31 @@ def test_missing_onnx_extra_says_how_to_install(monkeypatch, tmp_path, capsys):
     code = main(["infer", "--checkpoint", str(tmp_path / "m.onnx"), "--images", str(tmp_path), "--out", str(tmp_path / "t.txt")])
     err = capsys.readouterr().err
     assert code == 2 and "pip install -e '.[onnx]'" in err, err
+
+
+@pytest.mark.slow(40)
+def test_reproduce_predicts_on_onnx_runtime_as_on_pytorch(exported, tmp_path, capsys):
+    """``clvo reproduce --runtime onnx``: a checkpoint row's test trajectory equals the PyTorch run's
+    to 1e-4, done.json and results.json say which runtime made it, and the cluster commands carry it."""
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(f"""name: onnx-tiny
+data: {{root: {exported / "root"}, test: ["00"]}}
+table: path
+seeds: [0]
+methods:
+  - {{name: shipped, kind: checkpoint, checkpoint: {SHIPPED}}}
+""")
+    poses = {}
+    for runtime in ("torch", "onnx"):
+        out = tmp_path / runtime
+        assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--runtime", runtime, "--no-progress"]) == 0
+        done = json.loads((out / "runs" / "shipped" / "seed0" / "done.json").read_text())
+        results = json.loads((out / "results.json").read_text())
+        assert done["runtime"] == runtime and results["methods"]["shipped"]["seeds"]["0"]["runtime"] == runtime
+        poses[runtime] = read_kitti_poses(out / "runs" / "shipped" / "seed0" / "test" / "00.txt").poses
+    assert len(poses["torch"]) == 12
+    np.testing.assert_allclose(poses["onnx"], poses["torch"], atol=1e-4, rtol=0)
+    capsys.readouterr()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(tmp_path / "c"), "--runtime", "onnx", "--print-commands"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines and all("--runtime onnx" in line for line in lines)

@@ -22,6 +22,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--print-commands", action="store_true", help="print one self-contained command per run and exit")
     p.add_argument("--collect", action="store_true", help="only build the report from the runs that have finished")
     p.add_argument("--prepare", action="store_true", help="only render the plan's data (before running --print-commands' lines in parallel)")
+    p.add_argument("--runtime", default="torch", choices=["torch", "onnx"],
+                   help="what learned and checkpoint rows predict their test sequences on: torch (CUDA where present), or onnx: "
+                        "exported once, streamed by ONNX Runtime on the CPU (pip install -e '.[onnx]'); adapted rows stay on torch")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
@@ -100,6 +103,11 @@ def run(args) -> int:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
         extra = [max(plan.seeds) + 1 + i for i in range(max(0, args.seeds - len(plan.seeds)))]
         plan.seeds = (plan.seeds + extra)[: args.seeds]
+    if args.runtime == "onnx":
+        import importlib.util
+
+        if importlib.util.find_spec("onnxruntime") is None:
+            raise ModuleNotFoundError("--runtime onnx needs ONNX Runtime: pip install -e '.[onnx]'")
     if args.budget <= 0:
         raise ValueError(f"--budget must be a positive factor, got {args.budget}")
     root = args.data or plan.data.root
@@ -115,7 +123,8 @@ def run(args) -> int:
         raise FileNotFoundError(f"--out {out}: no run of plan {plan.name} has finished there, so a report would be all gaps; run the plan "
                                 "first (without --collect), or give the --out it ran into")
     common = ["--plan", str(plan_file), "--data", root, *(["--test-data", plan.data.test_root] if plan.data.test_root else []),
-              "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds))]
+              "--out", str(out), "--budget", f"{args.budget:g}", "--seeds", str(len(plan.seeds)),
+              *(["--runtime", args.runtime] if args.runtime != "torch" else [])]
     if args.print_commands:  # stdout: one line per run, for GNU parallel or a job array; the steps around them on stderr
         prog = sys.argv[0] if Path(sys.argv[0]).name == "clvo" else "clvo"
         print(f"first, once: {shlex.join([prog, 'reproduce', *common, '--prepare'])}", file=sys.stderr)
@@ -141,7 +150,7 @@ def run(args) -> int:
             print(f"clvo reproduce [{i}/{len(runs)}] {r.label}: {state}", flush=True)
             t = time.time()
             try:
-                result = execute(plan, plan_file, r, root, args.budget, progress=not args.no_progress)
+                result = execute(plan, plan_file, r, root, args.budget, progress=not args.no_progress, runtime=args.runtime)
             except RunningElsewhere as exc:
                 if args.only:
                     raise

@@ -25,14 +25,16 @@ from .runs import Run, reference_files, resolve, run_config
 PEER_SCRIPT = Path(__file__).resolve().parents[3] / "benchmarks" / "peers" / "run_orbslam3.py"
 
 
-def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True) -> str:
+def execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float = 1.0, progress: bool = True, runtime: str = "torch") -> str:
     """Run (or finish) one run; returns ``done``, ``skipped`` or ``not run: REASON``. A run that
-    another process is executing (``--print-commands`` lines started twice) is refused."""
+    another process is executing (``--print-commands`` lines started twice) is refused. ``runtime``:
+    what learned and checkpoint rows predict their test sequences on (torch, or onnx: exported once,
+    streamed by ONNX Runtime on the CPU); done.json records it."""
     if run.finished():
         return "skipped"
     run.dir.mkdir(parents=True, exist_ok=True)
     with run_lock(run):
-        return _execute(plan, plan_file, run, root, factor, progress)
+        return _execute(plan, plan_file, run, root, factor, progress, runtime)
 
 
 @contextmanager
@@ -50,7 +52,7 @@ class RunningElsewhere(FileExistsError):
     pass
 
 
-def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool) -> str:
+def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool, runtime: str) -> str:
     if run.finished():
         return "skipped"
     t0 = time.time()
@@ -63,10 +65,11 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
             return f"not run: {reason}"
         files = _orbslam3(plan, run, test_root)
     elif kind == "learned":
-        files, wall = _learned(plan, plan_file, run, root, factor, progress)
+        files, wall = _learned(plan, plan_file, run, root, factor, progress, runtime)
         tested = tested_checkpoint(run.dir / "checkpoints" / "best.ckpt")
     elif kind == "checkpoint":
-        files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress)
+        files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress,
+                                  runtime=runtime)
     elif kind == "adapted":
         files = _adapted(plan, plan_file, run, test_root, progress)
     elif kind == "mean-motion":
@@ -78,14 +81,14 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
             "wall_s": round(time.time() - t0 if wall is None else wall, 1),
             "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()}, **reference_files(test_root, files),
-            **({"tested": tested} if tested else {})}
+            **({"tested": tested} if tested else {}), **({"runtime": runtime} if kind in ("learned", "checkpoint") else {})}
     tmp = run.done_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(done, indent=2) + "\n")
     tmp.replace(run.done_file)
     return "done"
 
 
-def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool) -> tuple[dict[str, Path], float]:
+def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool, runtime: str) -> tuple[dict[str, Path], float]:
     """Train (or resume), then predict the test sequences; also the seconds both took (training
     timed by the attempt that finished it)."""
     from ..training.run import train
@@ -97,7 +100,8 @@ def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         train(cfg, resume=(run.dir / "checkpoints" / "last.ckpt").is_file())
         trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1)}) + "\n")
     t0 = time.time()
-    files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", plan.data.test_root or root, plan.data.test, run.dir / "test", progress=progress)
+    files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", plan.data.test_root or root, plan.data.test, run.dir / "test", progress=progress,
+                              runtime=runtime)
     return files, json.loads(trained.read_text())["train_wall_s"] + time.time() - t0
 
 

@@ -82,7 +82,7 @@ def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
         for k in GPS_KEYS:
             avg[k] = float(np.mean([seqs[n][k] for n in gps if n in test]))
     return {"sequences": seqs, "avg": avg, "pooled": pooled, "protocol": protocol, "alignment": alignment, "wall_s": done.get("wall_s"),
-            "tested": done.get("tested")}, arrays
+            "tested": done.get("tested"), "runtime": done.get("runtime")}, arrays
 
 
 def gps_comparison(trajectory: str, times: str, gps: str):
