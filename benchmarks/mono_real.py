@@ -7,7 +7,7 @@ from the camera height (the method) and from the ground truth (a diagnosis: what
 rotation's and the translation direction's error). Sequences 00 01 02 08 09 are KITTI's
 training sequences, on which the method may be developed; the others are test sequences.
 
-Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160] [--size 384x1216]
+Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160] [--size 384x1216] [--windows]
 (rendering the eleven replays once takes about 15 minutes on one core; replays rendered before the
 renderer's ground followed slopes smoothly, whose manifest has no ``steepest_grade``, are named: delete
 them to render them again)
@@ -72,28 +72,61 @@ def render_replays(out: Path, frames: int, size: str) -> list[tuple[Path, str]]:
     return done
 
 
+def render_windows(out: Path, frames: int, size: str) -> list[tuple[Path, str, str]]:
+    """Development replays beyond the first frames: in each training sequence, ``frames`` poses from
+    a third and from two thirds of the way in (the poses made relative to the window's first), so
+    that the method is developed on more of KITTI's training motion than its starts."""
+    from clvo.cli.main import main
+    from clvo.io import read_kitti_poses, write_kitti_poses
+
+    done = []
+    for n in sorted(TRAIN):
+        src = SHARED / "kitti_poses" / f"{n}.txt"
+        if not src.exists():
+            continue
+        poses = read_kitti_poses(src).poses
+        for start in (len(poses) // 3, 2 * len(poses) // 3):
+            root, label = out / f"{n}_{start}", f"{n}@{start}"
+            if not (root / "poses" / f"{n}.txt").exists():
+                window = np.linalg.inv(poses[start]) @ poses[start : start + frames]
+                write_kitti_poses(out / f"{n}_{start}.txt", window)
+                assert main(["synth", "--preset", "kitti-like", "--sequences", n, "--frames", str(frames), "--size", size,
+                             "--motion", f"replay:{out / f'{n}_{start}.txt'}", "--out", str(root), "--no-progress", "--overwrite"]) == 0
+            done.append((root, n, label))
+    return done
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--replays", default=None, help="where the replays are rendered (once; default runs/mono-replays-SIZE)")
     ap.add_argument("--frames", type=int, default=160)
     ap.add_argument("--size", default="384x1216", help="HEIGHTxWIDTH of the replays")
+    ap.add_argument("--windows", action="store_true", help="also replay the training sequences from a third and two thirds of the way in")
+    ap.add_argument("--only-windows", action="store_true", help="only those development windows")
     args = ap.parse_args()
     jobs = []
     if (SHARED / "kitti_mini").is_dir():
         jobs += [("real clip", SHARED / "kitti_mini", n) for n in ("06", "01")]
     else:
         print(f"{SHARED / 'kitti_mini'} is absent: the real clips are skipped")
-    jobs += [("replay", root, n) for root, n in render_replays(Path(args.replays or ROOT / "runs" / f"mono-replays-{args.size}"), args.frames, args.size)]
+    replays = Path(args.replays or ROOT / "runs" / f"mono-replays-{args.size}")
+    if args.only_windows:
+        jobs = []
+    else:
+        jobs += [("replay", root, n) for root, n in render_replays(replays, args.frames, args.size)]
+    if args.windows or args.only_windows:
+        jobs += [("window", root, n, label) for root, n, label in render_windows(replays / "windows", args.frames, args.size)]
     rows, no_road = [], []
-    for kind, root, n in jobs:
+    for kind, root, n, *label in jobs:
+        n_label = label[0] if label else n
         h, g = score(root, n, "height"), score(root, n, "gt")
         ratio = "-" if h["ratio"] is None else f"{h['ratio']:.3f}"
         grade = steepest(root, n)
         if kind == "replay" and grade is None:
             print(f"{root} was rendered before slopes were smooth (terraces of 1 m on every grade): delete it to render it again")
         if grade is not None and grade > MAX_ROAD_GRADE:
-            no_road.append(f"{kind} {n}")
-        rows.append([f"{kind} {n}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", "-" if grade is None else f"{grade:.2f}",
+            no_road.append(f"{kind} {n_label}")
+        rows.append([f"{kind} {n_label}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", "-" if grade is None else f"{grade:.2f}",
                      f"{h['ate']:.3f}", ratio, str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
     print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
                 ["sequence", "KITTI split", "frames", "path m", "steepest grade", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
