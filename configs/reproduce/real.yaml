@@ -11,7 +11,8 @@ description: >
   frames each. ATE after Sim(3), the path-length ratio before any alignment (the metric scale
   learned from renders), RPE; the training frames' mean motion (a straight line) as the floor
   every row must beat, and VISO2-M-like on the same frames. The shipped model
-  (weights/clvo_tiny_synth.ckpt, the CL-VO row's weights in float16) runs as it is and after
+  (weights/clvo_tiny_synth.ckpt: the CL-VO row's training with its cascade the flow prior fine-tuned
+  with starts from rest, configs/flownet2_tiny_rand_slow.yaml; weights in float16) runs as it is and after
   clvo adapt on each clip's own frames (no poses; the camera 1.65 m above the road, as KITTI's),
   three adaptation seeds.
 data:
@@ -64,3 +65,10 @@ choices:
     sequences: ["01"]
     methods: [VISO2-M-like]
     note: "Also on rendered replays of KITTI 00 01 02 08 09's first 160 poses (benchmarks/mono_real.py); a first look at clip 06's frames chose nothing."
+  - what: the shipped model's cascade (the committed prior fine-tuned on randomized looks with starts from rest, configs/flownet2_tiny_rand_slow.yaml)
+    chosen: the fine-tune
+    among: [the committed prior, as the CL-VO row]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt]
+    note: "Mean ATE after Sim(3) before adaptation 3.28 against 4.84 m, lower on all eight replays, and validation t_err on streets 20-21 6.5 against 10.6 %: the rule, set before either model ran on the real clips."
