@@ -18,7 +18,7 @@ from _timing import print_table  # noqa: E402
 
 from clvo.losses import bounded_pose_loss  # noqa: E402
 from clvo.models import build_model, model_config  # noqa: E402
-from clvo.recordings.frames import load_frame  # noqa: E402
+from clvo.recordings.frames import FrameSpec, load_frame  # noqa: E402
 from clvo.recordings.readers.kitti import find_sequence  # noqa: E402
 from clvo.synth import SynthConfig, generate_dataset  # noqa: E402
 from clvo.training.data import fit_normalizer, load_sequences  # noqa: E402
@@ -30,7 +30,7 @@ def main():
     generate_dataset(tmp / "root", SynthConfig(sequences=["00", "01"], frames=200, height=128, width=384), progress=False)
     H, W = 64, 192
     t0 = time.perf_counter()
-    seqs = load_sequences(str(tmp / "root"), ["00", "01"], H, W, "auto", str(tmp / "cache"), progress=False)
+    seqs = load_sequences(str(tmp / "root"), ["00", "01"], FrameSpec(H, W), "auto", str(tmp / "cache"), progress=False)
     t_build = time.perf_counter() - t0
     norm = fit_normalizer(seqs, False)
     ds = SubTrajectories(seqs, norm, per_sequence=40, min_len=5, max_len=10, seed=0)
@@ -49,7 +49,7 @@ def main():
     files = find_sequence(tmp / "root", "00").images
     t0 = time.perf_counter()
     for f in files:
-        load_frame(f, H, W)
+        load_frame(f, FrameSpec(H, W))
     t_decode = (time.perf_counter() - t0) / len(files)
     rows.append(["from the memory-mapped cache (normalised tensors)", f"{frames / t_cached:.0f}", "1.0"])
     rows.append(["from the cache with strides 1-2 and mirroring (deepvo_demo.yaml)", f"{aug_frames / t_aug:.0f}",

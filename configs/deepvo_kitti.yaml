@@ -8,6 +8,7 @@ data:
   val: []
   val_from_train: 0.1  # validation: the last tenth of each training sequence, never trained on
   test: ["03", "04", "05", "06", "07", "10"]  # the paper's test sequences, seen only by clvo eval / reproduce
+  fit: resize  # KITTI's 1241x376, 1242x375 and 1226x370 stretched to the input; crop keeps pixels square (intrinsics in frames.json)
   per_sequence: 10
   min_len: 5
   max_len: 10

@@ -24,7 +24,7 @@ H, W = 64, 192
 
 
 def trained_and_inferred(root: Path, name: str, cache: Path, spec: FrameSpec = FrameSpec(H, W)) -> tuple[np.ndarray, np.ndarray]:
-    train = load_sequences(str(root), [name], spec.height, spec.width, "auto", str(cache), progress=False, grey=spec.grey)[0].frames
+    train = load_sequences(str(root), [name], spec, "auto", str(cache), progress=False)[0].frames
     args = build_parser().parse_args(["infer", "--checkpoint", "unused", "--from", "kitti", str(root / "sequences" / name), "--out", "unused"])
     infer = np.stack([f for _, f in frames_from(args, spec)])
     return np.asarray(train), infer

@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from clvo.geometry import pose_to_matrix
+from clvo.recordings.frames import FrameSpec
 from clvo.training.frame_cache import cached_frames
 from clvo.training.sampling import EpochSampler
 from clvo.training.subtrajectories import MIRROR, Augment, Normalizer, SequenceData, SubTrajectories, Windows, crop_collate, relative_targets
@@ -113,15 +114,15 @@ def test_frame_cache_is_built_once_and_rebuilt_when_an_image_changes(tmp_path):
         f = tmp_path / f"{k:06d}.png"
         cv2.imwrite(str(f), np.full((20, 30, 3), 40 * k, np.uint8))
         files.append(f)
-    a = cached_frames(files, 8, 12, tmp_path / "cache", "s", progress=False)
+    a = cached_frames(files, FrameSpec(8, 12), tmp_path / "cache", "s", progress=False)
     assert a.shape == (3, 8, 12, 3) and [int(a[k].mean()) for k in range(3)] == [0, 40, 80]
     assert len(list((tmp_path / "cache").iterdir())) == 1
-    cached_frames(files, 8, 12, tmp_path / "cache", "s", progress=False)
+    cached_frames(files, FrameSpec(8, 12), tmp_path / "cache", "s", progress=False)
     assert len(list((tmp_path / "cache").iterdir())) == 1
     before = files[1].stat().st_mtime_ns
     cv2.imwrite(str(files[1]), np.full((20, 30, 3), 200, np.uint8))
     os.utime(files[1], ns=(before + 10**9, before + 10**9))  # a coarse file-system clock must not hide the change
-    b = cached_frames(files, 8, 12, tmp_path / "cache", "s", progress=False)
+    b = cached_frames(files, FrameSpec(8, 12), tmp_path / "cache", "s", progress=False)
     assert int(b[1].mean()) == 200 and len(list((tmp_path / "cache").iterdir())) == 2
 
 

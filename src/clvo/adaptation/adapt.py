@@ -209,8 +209,9 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
 
 def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     """``checkpoint`` loaded on ``device`` and the Recording ``rec``'s frames as the adaptation reads
-    them (undistorted and cropped as it says, resized to the model's input; in grey at
-    ``cfg.fine_scale`` x that size for DIS), with the intrinsics at the model's size."""
+    them (undistorted and cropped as it says, then fitted to the model's input as its training
+    fitted them; in grey at ``cfg.fine_scale`` x that size for DIS), with the intrinsics at the
+    model's input."""
     import cv2
 
     from ..recordings.convert import FramePipeline
@@ -221,13 +222,14 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     spec = FrameSpec.of(train_cfg)
     H, W = spec.height, spec.width
     pipe = FramePipeline(rec.camera, rec.crop)
-    K = pipe.camera.resized((H, W)).K
+    K = spec.camera(pipe.camera).K
     frames, fine = [], []
     for name, img in rec.frames.frames():
         img = pipe(name, img)
-        frames.append(model_input(img, H, W, spec.grey))
+        frames.append(model_input(img, spec))
         if cfg.flow == "dis":
-            g = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+            img = spec.fitted(img)
+            g = np.ascontiguousarray(img) if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
             fine.append(cv2.resize(g, (W * cfg.fine_scale, H * cfg.fine_scale), interpolation=cv2.INTER_AREA))
     frames = np.stack(frames)
     if len(frames) < 3:

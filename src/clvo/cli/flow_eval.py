@@ -40,13 +40,13 @@ def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, ma
     """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each sequence's images at the size."""
     import numpy as np
 
-    from ..recordings.frames import load_frame
+    from ..recordings.frames import FrameSpec, load_frame
     from ..recordings.readers.kitti import find_sequence
 
     pairs = []
     for name in sequences:
         files = find_sequence(root, name, "auto", need_poses=False).images
-        frames = [load_frame(f, height, width) for f in files]
+        frames = [load_frame(f, FrameSpec(height, width)) for f in files]
         pairs += [np.stack([a, b]) for a, b in zip(frames[:-1], frames[1:])]
     if max_pairs:
         pairs = pairs[:max_pairs]

@@ -12,6 +12,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from ..models.config import SIZES, ModelConfig
+from ..recordings.frames import FrameSpec
 from .subtrajectories import Augment
 
 
@@ -31,6 +32,7 @@ class DataConfig:
     test: list[str] = field(default_factory=lambda: ["03", "04", "05", "06", "07", "10"])
     camera: str = "auto"
     grey: bool = False  # frames grey in all three channels (recordings.frames.FrameSpec), here and at inference
+    fit: str = "resize"  # resize: the whole image, stretched to the input; crop: its centred window of the input's aspect, resized
     per_sequence: int = 10
     min_len: int = 5
     max_len: int = 10
@@ -144,7 +146,13 @@ def _load_config(path, overrides) -> TrainConfig:
         raise ValueError(f"gradient_clip_val must be >= 0 and accumulate_grad_batches >= 1, got {cfg.gradient_clip_val} and {cfg.accumulate_grad_batches}")
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
+    frame_spec(cfg)
     return cfg
+
+
+def frame_spec(cfg: "TrainConfig") -> FrameSpec:
+    """How the run's frames are made (``model.height``, ``model.width``, ``data.grey``, ``data.fit``)."""
+    return FrameSpec(cfg.model.height, cfg.model.width, cfg.data.grey, cfg.data.fit)
 
 
 def from_dotlist(dotlist: list[str]):

@@ -2,42 +2,47 @@
 
 import numpy as np
 
+from ..recordings.frames import FrameSpec
 from ..recordings.readers.kitti import find_sequence
 from .frame_cache import cached_frames, channel_stats
 from .subtrajectories import Normalizer, SequenceData, relative_targets
 
 
-def load_sequences(root: str, names: list[str], height: int, width: int, camera: str, cache_dir: str, progress: bool = True,
-                   grey: bool = False) -> list[SequenceData]:
+def load_sequences(root: str, names: list[str], spec: FrameSpec, camera: str, cache_dir: str, progress: bool = True) -> list[SequenceData]:
     out = []
     for name in names:
         files = find_sequence(root, name, camera)
-        frames = cached_frames(files.images, height, width, cache_dir, f"{name}", progress, grey)
+        frames = cached_frames(files.images, spec, cache_dir, name, progress)
         out.append(SequenceData(name, frames, relative_targets(files.poses), files.poses))
     return out
 
 
-def frame_record(root: str, names: list[str], height: int, width: int, camera: str) -> dict:
+def frame_record(root: str, names: list[str], spec: FrameSpec, camera: str) -> dict:
     """How each sequence's frames became the model's input, for a run's ``frames.json``: the
-    source size (KITTI has 1241x376, 1242x375 and 1226x370), the resize factors (y, x) to the
-    input, and the focal lengths (fx, fy) in input pixels where ``calib.txt`` gives them. The
-    model reads pixels only; this is what a reader needs to compare runs across cameras."""
+    source size (KITTI has 1241x376, 1242x375 and 1226x370), the fit and its window (top, left,
+    height, width) of the source, the resize factors (y, x) from the window to the input, and
+    the focal lengths (fx, fy) and principal point (cx, cy) in input pixels where ``calib.txt``
+    gives them. The model reads pixels only; this is what a reader needs to compare runs across
+    cameras."""
     from ..io import read_kitti_calib
     from ..recordings.readers.kitti import PROJECTION
-    from ..recordings.recording import read_image
+    from ..recordings.recording import Camera, read_image
 
     out = {}
     for name in names:
         files = find_sequence(root, name, camera, need_poses=False)
         h, w = read_image(files.images[0]).shape[:2]
-        sy, sx = height / h, width / w
-        entry = {"source": [h, w], "input": [height, width], "scale": [sy, sx], "focal_px_at_input": None}
+        top, left, (ch, cw) = spec.window((h, w))
+        entry = {"source": [h, w], "input": [spec.height, spec.width], "fit": spec.fit, "window": [top, left, ch, cw],
+                 "scale": [spec.height / ch, spec.width / cw], "focal_px_at_input": None, "principal_px_at_input": None}
         calib = files.images[0].parent.parent / "calib.txt"
         key = PROJECTION.get(files.images[0].parent.name, "P0")
         if calib.is_file():
             P = read_kitti_calib(calib).get(key)
             if P is not None:
-                entry["focal_px_at_input"] = [float(P[0, 0] * sx), float(P[1, 1] * sy)]
+                K = spec.camera(Camera(np.asarray(P[:3, :3], float), (h, w))).K
+                entry["focal_px_at_input"] = [float(K[0, 0]), float(K[1, 1])]
+                entry["principal_px_at_input"] = [float(K[0, 2]), float(K[1, 2])]
         out[name] = entry
     return out
 

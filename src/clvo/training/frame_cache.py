@@ -1,7 +1,7 @@
 """Frames as the models see them (``recordings.frames``), cached as one memory-mapped uint8 array
 per sequence.
 
-The cache file is keyed by the target size and colour (``grey``), by the image files' names, sizes
+The cache file is keyed by the frame spec (size, fit, colour), by the image files' names, sizes
 and times, and by the frame path's version, so a changed data set (or a changed decoder) is
 decoded again; epochs after the first never decode a PNG.
 """
@@ -12,28 +12,30 @@ from pathlib import Path
 
 import numpy as np
 
+from ..recordings.frames import FrameSpec, model_input
+
 FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every other reader of frames decodes them
 
 
-def cache_key(files: list[Path], height: int, width: int, grey: bool = False) -> str:
-    h = hashlib.sha1(f"{height}x{width}{'|grey' if grey else ''}|v{FRAME_PATH_VERSION}".encode())
+def cache_key(files: list[Path], spec: FrameSpec) -> str:
+    h = hashlib.sha1(f"{spec.height}x{spec.width}{'|grey' if spec.grey else ''}{'|crop' if spec.fit == 'crop' else ''}|v{FRAME_PATH_VERSION}".encode())
     for f in files:
         st = f.stat()
         h.update(f"{f.resolve()}|{st.st_size}|{st.st_mtime_ns}".encode())
     return h.hexdigest()[:16]
 
 
-def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | Path, name: str, progress: bool = True,
-                  grey: bool = False) -> np.ndarray:
-    """(N, H, W, 3) uint8 memory map of the frames, built on first use."""
+def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, name: str, progress: bool = True) -> np.ndarray:
+    """(N, H, W, 3) uint8 memory map of the frames made as ``spec`` says, built on first use."""
     from tqdm import tqdm
 
-    from ..recordings.frames import model_input
     from ..recordings.recording import read_image
 
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
-    path = cache_dir / f"{name}_{height}x{width}{'_grey' if grey else ''}_{cache_key(files, height, width, grey)}.npy"
+    height, width = spec.height, spec.width
+    tag = f"{'_grey' if spec.grey else ''}{'_crop' if spec.fit == 'crop' else ''}"
+    path = cache_dir / f"{name}_{height}x{width}{tag}_{cache_key(files, spec)}.npy"
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
         arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.uint8, shape=(len(files), height, width, 3))
@@ -48,7 +50,7 @@ def cached_frames(files: list[Path], height: int, width: int, cache_dir: str | P
 
                     raise FormatError(f, None, f"is {img.shape[1]}x{img.shape[0]}, but {files[0].name} is {size[1]}x{size[0]} "
                                       "(the images of one sequence must share a size)")
-                arr[i] = model_input(img, height, width, grey)
+                arr[i] = model_input(img, spec)
             arr.flush()
             del arr
             os.replace(tmp, path)

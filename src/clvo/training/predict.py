@@ -67,6 +67,6 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     files = {}
     for name in names:
         seq = find_sequence(root, name, camera, need_poses=False)
-        frames = cached_frames(seq.images, spec.height, spec.width, cache_dir or cfg["data"]["cache_dir"], name, progress, spec.grey)
+        frames = cached_frames(seq.images, spec, cache_dir or cfg["data"]["cache_dir"], name, progress)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict(frames)))
     return files

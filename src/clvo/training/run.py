@@ -15,7 +15,7 @@ from torch.utils.data import DataLoader
 
 from ..io.atomic import atomic_torch_save, remove_stale_temporaries
 from .checkpoint import safe_load
-from .config import TrainConfig, deterministic_mode, save_config
+from .config import TrainConfig, deterministic_mode, frame_spec, save_config
 from .data import fit_normalizer, frame_record, load_sequences, split_tails
 from .logs import keep_earlier_log
 from .module import VOModule
@@ -31,10 +31,10 @@ class AtomicCheckpointIO(TorchCheckpointIO):
 
 
 def build(cfg: TrainConfig):
-    d, m = cfg.data, cfg.model
-    train = load_sequences(d.root, d.train, m.height, m.width, d.camera, d.cache_dir, cfg.progress, d.grey)
+    d, spec = cfg.data, frame_spec(cfg)
+    train = load_sequences(d.root, d.train, spec, d.camera, d.cache_dir, cfg.progress)
     train, tails = split_tails(train, d.val_from_train)
-    val = load_sequences(d.root, d.val, m.height, m.width, d.camera, d.cache_dir, cfg.progress, d.grey) + tails
+    val = load_sequences(d.root, d.val, spec, d.camera, d.cache_dir, cfg.progress) + tails
     normalizer = fit_normalizer(train, d.normalize_std)
     train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, d.augment)
     val_ds = Windows(val, normalizer, d.val_len)
@@ -127,7 +127,7 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
     if first:
         save_config(cfg, out / "config.yaml")
         d = cfg.data
-        record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), cfg.model.height, cfg.model.width, d.camera)
+        record = frame_record(d.root, list(dict.fromkeys(d.train + d.val)), frame_spec(cfg), d.camera)
         (out / "frames.json").write_text(json.dumps(record, indent=1) + "\n")
     every = cfg.check_val_every_n_epoch
     total_epochs = sum(-(-s.max_epochs // every) * every for s in module.curriculum.stages)  # a stage ends at a validation
