@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from clvo.cli.main import main
+from clvo.evaluation.result import Result
 from clvo.experiments.plan import load_plan, slug
 from clvo.experiments.report import reading, table_i
 from clvo.experiments.results import _stats, validation_curve
@@ -76,8 +77,11 @@ def test_every_number_equals_clvo_metrics_on_the_file_it_names(reproduced, tmp_p
     _, folder, results = reproduced
     checked = 0
     for name in ("DeepVO (GA-CL)", "VISO2-M-like"):
-        for seed in results["methods"][name]["seeds"].values():
+        for k, seed in results["methods"][name]["seeds"].items():
+            saved = Result.load(folder / "runs" / slug(name) / f"seed{k}" / "result.zip")  # for clvo compare
+            assert saved.label == f"{name} seed{k}"
             for seq, s in seed["sequences"].items():
+                assert saved.metrics["sequences"][seq]["t_err_pct"] == s["t_err_pct"]
                 out = tmp_path / f"{slug(name)}_{seq}"
                 assert not Path(s["ground_truth"]).is_absolute() and not Path(s["trajectory"]).is_absolute()
                 assert main(["metrics", "--gt", str(folder / s["ground_truth"]), "--est", str(folder / s["trajectory"]), "--out", str(out),

@@ -16,7 +16,8 @@ Sub-packages, one concern each (conventions in docs/design.md):
 - ``inference``: a trained model as an ONNX step graph, streamed by ONNX Runtime (fast CPU inference).
 - ``adaptation``: self-supervised fine-tuning on a target camera's unlabeled frames.
 - ``baselines``: classical VO (VISO2-M-like mono, VISO2-S-like stereo).
-- ``evaluation``: KITTI devkit metrics, ATE/RPE, flow metrics, reports and plots.
+- ``evaluation``: KITTI devkit metrics, ATE/RPE, flow metrics, reports, plots and the saved result
+  (``result.zip``) that ``clvo compare`` reads.
 - ``experiments``: the plans of ``clvo reproduce``, their runs and report.
 - ``cli``: the ``clvo`` commands.
 """

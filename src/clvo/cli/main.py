@@ -4,12 +4,12 @@ never imports torch and starts in well under a second."""
 import argparse
 import sys
 
-from . import adapt, baseline, convert, export, flow_eval, infer, metrics, pretrain_flow, reproduce, synth, train
+from . import adapt, baseline, compare, convert, export, flow_eval, infer, metrics, pretrain_flow, reproduce, synth, train
 from . import eval as eval_cmd
 
 COMMANDS = {"metrics": metrics, "synth": synth, "train": train, "eval": eval_cmd, "infer": infer, "baseline": baseline, "pretrain-flow": pretrain_flow,
             "flow-eval": flow_eval, "reproduce": reproduce, "convert": convert,
-            "adapt": adapt, "export": export}
+            "adapt": adapt, "export": export, "compare": compare}
 
 
 def build_parser() -> argparse.ArgumentParser:

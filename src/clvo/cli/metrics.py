@@ -22,7 +22,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--precision", default="float32", choices=["float32", "float64"],
                    help="devkit arithmetic: float32 as the C++ tool (default), or float64")
     p.add_argument("--max-diff", type=float, default=0.01, help="time-stamp association tolerance in s (TUM/EuRoC)")
-    p.add_argument("--out", help="write metrics.json, metrics.md and PNG plots into this folder")
+    p.add_argument("--out", help="write metrics.json, metrics.md, result.zip (for clvo compare) and PNG plots into this folder")
+    p.add_argument("--label", help="the estimate's name in result.zip, as clvo compare shows it (default: the --est path)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     add_overwrite(p, "metrics and plots")
     p.add_argument("--gps", help="compare with a GPS track instead of ground truth: 't east north up' rows (clvo convert's gps/NN.txt) "
@@ -64,9 +65,13 @@ def run(args) -> int:
     print(f"protocol {result['protocol']}, alignment {result['alignment']}, precision {result['precision']}")
     print(format_table(result))
     if args.out:
+        from .. import __version__
         from ..evaluation.plots import remove_plots, write_plots
+        from ..evaluation.result import Result
 
         written = write_report(result, args.out)
+        info = {"label": args.label or str(args.est), "gt": str(args.gt), "est": str(args.est), "format": args.format, "clvo": __version__}
+        written.append(Result(result, arrays, info).save(Path(args.out) / "result.zip"))
         if not args.no_plots:
             written += write_plots(result, arrays, args.out)
         elif remove_plots(args.out):

@@ -50,9 +50,11 @@ def versions() -> dict:
     return out
 
 
-def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
-    """({"sequences": {NN: metrics + file paths}, "avg": ...}, arrays for figures) of one run.
-    Sequences without ground truth are compared with their GPS track (as ``clvo metrics --gps``)."""
+def evaluate_run(done: dict, test: list[str], result_file: Path | None = None, label: str = "estimate") -> tuple[dict, dict]:
+    """({"sequences": {NN: metrics + file paths}, "avg": ...}, arrays for figures) of one run, the
+    sequences with ground truth also saved as ``result_file`` (a ``result.zip`` for ``clvo
+    compare``) where given. Sequences without ground truth are compared with their GPS track (as
+    ``clvo metrics --gps``)."""
     protocol, alignment = done.get("protocol", "devkit"), done.get("alignment", "none")
     gps = done.get("gps", {})
     with_gt = [n for n in test if n not in gps]
@@ -62,6 +64,11 @@ def evaluate_run(done: dict, test: list[str]) -> tuple[dict, dict]:
     if with_gt:
         pairs = [load_pair(n, Path(done["ground_truth"][n]), Path(done["trajectories"][n]), "kitti", "kitti", protocol) for n in with_gt]
         result, arrays = evaluate_sequences(pairs, protocol, alignment)
+        if result_file is not None:
+            from .. import __version__
+            from ..evaluation.result import Result
+
+            Result(result, arrays, {"label": label, "clvo": __version__, "trajectories": {n: done["trajectories"][n] for n in with_gt}}).save(result_file)
         for n in with_gt:
             s = result["sequences"][n]
             seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, **{k: s.get(k) for k in REAL_KEYS}, "segments": s["segments"],
@@ -135,7 +142,7 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
                 else:
                     entry["missing"].append(r.seed)
                 continue
-            res, arr = evaluate_run(json.loads(r.done_file.read_text()), plan.data.test)
+            res, arr = evaluate_run(json.loads(r.done_file.read_text()), plan.data.test, r.dir / "result.zip", f"{m.name} seed{r.seed}")
             entry["seeds"][str(r.seed)] = res
             fig["segments"] += [a["segments"] for a in arr.values() if "segments" in a]
             if not fig["tracks"] and not fig["gps_tracks"]:
