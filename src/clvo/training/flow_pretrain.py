@@ -85,7 +85,7 @@ class FlowStageModule(L.LightningModule):
         est = upsample4(out[0] * DIV_FLOW, "nearest" if self.stage.name == "CSS" else "bilinear")
         err = torch.linalg.vector_norm(est - flow, dim=1)
         epe = (err * valid).sum() / valid.sum().clamp_min(1)
-        self.log("val/epe", epe, on_epoch=True, prog_bar=True, batch_size=images.shape[0])
+        self.log("val/epe", epe, on_epoch=True, prog_bar=True, batch_size=images.shape[0], sync_dist=True)
 
     def configure_optimizers(self):
         params = [p for p in stage_network(self.net, self.stage.name).parameters()]
