@@ -169,6 +169,15 @@ def test_same_seed_same_bytes_other_seed_other_bytes(small_dataset):
     assert (root / "c" / "sequences" / "00" / "image_2" / "000001.png").read_bytes() != a0
 
 
+
+def test_a_sequences_world_comes_from_its_place_in_the_list_not_its_name(tmp_path):
+    """As ``clvo synth --help`` says: ``--sequences 06`` alone renders the first world, under 06's name."""
+    cfg = SynthConfig(sequences=["00", "01"], frames=3, height=64, width=192, seed=4, photometric=False)
+    generate_dataset(tmp_path / "both", cfg, progress=False)
+    generate_dataset(tmp_path / "06", SynthConfig(sequences=["06"], frames=3, height=64, width=192, seed=4, photometric=False), progress=False)
+    img = lambda root, n: (root / "sequences" / n / "image_2" / "000002.png").read_bytes()
+    assert img(tmp_path / "06", "06") == img(tmp_path / "both", "00") != img(tmp_path / "both", "01")
+
 def test_clvo_metrics_reads_synthetic_ground_truth(small_dataset, tmp_path):
     root, _, _ = small_dataset
     gt = root / "a" / "poses"

@@ -52,7 +52,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "flow-street, flow-corridor: flow pairs of plain driving or walking; "
                    "randomized: 12 x 250 street frames, each sequence with its own sun, sky, materials, camera "
                    "(focal length, pixel aspect, height, pitch) and sensor (exposure, contrast, white balance, grey, noise, blur)")
-    p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02")
+    p.add_argument("--sequences", nargs="+", help="sequence names, e.g. 00-10 or 00 01 02; each one's world, path and look are drawn "
+                   "from --seed and its position in this list, not its name (--sequences 06 alone renders the first world; "
+                   "give another --seed for another)")
     p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
     p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")
     p.add_argument("--round-size", action="store_true", help="round --size to multiples of 64")
