@@ -1,6 +1,8 @@
 """``clvo infer`` and ``clvo eval`` on a checkpoint: streaming equals whole-sequence inference,
 and both file formats come out right."""
 
+import json
+
 import cv2
 import numpy as np
 import pytest
@@ -8,6 +10,7 @@ import torch
 from omegaconf import OmegaConf
 
 from clvo.cli.main import main
+from clvo.evaluation.result import Result
 from clvo.io import read_kitti_poses, read_tum
 from clvo.models import build_model, model_config
 from clvo.synth import SynthConfig, generate_dataset
@@ -41,7 +44,9 @@ def test_infer_on_images_equals_eval(checkpoint, tmp_path):
     chunked = read_kitti_poses(tmp_path / "e" / "00.txt").poses
     assert len(streamed) == 12
     np.testing.assert_allclose(streamed, chunked, atol=1e-5)
-    assert (tmp_path / "e" / "metrics.json").exists()
+    saved = Result.load(tmp_path / "e" / "result.zip")  # for clvo compare
+    assert saved.metrics == json.loads((tmp_path / "e" / "metrics.json").read_text()) and saved.label == str(d / "m.ckpt")
+    assert np.array_equal(saved.arrays["00"]["est"], chunked)
 
 
 def test_infer_on_a_video_writes_tum(checkpoint, tmp_path):

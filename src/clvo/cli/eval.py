@@ -13,7 +13,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", required=True, help="a clvo train checkpoint (checkpoints/best.ckpt)")
     p.add_argument("--data", required=True, help="KITTI-layout root")
     p.add_argument("--sequences", nargs="+", required=True, metavar="NN", help="sequences of --data to run and evaluate")
-    p.add_argument("--out", required=True, metavar="DIR", help="folder for NN.txt trajectories, metrics.json, metrics.md and plots")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for NN.txt trajectories, metrics.json, metrics.md, result.zip and plots")
+    p.add_argument("--label", help="the model's name in result.zip, as clvo compare shows it (default: the --checkpoint path)")
     p.add_argument("--camera", default="auto", choices=["auto", "image_0", "image_2"], help="auto: image_2 (colour) where present, else image_0")
     p.add_argument("--cache-dir", default="runs/cache", help="decoded frames are cached here (memory-mapped), as in training")
     p.add_argument("--device", default="auto", help="torch device: auto (CUDA where present), cpu, cuda, cuda:N, mps")
@@ -41,6 +42,12 @@ def run(args) -> int:
     result, arrays = evaluate_sequences(pairs)
     print(format_table(result))
     write_report(result, out)
+    from .. import __version__
+    from ..evaluation.result import Result
+
+    info = {"label": args.label or str(args.checkpoint), "checkpoint": str(args.checkpoint), "data": str(args.data), "runtime": args.runtime,
+            "clvo": __version__}
+    Result(result, arrays, info).save(out / "result.zip")
     if not args.no_plots:
         write_plots(result, arrays, out)
     else:
