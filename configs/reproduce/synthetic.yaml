@@ -49,9 +49,9 @@ choices:
     chosen: frozen
     among: [fine-tuned]
     data: runs/demo/data
-    sequences: ["06", "07"]
+    sequences: ["04", "05"]
     methods: [CL-VO (GA-CL), CL-VO (relative only), CL-VO (anti-curriculum), CL-VO (bounded from the start), "CL-VO first stage, alpha=0.0", "CL-VO first stage, alpha=0.25", "CL-VO first stage, alpha=0.5", "CL-VO first stage, alpha=0.75", "CL-VO first stage, alpha=1.0"]
-    note: "The prior plan's test streets: the frozen prior beat the fine-tuned one there at small budgets (docs/results/prior2), and trains three times faster."
+    note: "Redone on the prior plan's validation streets 04-05; it was first made on its test streets 06-07 (docs/results/prior2). Best validation t_err of each run at prior2's budget (clvo reproduce --plan configs/reproduce/prior.yaml --budget 0.5 --seeds 2, the two rows only): frozen 4.83 and 3.65 %, fine-tuned 14.37 and 21.77 %; frozen also trains about ten times faster there (its cascade's features cached). The same choice, so no row reran; the committed demo and synthetic reports were made while this record named 06-07."
   - what: VISO2-M-like's metric scale (from the road's pixels, the best alignment 15 % below standing still, a backward translation taken forwards)
     chosen: road
     among: [a plane fitted to triangulated tracks, the road with the pitch fitted, the road with pitch and step fitted, contrast floors 2 / 15 / 30 %]
