@@ -295,6 +295,10 @@ CASES = [
     ("convert --every 0", lambda b, w: ["convert", "--from", "folder", str(_rgb(b, w)), "--fps", "10", "--fov", "60", "--every", "0", "--out", str(w / "k")],
      ["--every"]),
     ("convert with an unknown format", lambda b, w: ["convert", "--from", "kitty", str(w), "--out", str(w / "k")], ["kitty", "tum"]),
+    # compare
+    ("compare a file that is not a result.zip", lambda b, w: (w / "r.zip").write_text("metrics") and ["compare", str(w / "r.zip")],
+     ["r.zip", "not a readable clvo result.zip"]),
+    ("compare a folder without a result.zip", lambda b, w: (w / "m").mkdir() or ["compare", str(w / "m")], ["result.zip", "no such result file"]),
 ]
 
 
@@ -325,7 +329,7 @@ def test_bad_input(base, tmp_path, capsys, monkeypatch, case, build, words):
 
 def test_the_corpus_covers_every_command(base, tmp_path, monkeypatch):
     monkeypatch.chdir(Path(__file__).resolve().parents[1])
-    named = {"metrics", "synth", "train", "eval", "infer", "baseline", "pretrain-flow", "flow-eval", "reproduce", "convert", "adapt"}
+    named = {"metrics", "synth", "train", "eval", "infer", "baseline", "pretrain-flow", "flow-eval", "reproduce", "convert", "adapt", "compare"}
     covered = set()
     for i, (_, build, _) in enumerate(CASES):
         (tmp_path / str(i)).mkdir()
@@ -360,7 +364,7 @@ def test_every_option_has_a_help_text_and_shows_its_default():
     from clvo.cli.main import build_parser
 
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    assert len(sub.choices) == 12
+    assert len(sub.choices) == 13  # every command, compare included
     for name, parser in sub.choices.items():
         assert issubclass(parser.formatter_class, argparse.ArgumentDefaultsHelpFormatter), name
         for action in parser._actions:
