@@ -6,7 +6,7 @@ and the ATE's CDF."""
 import argparse
 
 from .helpformat import HelpFormatter
-from .outputs import add_overwrite, refuse_earlier
+from .outputs import add_overwrite, check_out, refuse_earlier
 
 HELP = "compare evaluations side by side from the result.zip files clvo metrics --out writes"
 COLUMNS = (("t_err_pct", "t_err (%)", 3), ("r_err_deg_per_100m", "r_err (deg/100m)", 3), ("ate_rmse_m", "ATE (m)", 3),
@@ -112,9 +112,8 @@ def run(args) -> int:
     from pathlib import Path
 
     out = Path(args.out) if args.out else None
+    check_out(out, "compare.md, compare.json and plots")
     if out is not None:
-        if out.exists() and not out.is_dir():
-            raise FileExistsError(f"{out} is a file; --out must be a folder (it receives compare.md, compare.json and plots)")
         refuse_earlier([out / "compare.json"], args.overwrite)
     results = load_results(args.results, args.labels)
     for n in dict.fromkeys(n for r in results.values() for n in r.arrays):

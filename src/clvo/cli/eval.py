@@ -42,11 +42,9 @@ def run(args) -> int:
     result, arrays = evaluate_sequences(pairs)
     print(format_table(result))
     write_report(result, out)
-    from .. import __version__
     from ..evaluation.result import Result
 
-    info = {"label": args.label or str(args.checkpoint), "checkpoint": str(args.checkpoint), "data": str(args.data), "runtime": args.runtime,
-            "clvo": __version__}
+    info = {"label": args.label or str(args.checkpoint), "checkpoint": str(args.checkpoint), "data": str(args.data), "runtime": args.runtime}
     Result(result, arrays, info).save(out / "result.zip")
     if not args.no_plots:
         write_plots(result, arrays, out)

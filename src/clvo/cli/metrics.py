@@ -3,7 +3,7 @@
 import argparse
 
 from .helpformat import HelpFormatter
-from .outputs import add_overwrite, refuse_earlier
+from .outputs import add_overwrite, check_out, refuse_earlier
 
 HELP = "evaluate estimated trajectories against ground truth (KITTI devkit t_err/r_err, ATE, RPE)"
 
@@ -33,18 +33,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def check_out(out) -> None:
-    """An ``--out`` that exists must be a folder: said before any work is done."""
-    from pathlib import Path
-
-    if out and Path(out).exists() and not Path(out).is_dir():
-        raise FileExistsError(f"{out} is a file; --out must be a folder (it receives metrics.json, metrics.md and plots)")
-
-
 def run(args) -> int:
     from pathlib import Path
 
-    check_out(args.out)
+    check_out(args.out, "metrics.json, metrics.md and plots")
     if args.out:
         refuse_earlier([Path(args.out) / ("gps_metrics.json" if args.gps else "metrics.json")], args.overwrite)
     if args.max_diff < 0:
@@ -65,12 +57,11 @@ def run(args) -> int:
     print(f"protocol {result['protocol']}, alignment {result['alignment']}, precision {result['precision']}")
     print(format_table(result))
     if args.out:
-        from .. import __version__
         from ..evaluation.plots import remove_plots, write_plots
         from ..evaluation.result import Result
 
         written = write_report(result, args.out)
-        info = {"label": args.label or str(args.est), "gt": str(args.gt), "est": str(args.est), "format": args.format, "clvo": __version__}
+        info = {"label": args.label or str(args.est), "gt": str(args.gt), "est": str(args.est), "format": args.format}
         written.append(Result(result, arrays, info).save(Path(args.out) / "result.zip"))
         if not args.no_plots:
             written += write_plots(result, arrays, args.out)

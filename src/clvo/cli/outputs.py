@@ -13,3 +13,9 @@ def refuse_earlier(paths, overwrite: bool) -> None:
     earlier = [Path(p) for p in paths if Path(p).exists()]
     if earlier and not overwrite:
         raise FileExistsError(f"{earlier[0]} holds an earlier result; pass --overwrite to replace it, or choose another --out")
+
+
+def check_out(out, receives: str) -> None:
+    """An ``--out`` that exists must be a folder: said before any work is done."""
+    if out and Path(out).exists() and not Path(out).is_dir():
+        raise FileExistsError(f"{out} is a file; --out must be a folder (it receives {receives})")

@@ -33,13 +33,16 @@ class Result:
         return str(self.info.get("label", "estimate"))
 
     def save(self, path: str | Path) -> Path:
-        """Written to a temporary file and renamed, so a reader never finds half a result."""
+        """Written to a temporary file and renamed, so a reader never finds half a result; ``info``
+        gains the version of clvo that wrote it."""
+        from .. import __version__
+
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.partial")
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
             zf.writestr("metrics.json", json.dumps(self.metrics, indent=1) + "\n")
-            zf.writestr("info.json", json.dumps(self.info, indent=1) + "\n")
+            zf.writestr("info.json", json.dumps({**self.info, "clvo": __version__}, indent=1) + "\n")
             for name, a in self.arrays.items():
                 for key in POSE_ARRAYS:
                     _write_array(zf, f"arrays/{name}/{key}.npy", a[key])

@@ -65,10 +65,9 @@ def evaluate_run(done: dict, test: list[str], result_file: Path | None = None, l
         pairs = [load_pair(n, Path(done["ground_truth"][n]), Path(done["trajectories"][n]), "kitti", "kitti", protocol) for n in with_gt]
         result, arrays = evaluate_sequences(pairs, protocol, alignment)
         if result_file is not None:
-            from .. import __version__
             from ..evaluation.result import Result
 
-            Result(result, arrays, {"label": label, "clvo": __version__, "trajectories": {n: done["trajectories"][n] for n in with_gt}}).save(result_file)
+            Result(result, arrays, {"label": label, "trajectories": {n: done["trajectories"][n] for n in with_gt}}).save(result_file)
         for n in with_gt:
             s = result["sequences"][n]
             seqs[n] = {**{k: s[k] for k in KEYS + PATH_KEYS}, **{k: s.get(k) for k in REAL_KEYS}, "segments": s["segments"],

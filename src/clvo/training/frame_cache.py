@@ -17,8 +17,13 @@ from ..recordings.frames import FrameSpec, model_input
 FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every other reader of frames decodes them
 
 
+def spec_tags(spec: FrameSpec) -> list[str]:
+    """What sets the frames apart beyond their size: grey, and a crop (a resize, the default, has no tag)."""
+    return [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
+
+
 def cache_key(files: list[Path], spec: FrameSpec) -> str:
-    h = hashlib.sha1(f"{spec.height}x{spec.width}{'|grey' if spec.grey else ''}{'|crop' if spec.fit == 'crop' else ''}|v{FRAME_PATH_VERSION}".encode())
+    h = hashlib.sha1(f"{spec.height}x{spec.width}{''.join('|' + t for t in spec_tags(spec))}|v{FRAME_PATH_VERSION}".encode())
     for f in files:
         st = f.stat()
         h.update(f"{f.resolve()}|{st.st_size}|{st.st_mtime_ns}".encode())
@@ -34,7 +39,7 @@ def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, nam
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
     height, width = spec.height, spec.width
-    tag = f"{'_grey' if spec.grey else ''}{'_crop' if spec.fit == 'crop' else ''}"
+    tag = "".join("_" + t for t in spec_tags(spec))
     path = cache_dir / f"{name}_{height}x{width}{tag}_{cache_key(files, spec)}.npy"
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
