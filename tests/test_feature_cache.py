@@ -56,7 +56,7 @@ def test_a_changed_pixel_is_a_new_pair_and_the_cap_holds(frozen):
     assert len(tiny) == 0 and tiny.bytes == 0
 
 
-def test_only_a_frozen_cascade_is_cached(tmp_path):
+def test_only_a_frozen_cascade_or_encoder_is_cached(tmp_path):
     from clvo.training.config import load_config
     from clvo.training.module import VOModule
 
@@ -68,3 +68,5 @@ def test_only_a_frozen_cascade_is_cached(tmp_path):
     with pytest.raises(ValueError, match="trainable"):
         check_cacheable(off.model.flow_modules())
     assert "feature_cache" not in "".join(on.model.state_dict())
+    deepvo = VOModule(load_config(None, ["model.name=deepvo", "model.size=tiny", "model.freeze_flow=true", f"out={tmp_path}"]))
+    assert isinstance(deepvo.model.feature_cache, PairFeatureCache)  # a frozen DeepVO encoder is as fixed a function

@@ -267,6 +267,37 @@ def test_clvo_cascade_starts_from_a_tiny_prior(pretrained):
     assert not any(k.startswith("flownets_2.predict") or k.startswith("flownets_2.deconv") for k in keys)  # S2 without refinement
 
 
+def test_pretrain_flow_network_s_trains_a_flownet2_s_for_deepvo(flow_data, tmp_path, capsys):
+    """network=s: one stage, S, trains a FlowNet2-S on the stacked pair; its file loads as NVIDIA's
+    FlowNet2-S, the multi-scale loss falls, flow-eval reads it, and DeepVO's encoder copies from it."""
+    from clvo.models import FlowNet2S, build_model, copy_flownets_into_deepvo, model_config
+
+    out = tmp_path / "s"
+    ov = [f"sets=[{{root: {flow_data}, train: ['00'], val: ['01']}}]", "stages.0.steps=40", "stages.0.lr=1e-3", "val_every=20", "val_pairs=4",
+          "batch_size=2", f"out={out}", f"cache_dir={tmp_path / 'cache'}", "progress=false", "accelerator=cpu", "devices=1"]
+    assert main(["pretrain-flow", "--config", str(ROOT / "configs" / "flownets_tiny_synth.yaml"), *ov]) == 0
+    assert "FlowNet2-S written to" in capsys.readouterr().out
+    net = load_flownet2(out / "FlowNet2-S_checkpoint.pth.tar")
+    assert type(net) is FlowNet2S and not (out / "FlowNet2-CSS_checkpoint.pth.tar").exists()
+    import csv
+
+    rows = [r for r in csv.DictReader((out / "S" / "csv" / "metrics.csv").open()) if r.get("val/epe")]
+    assert len(rows) == 2 and all(np.isfinite(float(r["val/epe"])) for r in rows)  # validated every val_every steps
+    losses = [float(r["train/loss_step"]) for r in csv.DictReader((out / "S" / "csv" / "metrics.csv").open()) if r.get("train/loss_step")]
+    assert np.mean(losses[-2:]) < np.mean(losses[:2]), losses
+    ev = tmp_path / "ev"
+    assert main(["flow-eval", "--checkpoint", str(out / "FlowNet2-S_checkpoint.pth.tar"), "--data", str(flow_data), "--sequences", "01",
+                 "--out", str(ev), "--images", "0"]) == 0
+    assert "FlowNet2-S" in json.loads((ev / "flow_metrics.json").read_text())["methods"]
+    deepvo = build_model(model_config("deepvo", "tiny"))
+    keys = copy_flownets_into_deepvo(deepvo, out / "FlowNet2-S_checkpoint.pth.tar")
+    assert len(keys) == 18 and all(torch.equal(deepvo.state_dict()[k], net.state_dict()[k.removeprefix("encoder.")]) for k in keys)
+    from clvo.training.flow_config import load_flow_config
+
+    with pytest.raises(ValueError, match="network s trains one stage, S"):
+        load_flow_config(str(ROOT / "configs" / "flownets_tiny_synth.yaml"), ["stages.0.name=C"])
+
+
 PRIOR = ROOT / "weights" / "flownet2css_tiny_synth.pth.tar"
 
 

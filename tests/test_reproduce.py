@@ -556,3 +556,54 @@ def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
     out = ablation_curves({"gone": {"curves": {0: []}}, "logged": {"curves": {0: curve}}}, {"gone": "gone", "logged": "logged"},
                           tmp_path / "fig9.png", col)
     assert out is not None and out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)
+def test_committed_t_errs_recompute_from_their_committed_files(results_file):
+    """Where a committed report keeps its trajectories and ground truth beside it, every t_err and
+    r_err in its results.json is the devkit's on those files, as clvo metrics computes them."""
+    from clvo.evaluation.report import evaluate_sequences
+    from clvo.evaluation.sequences import load_pair
+
+    folder, results = results_file.parent, json.loads(results_file.read_text())
+    runs = [(m, k, seed) for m, e in results["methods"].items() for k, seed in e["seeds"].items()
+            if seed.get("protocol", "devkit") == "devkit" and seed.get("alignment", "none") == "none"]
+    files = [(folder / s["ground_truth"], folder / s["trajectory"]) for _, _, seed in runs for s in seed["sequences"].values()]
+    if not files or not all(g.is_file() and t.is_file() for g, t in files):
+        pytest.skip(f"{folder.name}: its trajectories or ground truth are not committed beside it")
+    checked = 0
+    for method, k, seed in runs:
+        if not all(s.get("t_err_pct") is not None for s in seed["sequences"].values()):
+            continue
+        for n, s in seed["sequences"].items():
+            pair = load_pair(n, folder / s["ground_truth"], folder / s["trajectory"], "kitti", "kitti", "devkit")
+            got = evaluate_sequences([pair])[0]["sequences"][n]
+            assert got["t_err_pct"] == pytest.approx(s["t_err_pct"], rel=1e-9), (method, k, n)
+            assert got["r_err_deg_per_m"] == pytest.approx(s["r_err_deg_per_m"], rel=1e-9), (method, k, n)
+            checked += 1
+    if not checked:
+        pytest.skip(f"{folder.name}: no t_err to recompute (its paths are shorter than the devkit's shortest segment)")
+
+
+def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
+    """A plan's factors: each line gives both rows' average t_err with its spread and the difference;
+    the closing sentence names the factor that lowers the error most beyond the spreads, and one that
+    raises it; a factor naming no row of the plan is refused by name."""
+    from clvo.experiments.plan import Factor
+    from clvo.experiments.report import factor_lines
+
+    def row(mean, std, seeds=3):
+        return {"seeds": {str(i): {} for i in range(seeds)}, "mean": {"avg": {"t_err_pct": mean}}, "std": {"avg": {"t_err_pct": std}}}
+
+    results = {"methods": {"A": row(5.0, 0.5), "B": row(10.0, 1.0), "C": row(6.0, 2.0), "D": {"seeds": {}, "mean": {"avg": {}}, "std": {"avg": {}}}}}
+    lines, close = factor_lines(results, [Factor("prior", "A", "B"), Factor("cascade", "A", "C"), Factor("freezing", "B", "A"),
+                                          Factor("curriculum", "D", "A")])
+    assert lines[0] == "prior: A 5.00 ± 0.50 % (3 seeds) against B 10.00 ± 1.00 % (3 seeds), 5.00 % (50 %) lower with it; the seeds' spreads do not overlap"
+    assert lines[1].endswith("1.00 % (17 %) lower with it; the seeds' spreads overlap")
+    assert "higher with it" in lines[2] and "not measured" in lines[3]
+    assert close == "Of these, prior lowers the average t_err most (5.00 %, beyond the seeds' spreads). freezing raises it beyond the spreads."
+    plan = tmp_path / "p.yaml"
+    plan.write_text("data: {root: r, train: ['00'], val: ['01'], test: ['02']}\nmethods: [{name: mean motion, kind: mean-motion}]\n"
+                    "factors: [{factor: prior, with: mean motion, without: DeepVO}]\n")
+    with pytest.raises(ValueError, match="factor 'prior': needs a name and two different methods of the plan"):
+        load_plan(plan)

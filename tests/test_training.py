@@ -360,3 +360,36 @@ def test_deterministic_setting_is_checked(data, tmp_path):
 
     with pytest.raises(ValueError, match="deterministic must be true, warn or false"):
         load_config(None, overrides(data, tmp_path / "r", deterministic="sometimes"))
+
+
+@pytest.mark.parametrize("frozen", [True, False])
+def test_deepvo_starts_from_a_flownet_s_and_keeps_it_when_frozen(data, tmp_path, frozen):
+    """flownet_s= copies a FlowNet2-S's conv1..conv6 into DeepVO's encoder (as Wang et al. start
+    from FlowNetS); with model.freeze_flow the encoder leaves training as it came (its features
+    cached, as CL-VO's frozen cascade's), without it the encoder learns."""
+    from clvo.cli.main import main
+    from clvo.models import FlowNet2S, save_flownet2
+
+    torch.manual_seed(5)
+    prior = save_flownet2(FlowNet2S(0.25), tmp_path / "FlowNet2-S_checkpoint.pth.tar")
+    s = torch.load(prior, weights_only=True)["state_dict"]
+    out = tmp_path / "run"
+    assert main(["train", *overrides(data, out, **{"flownet_s": str(prior), "model.freeze_flow": str(frozen).lower()})]) == 0
+    w = {k.removeprefix("model."): v for k, v in final_state(out)["state_dict"].items()}
+    enc = [k for k in w if k.startswith("encoder.")]
+    assert len(enc) == 18 and not any("conv6_1" in k or "deconv" in k or "predict" in k for k in enc)  # conv1..conv6, weights and biases
+    same = [torch.equal(w[k], s[k.removeprefix("encoder.")]) for k in enc]
+    assert all(same) if frozen else not any(same)
+
+
+def test_a_flow_prior_must_match_the_model(tmp_path):
+    from clvo.models import DeepVO, FlowNet2CSS, copy_flownets_into_deepvo, model_config, save_flownet2
+    from clvo.training.config import load_config
+
+    with pytest.raises(ValueError, match="flownet_s starts deepvo's flow network, but model.name is clvo"):
+        load_config(None, ["model.name=clvo", "flownet_s=x.pth.tar", f"out={tmp_path}", "data.val=[01]"])
+    with pytest.raises(ValueError, match="flownet2_css starts clvo's flow network, but model.name is deepvo"):
+        load_config(None, ["model.name=deepvo", "flownet2_css=x.pth.tar", f"out={tmp_path}", "data.val=[01]"])
+    css = save_flownet2(FlowNet2CSS(0.25, 8), tmp_path / "css.pth.tar")
+    with pytest.raises(ValueError, match="starts from a FlowNet2-S checkpoint"):
+        copy_flownets_into_deepvo(DeepVO(model_config("deepvo", "tiny")), css)

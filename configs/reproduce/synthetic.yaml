@@ -67,3 +67,8 @@ choices:
     methods: [VISO2-M-like]
     on_test: false
     note: "Checked afterwards on replays of 00 and 05, the car motion and the demo streets; then on KITTI's training motion alone (benchmarks/mono_slow_start.py: 14 road replays of 00 01 02 08 09 at 384x1216, the first 160 poses and two windows of each): the acceleration allowance changes nothing there, and the parallax wait moves the mean ATE after Sim(3) from 0.515 m (off) to 0.526 (on), better on 4, worse on 6, the same on 4. The training data supports it neither way: the choice still rests on 07."
+# Pairs of rows that differ in one thing: the report weighs each.
+factors:
+  - {factor: "GA-CL (CL-VO)", with: CL-VO (GA-CL), without: CL-VO (relative only)}
+  - {factor: "GA-CL (DeepVO)", with: DeepVO (GA-CL), without: DeepVO}
+  - {factor: "CL-VO with its frozen prior over DeepVO from scratch (GA-CL both)", with: CL-VO (GA-CL), without: DeepVO (GA-CL)}

@@ -1,4 +1,4 @@
-"""``clvo pretrain-flow``: train the FlowNet2-C/-CS/-CSS cascade on rendered flow pairs."""
+"""``clvo pretrain-flow``: train the FlowNet2-C/-CS/-CSS cascade (or a FlowNet2-S) on rendered flow pairs."""
 
 import argparse
 
@@ -9,7 +9,8 @@ HELP = "pretrain the FlowNet2-CSS cascade on rendered optical flow (FlowNet2's s
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("pretrain-flow", help=HELP, description=HELP + ". Render pairs first with clvo synth --preset flow "
-                       "(and flow-walk); any config key can be overridden as key=value, e.g. size=tiny stages.0.steps=500",
+                       "(and flow-walk); any config key can be overridden as key=value, e.g. size=tiny stages.0.steps=500; network=s "
+                       "trains a FlowNet2-S, DeepVO's encoder (configs/flownets_tiny_synth.yaml)",
                        formatter_class=HelpFormatter)
     p.add_argument("--config", help="YAML configuration (configs/flownet2_*.yaml)")
     p.add_argument("overrides", nargs="*", help="key=value settings")
@@ -27,5 +28,5 @@ def run(args) -> int:
     quiet_lightning()
     path = pretrain(cfg)
     if first_process():  # once, not once a DDP rank
-        print(f"FlowNet2-CSS written to {path} (stage runs and config.yaml beside it)")
+        print(f"{path.name.split('_')[0]} written to {path} (stage runs and config.yaml beside it)")
     return 0

@@ -8,7 +8,7 @@ import yaml
 
 from . import figures
 from .plan import Plan
-from .report import choice_lines, reading, status, table_i, tested_lines, write_report
+from .report import HEADLINE, choice_lines, factor_lines, reading, status, table_i, tested_lines, write_report
 from .results import collect
 from .runs import plan_runs
 
@@ -138,6 +138,10 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
                    "on a GPU, so a small budget measures early training, not convergence.")
     blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note, plan.table))]
+    if plan.factors:
+        lines, close = factor_lines(results, plan.factors, plan.table)
+        blocks += [("h", "Which factor carries the gain"),
+                   ("p", f"Pairs of rows that differ in one thing, each row's {HEADLINE[plan.table][1]} over its seeds:"), ("ul", lines), ("p", close)]
     if results.get("choices"):
         blocks += [("h", "Choices made on results"),
                    ("p", "Settings of these rows chosen by comparing results (the plan's choices block), and the data each was chosen on:"),

@@ -91,6 +91,16 @@ class Choice:
 
 
 @dataclass
+class Factor:
+    """Two rows of the plan that differ in one thing (``factor``): the report gives the difference of
+    their average errors with the seeds' spreads, and which factor moves the error most."""
+
+    factor: str = ""
+    with_: str = ""  # the row with it (``with`` in the plan file)
+    without: str = ""
+
+
+@dataclass
 class Plan:
     name: str = ""
     description: str = ""
@@ -104,6 +114,7 @@ class Plan:
     paper_table: bool = False  # show the paper's Table I beside ours (the kitti plan only)
     compare: list[str] = field(default_factory=list)  # [A, B]: the report says how A's average t_err compares with B's
     choices: list[Choice] = field(default_factory=list)  # what was chosen on results, among what, on which data (the report lists them)
+    factors: list[Factor] = field(default_factory=list)  # pairs of rows that differ in one thing (the report weighs each)
 
     def method(self, slug_or_name: str) -> Method:
         for m in self.methods:
@@ -163,7 +174,11 @@ def load_plan(path: str | Path) -> Plan:
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such plan (the plans are configs/reproduce/*.yaml)")
     try:
-        plan: Plan = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Plan), OmegaConf.load(path)))
+        raw = OmegaConf.load(path)
+        for f in raw.get("factors") or []:
+            if "with" in f:  # a Python keyword: the dataclass field is with_
+                f["with_"] = f.pop("with")
+        plan: Plan = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Plan), raw))
     except OmegaConfBaseException as exc:
         key = getattr(exc, "full_key", None)
         raise ValueError(f"plan {path}{', key ' + str(key) if key else ''}: {str(exc).splitlines()[0]}") from None
@@ -198,6 +213,9 @@ def load_plan(path: str | Path) -> Plan:
     known = {m.name for m in plan.methods}
     if [c for c in plan.compare if c not in known] or len(plan.compare) not in (0, 2):
         problems.append(f"compare must name two of the methods, got {plan.compare}")
+    for f in plan.factors:
+        if not f.factor or [n for n in (f.with_, f.without) if n not in known] or f.with_ == f.without:
+            problems.append(f"factor {f.factor!r}: needs a name and two different methods of the plan (with, without), got {f.with_!r}, {f.without!r}")
     if not plan.seeds:
         problems.append("no seeds")
     for c in plan.choices:

@@ -120,6 +120,39 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
     return " ".join(p for p in parts if p)
 
 
+def factor_lines(results: dict, factors, table: str = "kitti") -> tuple[list[str], str]:
+    """(one line a factor: the two rows' average errors with their spreads and the difference, a
+    closing sentence naming the factor that lowers the error most beyond the seeds' spreads), for
+    the plan's pairs of rows that differ in one thing."""
+    m = results["methods"]
+    key, what, unit, _ = HEADLINE[table]
+    lines, weighed = [], []
+    for f in factors:
+        a, b = m.get(f.with_), m.get(f.without)
+        if not (a and b and a["seeds"] and b["seeds"]) or a["mean"]["avg"].get(key) is None or b["mean"]["avg"].get(key) is None:
+            lines.append(f"{f.factor} ({f.with_} against {f.without}): not measured, a row has no finished run")
+            continue
+        ta, tb, sa, sb = a["mean"]["avg"][key], b["mean"]["avg"][key], a["std"]["avg"].get(key), b["std"]["avg"].get(key)
+        gain = tb - ta
+        separated = sa is not None and sb is not None and abs(gain) > sa + sb
+        spread = ("one seed, the spread unknown" if sa is None or sb is None else
+                  f"the seeds' spreads {'do not overlap' if separated else 'overlap'}")
+        fmt = lambda t, s, n: f"{t:.2f}{'' if s is None else f' ± {s:.2f}'}{unit} ({n} seed{'s' * (n > 1)})"
+        lines.append(f"{f.factor}: {f.with_} {fmt(ta, sa, len(a['seeds']))} against {f.without} {fmt(tb, sb, len(b['seeds']))}, "
+                     f"{abs(gain):.2f}{unit} ({abs(gain) / tb * 100:.0f} %) {'lower' if gain > 0 else 'higher'} with it; {spread}")
+        weighed.append((gain, separated, f.factor))
+    helps = sorted((w for w in weighed if w[1] and w[0] > 0), reverse=True)
+    hurts = [w[2] for w in weighed if w[1] and w[0] < 0]
+    if helps:
+        close = (f"Of these, {helps[0][2]} lowers the {what} most ({helps[0][0]:.2f}{unit}, beyond the seeds' spreads)"
+                 + (f"; {', '.join(w[2] for w in helps[1:])} also beyond the spreads" if len(helps) > 1 else "") + ".")
+    else:
+        close = "No factor moves the error beyond the seeds' spreads." if weighed else ""
+    if hurts:
+        close += f" {', '.join(hurts)} raise{'s' * (len(hurts) == 1)} it beyond the spreads."
+    return lines, close.strip()
+
+
 def _where(choice: dict) -> str:
     seqs = choice["sequences"]
     return choice["data"] + (f" (sequence{'s' * (len(seqs) > 1)} {', '.join(seqs)})" if seqs else "")

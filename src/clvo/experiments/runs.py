@@ -82,6 +82,7 @@ def run_config(plan: Plan, plan_file: Path, run: Run, root: str, factor: float =
 
     cfg = load_config(resolve(run.method.config, plan_file), train_overrides(plan, run, root, factor, progress))
     cfg.flownet2_css = resolve(cfg.flownet2_css, plan_file)
+    cfg.flownet_s = resolve(cfg.flownet_s, plan_file)
     return cfg
 
 
@@ -114,7 +115,7 @@ def config_changes(plan: Plan, plan_file: Path, run: Run, root: str, factor: flo
     changes = {}
     for key in sorted(set(was) | set(now)):
         a, b = was.get(key), now.get(key)
-        if key in HOW_NOT_WHAT or a == b or (key in ("data.root", "flownet2_css") and a and b and Path(a).resolve() == Path(b).resolve()):
+        if key in HOW_NOT_WHAT or a == b or (key in ("data.root", "flownet2_css", "flownet_s") and a and b and Path(a).resolve() == Path(b).resolve()):
             continue
         changes[key] = (a, b)
     return changes

@@ -1,6 +1,6 @@
 """The paper's networks: FlowNet2 (pure PyTorch, NVIDIA checkpoint compatible), CL-VO and DeepVO."""
 
-from .checkpoints import copy_flownet2css_into_clvo, flownet2_geometry, load_flownet2, read_state_dict, save_flownet2
+from .checkpoints import copy_flownet2css_into_clvo, copy_flownets_into_deepvo, flownet2_geometry, load_flownet2, read_state_dict, save_flownet2
 from .config import SIZES, ModelConfig, model_config
 from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S, FlowNetC, FlowNetS
 from .ops import channel_norm, correlation, warp
@@ -22,6 +22,7 @@ __all__ = [
     "build_model",
     "channel_norm",
     "copy_flownet2css_into_clvo",
+    "copy_flownets_into_deepvo",
     "flownet2_geometry",
     "correlation",
     "load_flownet2",

@@ -5,7 +5,7 @@ from pathlib import Path
 import torch
 
 from .flownet import FlowNet2C, FlowNet2CS, FlowNet2CSS, FlowNet2S
-from .vo import CLVO
+from .vo import CLVO, DeepVO
 
 
 def safe_load(path: str | Path, device: str = "cpu", what: str = "checkpoint", mmap: bool = False) -> dict:
@@ -166,3 +166,15 @@ def copy_flownet2css_into_clvo(model: CLVO, path_or_state) -> list[str]:
     flow = torch.nn.ModuleDict({"flownetc": model.flownetc, "flownets_1": model.flownets_1, "flownets_2": model.flownets_2})
     _load_strict(flow, subset, "FlowNet2-CSS into CL-VO")
     return sorted(subset)
+
+
+def copy_flownets_into_deepvo(model: DeepVO, path_or_state) -> list[str]:
+    """Start DeepVO's encoder (conv1..conv6) from FlowNet2-S weights, as Wang et al. start it from
+    FlowNetS: ``clvo pretrain-flow network=s`` (tiny) for ``size='tiny'``, NVIDIA's for ``full``.
+    Returns the keys copied."""
+    state = read_state_dict(path_or_state)
+    if flownet2_class(state) is not FlowNet2S:
+        raise ValueError("DeepVO's encoder starts from a FlowNet2-S checkpoint (clvo pretrain-flow network=s)")
+    own = model.encoder.state_dict()
+    _load_strict(model.encoder, {k: state[k].float() for k in own if k in state}, "FlowNet2-S into DeepVO")
+    return sorted(f"encoder.{k}" for k in own)

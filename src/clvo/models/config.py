@@ -18,7 +18,7 @@ class ModelConfig:
     lstm_hidden: int = 1000
     lstm_layers: int = 2
     dropout: float = 0.2
-    freeze_flow: bool = False
+    freeze_flow: bool = False  # the flow network (CL-VO's cascade, DeepVO's encoder) is not trained
     corr_impl: str = "auto"
     grad_checkpoint: bool = False  # recompute the fine-tuned cascade's stages in backward instead of keeping their activations
 

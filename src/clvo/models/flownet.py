@@ -217,10 +217,14 @@ class FlowNet2C(FlowNetC):
 
 
 class FlowNet2S(FlowNetS):
-    """NVIDIA's FlowNet2-S (FlowNetS on the 6-channel pair)."""
+    """NVIDIA's FlowNet2-S (FlowNetS on the 6-channel pair): the network DeepVO's encoder is."""
 
     def __init__(self, width: float = 1.0):
         super().__init__(input_channels=6, width=width)
+
+    def outputs(self, x: torch.Tensor):
+        """(flow2, ..., flow6) in flow / 20 of normalised pairs (B, 6, H, W): what the multi-scale loss reads."""
+        return FlowNetS.forward(self, x)
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
         check_pair(inputs)

@@ -114,12 +114,22 @@ class CLVO(_SequenceVO):
 
 class DeepVO(_SequenceVO):
     """DeepVO: FlowNetS's encoder conv1..conv6 on the stacked pair (6 channels), two LSTM layers,
-    dropout and a fully connected layer (Wang et al., ICRA 2017)."""
+    dropout and a fully connected layer (Wang et al., ICRA 2017). Its authors start the encoder
+    from FlowNetS's flow training (``copy_flownets_into_deepvo``); ``freeze_flow`` keeps it fixed,
+    as CL-VO's cascade."""
 
     def __init__(self, config: ModelConfig):
         encoder = FlowNetS(6, config.width_mult, decoder=False, conv6_1=False)
         super().__init__(config, encoder.out_channels)
         self.encoder = encoder
+        if config.freeze_flow:
+            self.freeze_flow()
+
+    def flow_modules(self):
+        return [self.encoder]
+
+    def freeze_flow(self, frozen: bool = True) -> None:
+        self.encoder.requires_grad_(not frozen)
 
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
         return self.encoder.encode(pairs).flatten(1)

@@ -77,6 +77,7 @@ class TrainConfig:
     num_nodes: int = 1
     max_batches_per_epoch: int = 0  # 0 = all
     flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
+    flownet_s: str = ""  # a FlowNet2-S checkpoint (clvo pretrain-flow network=s, or NVIDIA's) to start DeepVO's encoder from
     progress: bool = True
     deterministic: str = "warn"  # true | warn | false: torch.use_deterministic_algorithms; warn runs on where CUDA has no deterministic kernel
     precision: str = "32-true"  # Lightning's: 32-true (the paper's float32), 16-mixed, bf16-mixed, bf16-true
@@ -146,6 +147,10 @@ def _load_config(path, overrides) -> TrainConfig:
         raise ValueError(f"gradient_clip_val must be >= 0 and accumulate_grad_batches >= 1, got {cfg.gradient_clip_val} and {cfg.accumulate_grad_batches}")
     if cfg.model.height % 64 or cfg.model.width % 64:
         raise ValueError(f"model input {cfg.model.height}x{cfg.model.width}: both sides must be multiples of 64")
+    for key, model in (("flownet2_css", "clvo"), ("flownet_s", "deepvo")):
+        if getattr(cfg, key) and cfg.model.name != model:
+            raise ValueError(f"config{' ' + str(path) if path else ''}: {key} starts {model}'s flow network, but model.name is "
+                             f"{cfg.model.name} ({key}= for none)")
     frame_spec(cfg)
     return cfg
 

@@ -3,6 +3,8 @@
 FlowNet2 (Ilg et al. 2017) trains FlowNet2-C alone, then stacks the first FlowNet-S on it with C
 frozen (CS), then the second with C and S1 frozen (CSS), each with Adam at 1e-4, the multi-scale
 loss and a learning rate halved at fixed steps. Steps here are scaled to rendered data sets.
+``network: s`` trains one FlowNet2-S on the stacked pair instead (stage S): DeepVO's encoder, so
+that DeepVO can start from flow pretraining on the same pairs as CL-VO's cascade.
 """
 
 from dataclasses import dataclass, field
@@ -30,7 +32,7 @@ class FlowSet:
 
 @dataclass
 class FlowStage:
-    name: str = "C"  # C | CS | CSS: the network trained in this stage (the ones before it frozen)
+    name: str = "C"  # C | CS | CSS: the network trained in this stage (the ones before it frozen); S for network s
     steps: int = 1000
     lr: float = 1e-4
     halve_at: list[float] = field(default_factory=lambda: [0.5, 0.7, 0.9])  # fractions of the stage's steps
@@ -38,6 +40,7 @@ class FlowStage:
 
 @dataclass
 class FlowPretrainConfig:
+    network: str = "css"  # css: FlowNet2-CSS, CL-VO's cascade (stages C, CS, CSS) | s: FlowNet2-S, DeepVO's encoder (stage S)
     size: str = "full"  # full (NVIDIA's widths) | tiny
     height: int = 0  # 0 = the size's input height
     width: int = 0
@@ -56,7 +59,7 @@ class FlowPretrainConfig:
     progress: bool = True
     deterministic: str = "warn"  # true | warn | false, as in a training config
     half: bool = False  # store the final checkpoint's weights in float16
-    init: str = ""  # a FlowNet2-CSS checkpoint of this size to start every stage's network from (fine-tuning a prior), "" = scratch
+    init: str = ""  # a checkpoint of this network and size to start every stage's network from (fine-tuning a prior), "" = scratch
 
     def geometry(self) -> dict:
         s = SIZES[self.size]
@@ -95,7 +98,11 @@ def load_flow_config(path: str | None = None, overrides: list[str] | None = None
         raise ValueError(f"size must be one of {sorted(SIZES)}, got {cfg.size!r}")
     deterministic_mode(cfg.deterministic)
     names = [s.name for s in cfg.stages]
-    if not names or names != ["C", "CS", "CSS"][: len(names)]:
+    if cfg.network not in ("css", "s"):
+        raise ValueError(f"network must be css (FlowNet2-CSS) or s (FlowNet2-S), got {cfg.network!r}")
+    if cfg.network == "s" and names != ["S"]:
+        raise ValueError(f"network s trains one stage, S (stages=[{{name: S, steps: N}}]), got {names}")
+    if cfg.network == "css" and (not names or names != ["C", "CS", "CSS"][: len(names)]):
         raise ValueError(f"stages must be C, then CS, then CSS (a prefix of them), got {names}")
     for fs in cfg.sets:
         fs.train, fs.val = sequence_names(fs.train), sequence_names(fs.val)

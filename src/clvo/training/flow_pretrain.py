@@ -4,7 +4,8 @@ Stage C trains FlowNet2-C; stage CS trains the first FlowNet-S on C's flow with 
 CSS the second on S1's with C and S1 frozen (Ilg et al. 2017, Sec. 4). Each stage is a run of its
 own (fresh Adam, its own schedule) under ``<out>/<stage>/``; a finished stage is skipped when the
 command is repeated and an interrupted one resumes from its last checkpoint. The result is
-``<out>/FlowNet2-CSS_checkpoint.pth.tar`` in NVIDIA's layout.
+``<out>/FlowNet2-CSS_checkpoint.pth.tar`` in NVIDIA's layout. With ``network: s`` one stage, S,
+trains a FlowNet2-S on the stacked pair (DeepVO's encoder) into ``<out>/FlowNet2-S_checkpoint.pth.tar``.
 """
 
 import math
@@ -20,7 +21,7 @@ from torch.utils.data import DataLoader, Dataset
 
 from ..losses.multiscale import multiscale_epe_loss
 from ..models.checkpoints import load_flownet2, save_flownet2
-from ..models.flownet import DIV_FLOW, FlowNet2CSS, nvidia_normalize, upsample4
+from ..models.flownet import DIV_FLOW, FlowNet2CSS, FlowNet2S, nvidia_normalize, upsample4
 from .config import deterministic_mode
 from .flow_config import FlowPretrainConfig, FlowStage, save_flow_config
 from .flow_pairs import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
@@ -28,11 +29,14 @@ from .run import AtomicCheckpointIO
 from .sampling import EpochSampler
 
 CHECKPOINT = "FlowNet2-CSS_checkpoint.pth.tar"
+CHECKPOINTS = {"css": CHECKPOINT, "s": "FlowNet2-S_checkpoint.pth.tar"}
 
 
-def stage_outputs(net: FlowNet2CSS, x: torch.Tensor, stage: str):
+def stage_outputs(net: FlowNet2CSS | FlowNet2S, x: torch.Tensor, stage: str):
     """The multi-scale outputs (flow2..flow6, flow / 20) of the stage's network for normalised
     pairs x (B, 6, H, W); the networks before it run without gradient."""
+    if stage == "S":
+        return net.outputs(x)
     if stage == "C":
         return net.flownetc(x)
     with torch.no_grad():
@@ -43,7 +47,9 @@ def stage_outputs(net: FlowNet2CSS, x: torch.Tensor, stage: str):
     return head(net.stage_input(x, flow))
 
 
-def stage_network(net: FlowNet2CSS, stage: str) -> torch.nn.Module:
+def stage_network(net: FlowNet2CSS | FlowNet2S, stage: str) -> torch.nn.Module:
+    if stage == "S":
+        return net
     return {"C": net.flownetc, "CS": net.flownets_1, "CSS": net.flownets_2}[stage]
 
 
@@ -67,7 +73,7 @@ class _Draws(Dataset):
 
 
 class FlowStageModule(L.LightningModule):
-    def __init__(self, net: FlowNet2CSS, stage: FlowStage):
+    def __init__(self, net: FlowNet2CSS | FlowNet2S, stage: FlowStage):
         super().__init__()
         self.net, self.stage = net, stage
         net.requires_grad_(False)
@@ -95,9 +101,10 @@ class FlowStageModule(L.LightningModule):
         return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
 
 
-def build_net(cfg: FlowPretrainConfig) -> FlowNet2CSS:
+def build_net(cfg: FlowPretrainConfig) -> FlowNet2CSS | FlowNet2S:
     torch.manual_seed(cfg.seed)
-    return FlowNet2CSS(**cfg.geometry())
+    geo = cfg.geometry()
+    return FlowNet2S(geo["width"]) if cfg.network == "s" else FlowNet2CSS(**geo)
 
 
 def _pairs(cfg: FlowPretrainConfig, which: str) -> FlowPairSet:
@@ -121,34 +128,35 @@ def _val_loader(val: FlowPairSet, batch: int) -> DataLoader:
 def pretrain(cfg: FlowPretrainConfig) -> Path:
     """Run (or continue) every stage; returns the final checkpoint's path."""
     warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated")
-    out = Path(cfg.out)
+    out, checkpoint = Path(cfg.out), CHECKPOINTS[cfg.network]
     net = build_net(cfg)
     if cfg.init:
         start = load_flownet2(cfg.init)
         shapes = lambda m: {k: tuple(v.shape) for k, v in m.state_dict().items()}
         if shapes(start) != shapes(net):
-            raise ValueError(f"init={cfg.init}: not a FlowNet2-CSS of size={cfg.size} (its layers differ from the configured network's)")
+            raise ValueError(f"init={cfg.init}: not a {checkpoint.split('_')[0]} of size={cfg.size} (its layers differ from the configured "
+                             "network's)")
         net = start
     save_flow_config(cfg, out / "config.yaml")
     train, val = _pairs(cfg, "train"), _subset(_pairs(cfg, "val"), cfg.val_pairs)
     for k, stage in enumerate(cfg.stages):
         d = out / stage.name
-        done = d / CHECKPOINT
+        done = d / checkpoint
         if done.exists():
             net = load_flownet2(done)
             continue
         if k > 0:
-            net = load_flownet2(out / cfg.stages[k - 1].name / CHECKPOINT)
+            net = load_flownet2(out / cfg.stages[k - 1].name / checkpoint)
         net.train()
         _train_stage(cfg, stage, net, train, val, d)
         save_flownet2(net, done, epoch=k + 1, best_epe=_last_val_epe(d), meta={"stage": stage.name})
-    final = out / CHECKPOINT
+    final = out / checkpoint
     save_flownet2(net, final, epoch=len(cfg.stages), best_epe=_last_val_epe(out / cfg.stages[-1].name), half=cfg.half,
                   meta={"stages": [s.name for s in cfg.stages], "seed": cfg.seed, "input_size": list(cfg.input_size())})
     return final
 
 
-def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS, train: FlowPairSet, val: FlowPairSet, d: Path) -> None:
+def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS | FlowNet2S, train: FlowPairSet, val: FlowPairSet, d: Path) -> None:
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     steps_per_epoch = min(cfg.val_every, stage.steps)
     draws = _Draws(FlowPairs(train, cfg.augment), steps_per_epoch * cfg.batch_size, cfg.seed * 7919 + len(stage.name))

@@ -26,7 +26,7 @@ class VOModule(L.LightningModule):
         super().__init__()
         self.cfg = cfg
         self.model = build_model(cfg.model)
-        if cfg.model.name == "clvo" and cfg.model.freeze_flow and cfg.frozen_cache_mb > 0:
+        if cfg.model.freeze_flow and cfg.frozen_cache_mb > 0:
             check_cacheable(self.model.flow_modules())
             self.model.feature_cache = PairFeatureCache(cfg.frozen_cache_mb)
         c = cfg.curriculum

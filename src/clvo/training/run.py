@@ -43,6 +43,10 @@ def build(cfg: TrainConfig):
         from ..models import copy_flownet2css_into_clvo
 
         copy_flownet2css_into_clvo(module.model, cfg.flownet2_css)
+    if cfg.flownet_s:
+        from ..models import copy_flownets_into_deepvo
+
+        copy_flownets_into_deepvo(module.model, cfg.flownet_s)
     loaders = (
         DataLoader(train_ds, batch_size=d.batch_size, sampler=EpochSampler(len(train_ds)), num_workers=d.num_workers, collate_fn=crop_collate),
         DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
