@@ -382,9 +382,15 @@ def test_deepvo_starts_from_a_flownet_s_and_keeps_it_when_frozen(data, tmp_path,
     assert all(same) if frozen else not any(same)
 
 
-def test_a_flow_prior_must_match_the_model(tmp_path):
+def test_a_flow_prior_must_match_the_model_and_exist(data, tmp_path, capsys):
+    from clvo.cli.main import main
     from clvo.models import DeepVO, FlowNet2CSS, copy_flownets_into_deepvo, model_config, save_flownet2
     from clvo.training.config import load_config
+
+    missing = tmp_path / "FlowNet2-S_checkpoint.pth.tar"
+    assert main(["train", *overrides(data, tmp_path / "run", flownet_s=str(missing))]) == 2
+    err = capsys.readouterr().err
+    assert f"flownet_s={missing}: no such file" in err and "configs/flownets_tiny_synth.yaml" in err
 
     with pytest.raises(ValueError, match="flownet_s starts deepvo's flow network, but model.name is clvo"):
         load_config(None, ["model.name=clvo", "flownet_s=x.pth.tar", f"out={tmp_path}", "data.val=[01]"])
