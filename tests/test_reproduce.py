@@ -601,7 +601,7 @@ def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
     assert lines[0] == "prior: A 5.00 ± 0.50 % (3 seeds) against B 10.00 ± 1.00 % (3 seeds), 5.00 % (50 %) lower with it; the seeds' spreads do not overlap"
     assert lines[1].endswith("1.00 % (17 %) lower with it; the seeds' spreads overlap")
     assert "higher with it" in lines[2] and "not measured" in lines[3]
-    assert close == "Of these, prior lowers the average t_err most (5.00 %, beyond the seeds' spreads). freezing raises it beyond the spreads."
+    assert close == "Of these, prior lowers the average t_err most (5.00 %, beyond the seeds' spreads). It rises beyond the spreads with freezing."
     plan = tmp_path / "p.yaml"
     plan.write_text("data: {root: r, train: ['00'], val: ['01'], test: ['02']}\nmethods: [{name: mean motion, kind: mean-motion}]\n"
                     "factors: [{factor: prior, with: mean motion, without: DeepVO}]\n")
