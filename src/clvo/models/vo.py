@@ -29,6 +29,14 @@ class _SequenceVO(nn.Module):
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
 
+    def flow_modules(self) -> list[nn.Module]:
+        """The flow network(s) ``freeze_flow`` fixes: CL-VO's cascade, DeepVO's encoder."""
+        raise NotImplementedError
+
+    def freeze_flow(self, frozen: bool = True) -> None:
+        for m in self.flow_modules():
+            m.requires_grad_(not frozen)
+
     def _check(self, images: torch.Tensor) -> None:
         if not isinstance(images, torch.Tensor) or images.dim() != 5 or images.shape[2] != 3 or images.shape[1] < 2:
             raise ValueError(f"images must be (B, T+1, 3, H, W) with T >= 1, got {tuple(getattr(images, 'shape', ())) or type(images).__name__}")
@@ -81,10 +89,6 @@ class CLVO(_SequenceVO):
     def flow_modules(self):
         return [self.flownetc, self.flownets_1, self.flownets_2]
 
-    def freeze_flow(self, frozen: bool = True) -> None:
-        for m in self.flow_modules():
-            m.requires_grad_(not frozen)
-
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
         return self.flow_and_features(pairs)[1]
 
@@ -127,9 +131,6 @@ class DeepVO(_SequenceVO):
 
     def flow_modules(self):
         return [self.encoder]
-
-    def freeze_flow(self, frozen: bool = True) -> None:
-        self.encoder.requires_grad_(not frozen)
 
     def pair_features(self, pairs: torch.Tensor) -> torch.Tensor:
         return self.encoder.encode(pairs).flatten(1)

@@ -31,6 +31,10 @@ class AtomicCheckpointIO(TorchCheckpointIO):
 
 
 def build(cfg: TrainConfig):
+    for key, made_by in (("flownet2_css", "configs/flownet2_tiny_synth.yaml"), ("flownet_s", "configs/flownets_tiny_synth.yaml")):
+        if getattr(cfg, key) and not Path(getattr(cfg, key)).is_file():  # said before the frames are read
+            raise FileNotFoundError(f"{key}={getattr(cfg, key)}: no such file (NVIDIA's, or clvo pretrain-flow's: its config {made_by} says how "
+                                    f"the tiny one is made)")
     d, spec = cfg.data, frame_spec(cfg)
     train = load_sequences(d.root, d.train, spec, d.camera, d.cache_dir, cfg.progress)
     train, tails = split_tails(train, d.val_from_train)
@@ -39,10 +43,6 @@ def build(cfg: TrainConfig):
     train_ds = SubTrajectories(train, normalizer, d.per_sequence, d.min_len, d.max_len, cfg.seed, d.augment)
     val_ds = Windows(val, normalizer, d.val_len)
     module = VOModule(cfg, normalizer.state(), val)
-    for key, made_by in (("flownet2_css", "configs/flownet2_tiny_synth.yaml"), ("flownet_s", "configs/flownets_tiny_synth.yaml")):
-        if getattr(cfg, key) and not Path(getattr(cfg, key)).is_file():
-            raise FileNotFoundError(f"{key}={getattr(cfg, key)}: no such file (NVIDIA's, or clvo pretrain-flow's: its config {made_by} says how "
-                                    f"the tiny one is made)")
     if cfg.flownet2_css:
         from ..models import copy_flownet2css_into_clvo
 
