@@ -1,5 +1,8 @@
 # Tiny CL-VO on rendered helmet-camera walks (configs/reproduce/human.yaml), every 6th frame of
-# 30 Hz as the paper's human-motion experiment, with its loss weights delta / zeta = 1 / 0.001.
+# 30 Hz as the paper's human-motion experiment. The paper's loss weights for its walks are
+# delta / zeta = 1 / 0.001; on clvo's pose vectors (metres, radians) that leaves rotation out of the
+# loss, so zeta = 1 here, chosen on the validation walk 05 among 0.001, 1, 10 and 100
+# (benchmarks/human_zeta_validation.py; the plan's choices block has the numbers).
 model:
   name: clvo
   size: tiny
@@ -20,7 +23,7 @@ data:
     mirror: 0.5
 loss:
   delta: 1.0
-  zeta: 0.001
+  zeta: 1.0  # the paper: 0.001
 lr_decay: 0.88
 curriculum:
   preset: ga-cl

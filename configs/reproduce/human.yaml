@@ -6,8 +6,10 @@ name: human
 description: >
   Rendered helmet-camera walks through corridors (30 Hz, head bob, the sweeping yaw of an
   inspection walk, pauses, a hand now and then in view), every 6th frame kept as in the paper;
-  tiny CL-VO (cascade from the committed flow prior, frozen) and tiny DeepVO with the paper's
-  human-motion loss weights (delta 1, zeta 0.001); train 00-04, validation 05, test 06-07.
+  tiny CL-VO (cascade from the committed flow prior, frozen) and tiny DeepVO; the rotation
+  weight zeta of Eq. 6 chosen on the validation walk (CL-VO 1, DeepVO 10; the paper's 0.001 for
+  its human-motion data leaves rotation out of the loss on poses in metres and radians), 20 epochs a
+  curriculum stage; train 00-04, validation 05, test 06-07.
 data:
   root: runs/human/data
   train: ["00", "01", "02", "03", "04"]
@@ -18,7 +20,7 @@ data:
 table: path
 seeds: [0, 1, 2]
 budget:
-  epochs: 5
+  epochs: 20
   overrides: []
 methods:
   - {name: "CL-VO (GA-CL, frozen flow prior)", config: configs/clvo_human_tiny.yaml, overrides: [model.freeze_flow=true]}
@@ -33,6 +35,13 @@ choices:
     chosen: frozen
     among: [fine-tuned]
     data: runs/demo/data
-    sequences: ["06", "07"]
+    sequences: ["04", "05"]
     methods: ["CL-VO (GA-CL, frozen flow prior)"]
-    note: "The prior plan's test streets: the frozen prior beat the fine-tuned one there at small budgets (docs/results/prior2), and trains three times faster."
+    note: "On the prior plan's validation streets 04-05 (first made on its test streets 06-07, docs/results/prior2): best validation t_err of each run at half its budget, two seeds, frozen 4.83 and 3.65 %, fine-tuned 14.37 and 21.77 %; the walks' own data chose nothing here."
+  - what: the rotation weight zeta of Eq. 6 (the paper's 0.001 for its walks)
+    chosen: CL-VO 1, DeepVO 10
+    among: ["0.001", "1", "10", "100"]
+    data: runs/human/data
+    sequences: ["05"]
+    methods: ["CL-VO (GA-CL, frozen flow prior)", DeepVO, DeepVO (GA-CL)]
+    note: "benchmarks/human_zeta_validation.py --epochs 20, seed 0, each row's best checkpoint run on the validation walk 05, ATE without alignment m (RPE deg/frame): CL-VO 15.84 (4.48), 9.76 (2.18), 14.55 (2.17), 11.75 (2.10); DeepVO 14.56 (6.76), 12.85 (2.41), 8.50 (2.55), 9.44 (2.53) for zeta 0.001, 1, 10, 100. DeepVO (GA-CL) takes DeepVO's. The budget, 20 epochs a stage (5 before): at 5, ATE on 05 was CL-VO 23.06, 10.48, 19.18, 20.75 and DeepVO 23.37, 29.44, 22.59, 18.74."
