@@ -22,11 +22,11 @@ def run(args) -> int:
     from ..training.logs import quiet_lightning
 
     cfg = load_flow_config(args.config, args.overrides)
-    from ..training.flow_pretrain import pretrain
+    from ..training.flow_pretrain import NETWORKS, pretrain
     from ..training.run import first_process
 
     quiet_lightning()
     path = pretrain(cfg)
     if first_process():  # once, not once a DDP rank
-        print(f"{path.name.split('_')[0]} written to {path} (stage runs and config.yaml beside it)")
+        print(f"{NETWORKS[cfg.network]} written to {path} (stage runs and config.yaml beside it)")
     return 0

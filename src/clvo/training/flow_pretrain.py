@@ -28,8 +28,9 @@ from .flow_pairs import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
 from .run import AtomicCheckpointIO
 from .sampling import EpochSampler
 
-CHECKPOINT = "FlowNet2-CSS_checkpoint.pth.tar"
-CHECKPOINTS = {"css": CHECKPOINT, "s": "FlowNet2-S_checkpoint.pth.tar"}
+NETWORKS = {"css": "FlowNet2-CSS", "s": "FlowNet2-S"}  # cfg.network -> the name NVIDIA's checkpoint files carry
+CHECKPOINTS = {k: f"{name}_checkpoint.pth.tar" for k, name in NETWORKS.items()}
+CHECKPOINT = CHECKPOINTS["css"]
 
 
 def stage_outputs(net: FlowNet2CSS | FlowNet2S, x: torch.Tensor, stage: str):
@@ -134,7 +135,7 @@ def pretrain(cfg: FlowPretrainConfig) -> Path:
         start = load_flownet2(cfg.init)
         shapes = lambda m: {k: tuple(v.shape) for k, v in m.state_dict().items()}
         if shapes(start) != shapes(net):
-            raise ValueError(f"init={cfg.init}: not a {checkpoint.split('_')[0]} of size={cfg.size} (its layers differ from the configured "
+            raise ValueError(f"init={cfg.init}: not a {NETWORKS[cfg.network]} of size={cfg.size} (its layers differ from the configured "
                              "network's)")
         net = start
     save_flow_config(cfg, out / "config.yaml")
