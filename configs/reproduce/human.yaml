@@ -23,11 +23,14 @@ budget:
   epochs: 20
   overrides: []
 methods:
-  - {name: "CL-VO (GA-CL, frozen flow prior)", config: configs/clvo_human_tiny.yaml, overrides: [model.freeze_flow=true]}
+  - {name: "CL-VO (GA-CL, frozen flow prior)", config: configs/clvo_human_tiny.yaml, overrides: [model.freeze_flow=true, checkpoint_rule=final-stage]}
   - {name: DeepVO, config: configs/deepvo_human_tiny.yaml, overrides: [curriculum=relative]}
-  - {name: DeepVO (GA-CL), config: configs/deepvo_human_tiny.yaml}
+  - {name: DeepVO (GA-CL), config: configs/deepvo_human_tiny.yaml, overrides: [checkpoint_rule=final-stage]}
   - {name: mean motion, kind: mean-motion, group: reference}
 compare: ["CL-VO (GA-CL, frozen flow prior)", DeepVO]
+# best.ckpt: the walks are shorter than the devkit's segments, so validation is the loss itself, whose
+# scale changes with alpha from stage to stage; the GA-CL rows therefore keep the best checkpoint of
+# their last stage (checkpoint_rule=final-stage), or they would be tested as alpha = 1 models.
 # Settings chosen by comparing results, and the data each was chosen on (the report lists them and says
 # where one touched the test data).
 choices:
@@ -44,4 +47,4 @@ choices:
     data: runs/human/data
     sequences: ["05"]
     methods: ["CL-VO (GA-CL, frozen flow prior)", DeepVO, DeepVO (GA-CL)]
-    note: "benchmarks/human_zeta_validation.py --epochs 20, seed 0, each row's best checkpoint run on the validation walk 05, ATE without alignment m (RPE deg/frame): CL-VO 15.84 (4.48), 9.76 (2.18), 14.55 (2.17), 11.75 (2.10); DeepVO 14.56 (6.76), 12.85 (2.41), 8.50 (2.55), 9.44 (2.53) for zeta 0.001, 1, 10, 100. DeepVO (GA-CL) takes DeepVO's. The budget, 20 epochs a stage (5 before): at 5, ATE on 05 was CL-VO 23.06, 10.48, 19.18, 20.75 and DeepVO 23.37, 29.44, 22.59, 18.74."
+    note: "benchmarks/human_zeta_validation.py --epochs 20, seed 0, each row's best checkpoint over all stages (CL-VO's from its alpha = 1 stage: the sweep predates the final-stage rule below) run on the validation walk 05, ATE without alignment m (RPE deg/frame): CL-VO 15.84 (4.48), 9.76 (2.18), 14.55 (2.17), 11.75 (2.10); DeepVO 14.56 (6.76), 12.85 (2.41), 8.50 (2.55), 9.44 (2.53) for zeta 0.001, 1, 10, 100. DeepVO (GA-CL) takes DeepVO's. The budget, 20 epochs a stage (5 before): at 5, ATE on 05 was CL-VO 23.06, 10.48, 19.18, 20.75 and DeepVO 23.37, 29.44, 22.59, 18.74."
