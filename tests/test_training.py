@@ -334,6 +334,25 @@ def test_final_stage_rule_tests_a_last_stage_checkpoint(data, tmp_path):
         load_config(None, overrides(data, tmp_path / "x", checkpoint_rule="last"))
 
 
+def test_best_over_stages_on_the_validation_loss_warns(data, tmp_path):
+    """Where validation is the loss (sequences too short for the devkit), its scale changes with
+    alpha, so choosing best.ckpt over all of GA-CL's stages favours alpha = 1: training says so; the
+    final-stage rule, or a curriculum of one alpha, does not warn."""
+    import warnings
+
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    quick = {"curriculum.max_epochs": 1, "max_batches_per_epoch": 1}
+    with pytest.warns(UserWarning, match="checkpoint_rule=final-stage keeps the last stage's best"):
+        train(load_config(None, overrides(data, tmp_path / "ga", **{"curriculum.preset": "ga-cl", **quick})))
+    for name, extra in (("final", {"curriculum.preset": "ga-cl", "checkpoint_rule": "final-stage"}), ("rel", {"curriculum.preset": "relative"})):
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            train(load_config(None, overrides(data, tmp_path / name, **extra, **quick)))
+        assert not [w for w in seen if "final-stage keeps" in str(w.message)], name
+
+
 @pytest.mark.slow(20)
 def test_validation_every_second_epoch_keeps_the_curriculums_epochs(data, tmp_path):
     """``check_val_every_n_epoch=2`` with two stages of at most 3 epochs: validation runs after

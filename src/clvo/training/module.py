@@ -1,6 +1,7 @@
 """The LightningModule: a VO model trained with the bounded loss under the curriculum."""
 
 import math
+import warnings
 from pathlib import Path
 
 import lightning as L
@@ -137,6 +138,10 @@ class VOModule(L.LightningModule):
         best``), or ``val/final_stage``, the same value in the curriculum's last stage and infinite
         before it (``final-stage``: a GA-CL run is then never tested with an alpha = 1 checkpoint)."""
         self.monitor = monitor
+        if monitor == "val/loss" and self.cfg.checkpoint_rule == "best" and len({s.alpha for s in self.curriculum.stages}) > 1:
+            warnings.warn("best.ckpt is chosen on the validation loss (no validation sequence is long enough for a devkit segment), whose "
+                          "scale changes with alpha from stage to stage, so the best over all stages favours the alpha = 1 stage; "
+                          "checkpoint_rule=final-stage keeps the last stage's best", stacklevel=2)
         return monitor if self.cfg.checkpoint_rule == "best" else "val/final_stage"
 
     def start_stage(self) -> None:
