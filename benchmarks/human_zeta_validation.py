@@ -8,7 +8,10 @@ plan (CL-VO with its frozen prior, DeepVO) is trained as ``clvo reproduce`` trai
 with each zeta, and its best checkpoint (chosen on 05's validation loss, as in the plan) is run on
 05: ATE without alignment and the frame-to-frame RPE, the plan's table.
 
-Run: .venv/bin/python benchmarks/human_zeta_validation.py [--rows clvo deepvo] [--zetas 0.001 1 10 100]
+The choice was made with ``--rule best`` (the best checkpoint over all stages: for GA-CL on the
+validation loss, always an alpha = 1 one); the plan now tests its GA-CL rows with ``final-stage``.
+
+Run: .venv/bin/python benchmarks/human_zeta_validation.py [--rows clvo deepvo] [--zetas 0.001 1 10 100] [--rule best]
 (``clvo reproduce --plan configs/reproduce/human.yaml --prepare`` renders the walks first; each
 run takes 5-10 min here, two can share the two cores: one process per row)
 """
@@ -27,16 +30,16 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
 
-def run(row: str, zeta: str, data: Path, out: Path, epochs: int, seed: int) -> dict:
+def run(row: str, zeta: str, data: Path, out: Path, epochs: int, seed: int, rule: str) -> dict:
     """Train (or resume) one row at one zeta and score its best checkpoint on the validation walk."""
     _, config, overrides = ROWS[row]
-    d = out / f"{row}_zeta{zeta}_seed{seed}"
+    d = out / f"{row}_zeta{zeta}_seed{seed}" if rule == "best" else out / f"{row}_zeta{zeta}_seed{seed}_{rule}"
     score = d / "val05" / "metrics.json"
     if not score.exists():
         if not (d / "done.json").exists():
             resume = ["--resume"] if (d / "checkpoints").is_dir() else []
             subprocess.run([CLVO, "train", "--config", config, *resume, *overrides, f"loss.zeta={zeta}", f"data.root={data}",
-                            f"curriculum.max_epochs={epochs}", f"seed={seed}", f"out={d}", "progress=false"], cwd=ROOT, check=True)
+                            f"curriculum.max_epochs={epochs}", f"checkpoint_rule={rule}", f"seed={seed}", f"out={d}", "progress=false"], cwd=ROOT, check=True)
         subprocess.run([CLVO, "eval", "--checkpoint", str(d / "checkpoints" / "best.ckpt"), "--data", str(data), "--sequences", "05",
                         "--out", str(d / "val05"), "--no-plots", "--no-progress", "--overwrite"], cwd=ROOT, check=True)
     return json.loads(score.read_text())
@@ -50,6 +53,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "runs" / "human-zeta"))
     ap.add_argument("--epochs", type=int, default=5, help="epochs per curriculum stage (the plan's budget)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--rule", default="best", choices=["best", "final-stage"], help="which best.ckpt is scored (checkpoint_rule)")
     args = ap.parse_args()
     data = Path(args.data)
     if not (data / "poses" / "05.txt").exists():
@@ -57,10 +61,11 @@ def main() -> None:
     rows = []
     for row in args.rows:
         for z in args.zetas:
-            m = run(row, z, data, Path(args.out), args.epochs, args.seed)["sequences"]["05"]
+            m = run(row, z, data, Path(args.out), args.epochs, args.seed, args.rule)["sequences"]["05"]
             rows.append([ROWS[row][0], z, f"{m['ate_rmse_m']:.3f}", f"{m['rpe_trans_rmse_m']:.4f}", f"{m['rpe_rot_rmse_deg']:.3f}"])
             print(rows[-1], flush=True)
-    print_table(f"validation walk 05, seed {args.seed}, {args.epochs} epochs a stage", ["row", "zeta", "ATE m", "RPE m/frame", "RPE deg/frame"], rows)
+    title = f"validation walk 05, seed {args.seed}, {args.epochs} epochs a stage, checkpoint_rule {args.rule}"
+    print_table(title, ["row", "zeta", "ATE m", "RPE m/frame", "RPE deg/frame"], rows)
 
 
 if __name__ == "__main__":
