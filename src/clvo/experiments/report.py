@@ -113,8 +113,9 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
         parts.append("Every learned row was trained on rendered frames only; the test frames are real. The path ratio is the estimate's "
                      "path length over the truth's before any alignment: 1 where the metric scale learned from renders holds.")
     elif not results["data"]["real"]:
-        parts.append("The data are rendered, not KITTI: these numbers test the protocol and the relative ordering of the methods on "
-                     "synthetic streets, and are not comparable with the paper's values.")
+        scene, theirs = ("walks", "the paper's human-motion data") if table == "path" else ("streets", "KITTI")
+        parts.append(f"The data are rendered, not {theirs}: these numbers test the protocol and the relative ordering of the methods on "
+                     f"synthetic {scene}, and are not comparable with the paper's values.")
     parts.append(budget_note)
     parts.append(held_out_sentence(results))
     return " ".join(p for p in parts if p)
