@@ -559,9 +559,10 @@ def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
 
 
 @pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)
-def test_committed_t_errs_recompute_from_their_committed_files(results_file):
-    """Where a committed report keeps its trajectories and ground truth beside it, every t_err and
-    r_err in its results.json is the devkit's on those files, as clvo metrics computes them."""
+def test_committed_errors_recompute_from_their_committed_files(results_file):
+    """Where a committed report keeps its trajectories and ground truth beside it, every t_err, r_err,
+    ATE and RPE in its results.json is the devkit's on those files, as clvo metrics computes them
+    (the human plan's walks are shorter than the devkit's segments: ATE and RPE only)."""
     from clvo.evaluation.report import evaluate_sequences
     from clvo.evaluation.sequences import load_pair
 
@@ -573,16 +574,14 @@ def test_committed_t_errs_recompute_from_their_committed_files(results_file):
         pytest.skip(f"{folder.name}: its trajectories or ground truth are not committed beside it")
     checked = 0
     for method, k, seed in runs:
-        if not all(s.get("t_err_pct") is not None for s in seed["sequences"].values()):
-            continue
         for n, s in seed["sequences"].items():
             pair = load_pair(n, folder / s["ground_truth"], folder / s["trajectory"], "kitti", "kitti", "devkit")
             got = evaluate_sequences([pair])[0]["sequences"][n]
-            assert got["t_err_pct"] == pytest.approx(s["t_err_pct"], rel=1e-9), (method, k, n)
-            assert got["r_err_deg_per_m"] == pytest.approx(s["r_err_deg_per_m"], rel=1e-9), (method, k, n)
-            checked += 1
-    if not checked:
-        pytest.skip(f"{folder.name}: no t_err to recompute (its paths are shorter than the devkit's shortest segment)")
+            for key in ("t_err_pct", "r_err_deg_per_m", "ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg"):
+                if s.get(key) is not None:
+                    assert got[key] == pytest.approx(s[key], rel=1e-9), (method, k, n, key)
+                    checked += 1
+    assert checked
 
 
 def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
