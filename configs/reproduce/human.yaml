@@ -28,6 +28,10 @@ methods:
   - {name: DeepVO (GA-CL), config: configs/deepvo_human_tiny.yaml, overrides: [checkpoint_rule=final-stage]}
   - {name: mean motion, kind: mean-motion, group: reference}
 compare: ["CL-VO (GA-CL, frozen flow prior)", DeepVO]
+factors:
+  - {factor: "GA-CL for DeepVO", with: DeepVO (GA-CL), without: DeepVO}
+  - {factor: "CL-VO's cascade from the frozen flow prior over DeepVO's CNN learned on the walks (both GA-CL, each its own zeta)",
+     with: "CL-VO (GA-CL, frozen flow prior)", without: DeepVO (GA-CL)}
 # best.ckpt: the walks are shorter than the devkit's segments, so validation is the loss itself, whose
 # scale changes with alpha from stage to stage; the GA-CL rows therefore keep the best checkpoint of
 # their last stage (checkpoint_rule=final-stage), or they would be tested as alpha = 1 models.
