@@ -601,6 +601,10 @@ def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
     assert lines[1].endswith("1.00 % (17 %) lower with it; the seeds' spreads overlap")
     assert "higher with it" in lines[2] and "not measured" in lines[3]
     assert close == "Of these, prior lowers the average t_err most (5.00 %, beyond the seeds' spreads). It rises beyond the spreads with freezing."
+    _, close = factor_lines(results, [Factor("freezing", "B", "A"), Factor("cascade", "A", "C")])
+    assert close == "No factor lowers the error beyond the seeds' spreads. It rises beyond the spreads with freezing."
+    _, close = factor_lines(results, [Factor("cascade", "A", "C")])
+    assert close == "No factor moves the error beyond the seeds' spreads."
     plan = tmp_path / "p.yaml"
     plan.write_text("data: {root: r, train: ['00'], val: ['01'], test: ['02']}\nmethods: [{name: mean motion, kind: mean-motion}]\n"
                     "factors: [{factor: prior, with: mean motion, without: DeepVO}]\n")

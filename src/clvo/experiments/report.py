@@ -148,7 +148,7 @@ def factor_lines(results: dict, factors, table: str = "kitti") -> tuple[list[str
         close = (f"Of these, {helps[0][2]} lowers the {what} most ({helps[0][0]:.2f}{unit}, beyond the seeds' spreads)"
                  + (f"; {'; '.join(w[2] for w in helps[1:])} also lower{'s' * (len(helps) == 2)} it beyond them" if len(helps) > 1 else "") + ".")
     else:
-        close = "No factor moves the error beyond the seeds' spreads." if weighed else ""
+        close = f"No factor {'lowers' if hurts else 'moves'} the error beyond the seeds' spreads." if weighed else ""
     if hurts:
         close += f" It rises beyond the spreads with {'; and with '.join(hurts)}."
     return lines, close.strip()
