@@ -81,7 +81,9 @@ def test_foreign_and_broken_onnx_files_are_clear_errors(exported, tmp_path, caps
     (tmp_path / "junk.onnx").write_bytes(b"not a model")
     h = onnx.helper
     x, y = (h.make_tensor_value_info(n, onnx.TensorProto.FLOAT, [1, 3]) for n in "xy")
-    onnx.save(h.make_model(h.make_graph([h.make_node("Identity", ["x"], ["y"])], "identity", [x], [y])), tmp_path / "identity.onnx")
+    # IR version and opset set: onnx's defaults move ahead of what ONNX Runtime loads (onnx 1.24 with onnxruntime 1.32)
+    graph = h.make_graph([h.make_node("Identity", ["x"], ["y"])], "identity", [x], [y])
+    onnx.save(h.make_model(graph, ir_version=8, opset_imports=[h.make_opsetid("", 13)]), tmp_path / "identity.onnx")
     onnx.checker.check_model(onnx.load(tmp_path / "identity.onnx"))  # a valid ONNX model, just not clvo's
     for name, says in [("junk.onnx", "is not an ONNX model"), ("identity.onnx", "not a clvo step graph")]:
         code = main(["infer", "--checkpoint", str(tmp_path / name), "--images", str(images), "--out", str(tmp_path / "t.txt")])
