@@ -13,7 +13,7 @@ validation loss, always an alpha = 1 one); the plan now tests its GA-CL rows wit
 
 Run: .venv/bin/python benchmarks/human_zeta_validation.py [--rows clvo deepvo] [--zetas 0.001 1 10 100] [--rule best]
 (``clvo reproduce --plan configs/reproduce/human.yaml --prepare`` renders the walks first; each
-run takes 5-10 min here, two can share the two cores: one process per row)
+run takes 3-12 min here at 20 epochs a stage, two can share the two cores: one process per row)
 """
 
 import argparse
@@ -24,21 +24,24 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CLVO = str(Path(sys.executable).with_name("clvo"))
-ROWS = {"clvo": ("CL-VO (GA-CL, frozen flow prior)", "configs/clvo_human_tiny.yaml", ["model.freeze_flow=true"]),
-        "deepvo": ("DeepVO", "configs/deepvo_human_tiny.yaml", ["curriculum=relative"])}
+PLAN = ROOT / "configs" / "reproduce" / "human.yaml"
+ROWS = {"clvo": "CL-VO (GA-CL, frozen flow prior)", "deepvo": "DeepVO"}  # the plan's rows swept, by name
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
 
 def run(row: str, zeta: str, data: Path, out: Path, epochs: int, seed: int, rule: str) -> dict:
-    """Train (or resume) one row at one zeta and score its best checkpoint on the validation walk."""
-    _, config, overrides = ROWS[row]
+    """Train (or resume) one row at one zeta and score its best checkpoint on the validation walk.
+    The row's config and overrides are the plan's; zeta, the budget and the rule are set after them."""
+    from clvo.experiments.plan import load_plan
+
+    method = next(m for m in load_plan(PLAN).methods if m.name == ROWS[row])
     d = out / f"{row}_zeta{zeta}_seed{seed}" if rule == "best" else out / f"{row}_zeta{zeta}_seed{seed}_{rule}"
     score = d / "val05" / "metrics.json"
     if not score.exists():
         if not (d / "done.json").exists():
             resume = ["--resume"] if (d / "checkpoints").is_dir() else []
-            subprocess.run([CLVO, "train", "--config", config, *resume, *overrides, f"loss.zeta={zeta}", f"data.root={data}",
+            subprocess.run([CLVO, "train", "--config", method.config, *resume, *method.overrides, f"loss.zeta={zeta}", f"data.root={data}",
                             f"curriculum.max_epochs={epochs}", f"checkpoint_rule={rule}", f"seed={seed}", f"out={d}", "progress=false"], cwd=ROOT, check=True)
         subprocess.run([CLVO, "eval", "--checkpoint", str(d / "checkpoints" / "best.ckpt"), "--data", str(data), "--sequences", "05",
                         "--out", str(d / "val05"), "--no-plots", "--no-progress", "--overwrite"], cwd=ROOT, check=True)
@@ -62,7 +65,7 @@ def main() -> None:
     for row in args.rows:
         for z in args.zetas:
             m = run(row, z, data, Path(args.out), args.epochs, args.seed, args.rule)["sequences"]["05"]
-            rows.append([ROWS[row][0], z, f"{m['ate_rmse_m']:.3f}", f"{m['rpe_trans_rmse_m']:.4f}", f"{m['rpe_rot_rmse_deg']:.3f}"])
+            rows.append([ROWS[row], z, f"{m['ate_rmse_m']:.3f}", f"{m['rpe_trans_rmse_m']:.4f}", f"{m['rpe_rot_rmse_deg']:.3f}"])
             print(rows[-1], flush=True)
     title = f"validation walk 05, seed {args.seed}, {args.epochs} epochs a stage, checkpoint_rule {args.rule}"
     print_table(title, ["row", "zeta", "ATE m", "RPE m/frame", "RPE deg/frame"], rows)
