@@ -40,42 +40,6 @@ def noisy_estimate(gt: np.ndarray, seed: int = 1, t_sigma: float = 0.02, r_sigma
     return np.stack(est)
 
 
-def malaga_tree_from_kitti(kitti_root, name: str, folder, gps_noise: float = 0.3, seed: int = 0, t0: float = 1261228749.9):
-    """A Málaga-layout extract (stereo jpgs named by time, MRPT calibration, a 1 Hz GPS file with
-    Local_X/Y/Z) made from a rendered stereo KITTI-layout sequence, for tests of the Malaga path."""
-    from pathlib import Path
-
-    import cv2
-
-    from clvo.io import read_kitti_calib, read_kitti_poses
-
-    src, folder = Path(kitti_root) / "sequences" / name, Path(folder)
-    images = folder / f"{folder.name}_rectified_Images"
-    images.mkdir(parents=True)
-    left, right = sorted((src / "image_2").glob("*.png")), sorted((src / "image_3").glob("*.png"))
-    stamps = t0 + 0.1 * np.arange(len(left))
-    for t, lp, rp in zip(stamps, left, right):
-        cv2.imwrite(str(images / f"img_CAMERA1_{t:.6f}_left.jpg"), cv2.imread(str(lp)), [cv2.IMWRITE_JPEG_QUALITY, 95])
-        cv2.imwrite(str(images / f"img_CAMERA1_{t:.6f}_right.jpg"), cv2.imread(str(rp)), [cv2.IMWRITE_JPEG_QUALITY, 95])
-    calib = read_kitti_calib(src / "calib.txt")
-    P2, P3 = calib["P2"], calib["P3"]
-    h, w = cv2.imread(str(left[0])).shape[:2]
-    block = f"resolution = [{w} {h}]\ncx = {P2[0, 2]}\ncy = {P2[1, 2]}\nfx = {P2[0, 0]}\nfy = {P2[1, 1]}\n"
-    baseline = (P2[0, 3] - P3[0, 3]) / P2[0, 0]
-    (folder / f"camera_params_rectified_a=0_{w}x{h}.txt").write_text(
-        f"[CAMERA_PARAMS_LEFT]\n{block}[CAMERA_PARAMS_RIGHT]\n{block}[CAMERA_PARAMS_LEFT2RIGHT_POSE]\ntranslation_only = [{baseline} 0 0]\n")
-    poses = read_kitti_poses(Path(kitti_root) / "poses" / f"{name}.txt").poses
-    rng = np.random.default_rng(seed)
-    rows = []
-    for k in range(0, len(poses), 10):
-        east, north, up = poses[k, 0, 3], poses[k, 2, 3], -poses[k, 1, 3]
-        e, n, u = np.array([east, north, up]) + rng.normal(0, gps_noise, 3)
-        rows.append(f"{stamps[k]:.6f} 0.64 -0.077 {60 + u:.3f} 1 9 5.0 0.0 {300 + e:.4f} {500 + n:.4f} {60 + u:.4f} 7")
-    (folder / f"{folder.name}_all-sensors_GPS.txt").write_text(
-        "% Time Lat Lon Alt fix #sats speed dir Local_X Local_Y Local_Z rawlog_ID\n" + "\n".join(rows) + "\n")
-    return folder
-
-
 def tiny_budget(cache, *overrides: str) -> str:
     """The budget block of the tiny end-to-end plans (one epoch of two batches of two short
     sub-trajectories), caching frames in ``cache``, with any further ``overrides``."""

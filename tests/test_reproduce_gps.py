@@ -8,8 +8,9 @@ import pytest
 
 from clvo.cli.main import main
 from clvo.synth.generate import generate_dataset, preset_config
+from clvo.synth.malaga import write_malaga_extract
 
-from .helpers import malaga_tree_from_kitti, tiny_budget
+from .helpers import tiny_budget
 
 pytestmark = pytest.mark.xdist_group("reproduce_gps")  # one worker builds the module's fixture, not both
 
@@ -37,7 +38,7 @@ compare: [VISO2-S-like, DeepVO]
 def transferred(tmp_path_factory):
     d = tmp_path_factory.mktemp("malaga")
     generate_dataset(d / "other", preset_config("demo", ["00"], 120, stereo=True, seed=77), progress=False)
-    tree = malaga_tree_from_kitti(d / "other", "00", d / "malaga-urban-dataset-extract-03")
+    tree = write_malaga_extract(d / "other", "00", d / "malaga-urban-dataset-extract-03", gps_noise_m=0.3)
     assert main(["convert", "--from", "malaga", str(tree), "--out", str(d / "malaga-kitti"), "--sequence", "03", "--no-progress"]) == 0
     plan = d / "plan.yaml"
     plan.write_text(PLAN.format(root=d / "data", test_root=d / "malaga-kitti", budget=tiny_budget(d / "cache")))
@@ -88,3 +89,72 @@ def test_baseline_runs_on_the_malaga_layout_directly(transferred, tmp_path, caps
                  "--out", str(tmp_path / "m"), "--no-plots"]) == 0
     direct = json.loads((tmp_path / "m" / "gps_metrics.json").read_text())["03"]["rmse_m"]
     assert direct == pytest.approx(row["gps_rmse_m"], abs=0.1)
+
+
+RENDERED = """
+name: rendered-malaga
+data:
+  root: {root}
+  train: ["00"]
+  val: ["01"]
+  test: ["03", "09"]
+  test_root: {test_root}
+  test_synth: {{preset: randomized, seed: 3, stereo: {stereo}, frames: 32, size: 192x256, layout: malaga, gps_noise_m: {noise}, sequences: ["03", "09"]}}
+table: gps
+methods:
+  - {{name: VISO2-S-like, kind: stereo, group: classical}}
+"""
+
+
+def test_a_rendered_test_recording_reaches_the_test_as_a_converted_malaga_extract(tmp_path):
+    """``data.test_synth`` with ``layout: malaga``: each sequence is rendered, written as a Malaga
+    extract and converted back; the test root then holds frames cropped to KITTI's aspect and a 1 Hz
+    GPS track that is the rendered truth's positions (east, north, up = camera x, z, -y), not poses."""
+    import numpy as np
+
+    from clvo.cli.reproduce import render_if_missing
+    from clvo.experiments.plan import load_plan
+    from clvo.io import read_kitti_poses
+
+    for noise in (0.0, 2.0):
+        d = tmp_path / f"noise{noise:g}"
+        plan_file = d / "plan.yaml"
+        d.mkdir()
+        plan_file.write_text(RENDERED.format(root=d / "train", test_root=d / "test", stereo="true", noise=noise))
+        plan = load_plan(plan_file)
+        render_if_missing(plan, _training_root(d), progress=False)
+        for name in ("03", "09"):
+            seq = d / "test" / "sequences" / name
+            assert len(list((seq / "image_2").glob("*.png"))) == len(list((seq / "image_3").glob("*.png"))) == 32
+            assert not (d / "test" / "poses" / f"{name}.txt").exists()
+            h, w = json.loads((seq / "convert.json").read_text())["size"]
+            assert (h, w) == (round(256 / (1241 / 376)), 256)
+            gps = np.loadtxt(d / "test" / "gps" / f"{name}.txt")
+            truth = read_kitti_poses(d / "test" / "rendered" / "poses" / f"{name}.txt").poses
+            assert len(gps) == 4 and np.allclose(np.diff(gps[:, 0]), 1.0)  # 3.2 s at 10 Hz: fixes at 0, 1, 2, 3 s
+            enu = truth[::10][:, [0, 2, 1], 3] * [1, 1, -1]
+            err = gps[:, 1:] - (enu - enu[0])
+            if noise == 0:
+                assert np.abs(err).max() < 1e-3
+            else:
+                assert 0.5 < np.std(err) < 5  # relative to the first fix, itself noisy
+    a, b = (np.loadtxt(tmp_path / f"noise{n}" / "test" / "gps" / "03.txt") for n in ("0", "2"))
+    assert not np.allclose(a[:, 1:], b[:, 1:], atol=0.1)
+
+
+def _training_root(d):
+    """A training root that already holds its two sequences, so that only the test recording renders."""
+    generate_dataset(d / "train", preset_config("demo", ["00", "01"], 8, seed=1, height=64, width=192), progress=False)
+    return str(d / "train")
+
+
+def test_a_rendered_malaga_recording_must_be_stereo_and_have_a_test_root(tmp_path):
+    from clvo.experiments.plan import load_plan
+
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root=tmp_path / "test", stereo="false", noise=1.0))
+    with pytest.raises(ValueError, match="stereo"):
+        load_plan(plan_file)
+    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root="", stereo="true", noise=1.0).replace("  test_root: \n", ""))
+    with pytest.raises(ValueError, match="test_root"):
+        load_plan(plan_file)

@@ -29,21 +29,20 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def render_if_missing(plan, root: str) -> None:
+def render_if_missing(plan, root: str, progress: bool = True) -> None:
     """Render the plan's data where its root lacks sequences; with ``synth.every`` > 1 the frames are
-    rendered into ``ROOT/rendered`` and every k-th is converted into ROOT (as ``clvo convert --every``)."""
-    import os
+    rendered into ``ROOT/rendered`` and every k-th is converted into ROOT (as ``clvo convert --every``).
+    A test recording (``data.test_root``) is rendered by ``data.test_synth`` where it says how."""
     from pathlib import Path
-
-    from ..recordings.convert import parse_size
-    from ..synth.generate import generate_dataset, preset_config
 
     d = plan.data
     if d.test_root:
         absent = [n for n in d.test if not (Path(d.test_root) / "sequences" / n).is_dir()]
-        if absent:
+        if absent and d.test_synth is None:
             raise FileNotFoundError(f"{d.test_root}: test sequences {' '.join(absent)} are missing; convert the recordings first "
                                     f"(clvo convert --from malaga SRC --out {d.test_root} --sequence NN) or give --test-data")
+        if absent:
+            _render_test_recording(d.test_synth, d.test_root, d.test, progress)
     wanted = sorted(set(d.train + d.val + ([] if d.test_root else d.test)))
     have = [n for n in wanted if (Path(root) / "poses" / f"{n}.txt").is_file()]
     if len(have) == len(wanted):
@@ -53,6 +52,18 @@ def render_if_missing(plan, root: str) -> None:
     if spec is None:
         raise FileNotFoundError(f"{root}: sequences {missing} are missing and plan {plan.name} does not say how to render them; "
                                 "give --data ROOT (KITTI layout)")
+    _render(spec, root, set(wanted) - set(have), missing, progress)
+
+
+def _render(spec, root, absent: set[str], missing: str, progress: bool = True):
+    """Render ``spec`` into ``root`` (with ``every`` > 1, into ``root/rendered`` and every k-th frame
+    into ``root``); ``absent`` and ``missing`` name the sequences wanted, for the errors."""
+    import os
+    from pathlib import Path
+
+    from ..recordings.convert import parse_size
+    from ..synth.generate import generate_dataset, preset_config
+
     target = Path(root) / "rendered" if spec.every > 1 else Path(root)
     if (target / "manifest.json").exists():
         raise FileExistsError(f"{target} holds rendered data without sequences {missing}; choose another --data or remove it")
@@ -63,7 +74,7 @@ def render_if_missing(plan, root: str) -> None:
                                 "give a --data root that holds every sequence the plan names, or an empty or new folder to render into "
                                 "(an interrupted render: delete it and run again)")
     if spec.every > 1:
-        blocked = [n for n in sorted(set(wanted) - set(have)) if (Path(root) / "sequences" / n).is_dir() and any((Path(root) / "sequences" / n).iterdir())]
+        blocked = [n for n in sorted(absent) if (Path(root) / "sequences" / n).is_dir() and any((Path(root) / "sequences" / n).iterdir())]
         if blocked:
             raise FileExistsError(f"{Path(root) / 'sequences'}: {' '.join(blocked)} hold frames but no poses/NN.txt, so every "
                                   f"{spec.every}th rendered frame could not be written there: delete those sequence folders (an "
@@ -73,7 +84,7 @@ def render_if_missing(plan, root: str) -> None:
         changes["height"], changes["width"] = parse_size(spec.size, option="the plan's size")
     cfg = preset_config(spec.preset, spec.sequences or None, spec.frames or None, **changes)
     print(f"clvo reproduce: rendering the plan's data into {target} (clvo synth --preset {spec.preset} --seed {spec.seed})", flush=True)
-    generate_dataset(target, cfg, workers=min(2, os.cpu_count() or 1))
+    generate_dataset(target, cfg, workers=min(2, os.cpu_count() or 1), progress=progress)
     if spec.every > 1:
         from ..recordings.convert import write_kitti_sequence
         from ..recordings.readers import read_kitti
@@ -81,6 +92,36 @@ def render_if_missing(plan, root: str) -> None:
         print(f"clvo reproduce: keeping every {spec.every}th frame in {root} (clvo convert --from kitti --every {spec.every})", flush=True)
         for name in cfg.sequences:
             write_kitti_sequence(read_kitti(target, name).every(spec.every), root, name, progress=False)
+
+
+def _render_test_recording(spec, test_root: str, test: list[str], progress: bool = True) -> None:
+    """The test recording rendered into ``test_root``: in the KITTI layout, or (``layout: malaga``)
+    into ``test_root/rendered``, each sequence written as a Málaga extract under ``test_root/extracts``
+    and converted back as ``clvo convert --from malaga`` converts a real one, so that only the GPS
+    track and the frames reach the test."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    if spec.layout == "kitti":
+        return _render(spec, test_root, set(test), " ".join(test), progress)
+    from ..recordings.convert import write_kitti_sequence
+    from ..recordings.readers import read_malaga
+    from ..synth.malaga import write_malaga_extract
+
+    rendered = Path(test_root) / "rendered"
+    if not all((rendered / "poses" / f"{n}.txt").is_file() for n in spec.sequences):
+        _render(replace(spec, every=1), rendered, set(spec.sequences), " ".join(spec.sequences), progress)
+    for i, name in enumerate(spec.sequences):
+        if (Path(test_root) / "sequences" / name).is_dir():
+            continue
+        extract = Path(test_root) / "extracts" / f"malaga-urban-dataset-extract-{name}"
+        if extract.exists():
+            import shutil
+
+            shutil.rmtree(extract)  # an interrupted earlier write
+        print(f"clvo reproduce: writing {name} as a Malaga extract ({extract}) and converting it (clvo convert --from malaga)", flush=True)
+        write_malaga_extract(rendered, name, extract, gps_noise_m=spec.gps_noise_m, seed=spec.seed * 1000 + i)
+        write_kitti_sequence(read_malaga(extract), test_root, name, progress=False)
 
 
 def run(args) -> int:
@@ -112,6 +153,8 @@ def run(args) -> int:
         raise ValueError(f"--budget must be a positive factor, got {args.budget}")
     root = args.data or plan.data.root
     if args.test_data:
+        if plan.data.test_root and Path(args.test_data).resolve() != Path(plan.data.test_root).resolve():
+            plan.data.test_synth = None  # another recording than the one the plan renders: it must be there
         plan.data.test_root = args.test_data
     out = Path(args.out or f"runs/reproduce/{plan.name}")
     if out.exists() and not out.is_dir():
@@ -141,7 +184,7 @@ def run(args) -> int:
     if changed:
         print("clvo reproduce: warning: these finished runs were made with other settings than the plan now gives:\n" + "\n".join(changed), flush=True)
     if not args.collect:
-        render_if_missing(plan, root)
+        render_if_missing(plan, root, progress=not args.no_progress)
         if args.prepare:
             return 0
         quiet_lightning()

@@ -34,6 +34,11 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
         data = f"rendered data in {d['root']}"
     if d.get("test_root"):
         data += f"; the test sequences are another recording, {d['test_root']}, that no run trained or validated on"
+        ts = plan.data.test_synth
+        if ts is not None:
+            data += (f" (rendered by clvo synth, preset {ts.preset}, seed {ts.seed}" + (f", {ts.size}" if ts.size else "")
+                     + (f", written as Malaga extracts with GPS fixes at 1 Hz and {ts.gps_noise_m:g} m of noise, and read back through "
+                        "clvo convert --from malaga" if ts.layout == "malaga" else "") + ")")
     tails = f"the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else ""
     val = " + ".join(p for p in (" ".join(d["val"]), tails) if p)
     sizes = sorted({f"{c['model']['name']} {c['model']['size']} at {c['model']['height']}x{c['model']['width']}" for c in cfgs})

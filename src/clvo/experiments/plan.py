@@ -29,6 +29,10 @@ class SynthSpec:
     size: str = ""  # HEIGHTxWIDTH, "" = the preset's
     sequences: list[str] = field(default_factory=list)  # [] = the preset's
     every: int = 1  # keep every k-th rendered frame (the paper takes every 6th of its 30 Hz walking data)
+    # kitti, or malaga (data.test_synth only): each rendered sequence written as a Málaga extract with
+    # GPS fixes of gps_noise_m metres' noise at 1 Hz, then read back through clvo convert --from malaga
+    layout: str = "kitti"
+    gps_noise_m: float = 1.0
 
 
 @dataclass
@@ -44,6 +48,9 @@ class PlanData:
     # there without poses/NN.txt are compared with their gps/NN.txt track instead.
     test_root: str = ""
     synth: SynthSpec | None = None
+    # How the test recording is rendered when test_root lacks its sequences (the Malaga plan on rendered
+    # data: layout malaga, another look than the training streets'); None: it must be converted first.
+    test_synth: SynthSpec | None = None
 
 
 @dataclass
@@ -186,12 +193,25 @@ def load_plan(path: str | Path) -> Plan:
     d.train, d.val, d.test = (sequence_names(x) for x in (d.train, d.val, d.test))
     if d.synth is not None:
         d.synth.sequences = sequence_names(d.synth.sequences)
+    if d.test_synth is not None:
+        d.test_synth.sequences = sequence_names(d.test_synth.sequences) or list(d.test)
     plan.name = plan.name or path.stem
     problems = []
     if not d.test:
         problems.append("data.test is empty")
     if not d.test_root and set(d.test) & set(d.train + d.val):
         problems.append(f"test sequences {sorted(set(d.test) & set(d.train + d.val))} also train or validate")
+    if d.synth is not None and d.synth.layout != "kitti":
+        problems.append(f"data.synth.layout must be kitti (the training data are read in the KITTI layout), got {d.synth.layout!r}")
+    if d.test_synth is not None:
+        if not d.test_root:
+            problems.append("data.test_synth renders the test recording into data.test_root, which is not set")
+        if d.test_synth.layout not in ("kitti", "malaga"):
+            problems.append(f"data.test_synth.layout must be kitti or malaga, got {d.test_synth.layout!r}")
+        if d.test_synth.layout == "malaga" and not d.test_synth.stereo:
+            problems.append("data.test_synth: a Malaga extract is stereo; set stereo: true")
+        if set(d.test) - set(d.test_synth.sequences):
+            problems.append(f"data.test_synth renders {d.test_synth.sequences}, not the test sequences {sorted(set(d.test) - set(d.test_synth.sequences))}")
     if plan.table not in TABLES:
         problems.append(f"table must be one of {', '.join(TABLES)}, got {plan.table!r}")
     names = [slug(m.name) for m in plan.methods]
