@@ -559,22 +559,33 @@ def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
 
 
 @pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)
-def test_committed_errors_recompute_from_their_committed_files(results_file):
+def test_committed_errors_recompute_from_their_committed_files(results_file, tmp_path):
     """Where a committed report keeps its trajectories and ground truth beside it, every t_err, r_err,
     ATE and RPE in its results.json is the devkit's on those files, as clvo metrics computes them
-    (the human plan's walks are shorter than the devkit's segments: ATE and RPE only)."""
+    (the human plan's walks are shorter than the devkit's segments: ATE and RPE only); a sequence
+    without ground truth (the Malaga plans) has its distances to GPS from ``clvo metrics --gps``."""
     from clvo.evaluation.report import evaluate_sequences
     from clvo.evaluation.sequences import load_pair
 
     folder, results = results_file.parent, json.loads(results_file.read_text())
     runs = [(m, k, seed) for m, e in results["methods"].items() for k, seed in e["seeds"].items()
             if seed.get("protocol", "devkit") == "devkit" and seed.get("alignment", "none") == "none"]
-    files = [(folder / s["ground_truth"], folder / s["trajectory"]) for _, _, seed in runs for s in seed["sequences"].values()]
-    if not files or not all(g.is_file() and t.is_file() for g, t in files):
+    files = [folder / s[k] for _, _, seed in runs for s in seed["sequences"].values()
+             for k in (("trajectory", "ground_truth") if s["ground_truth"] else ("trajectory", "gps", "times"))]
+    if not files or not all(f.is_file() for f in files):
         pytest.skip(f"{folder.name}: its trajectories or ground truth are not committed beside it")
     checked = 0
     for method, k, seed in runs:
         for n, s in seed["sequences"].items():
+            if s["ground_truth"] is None:
+                out = tmp_path / f"{slug(method)}_{k}_{n}"
+                assert main(["metrics", "--gps", str(folder / s["gps"]), "--est", str(folder / s["trajectory"]),
+                             "--times", str(folder / s["times"]), "--out", str(out), "--no-plots"]) == 0
+                got = json.loads((out / "gps_metrics.json").read_text())[Path(s["trajectory"]).stem]
+                for key in ("rmse_m", "median_m", "max_m", "scale"):
+                    assert got[key] == pytest.approx(s[f"gps_{key}"], rel=1e-9), (method, k, n, key)
+                    checked += 1
+                continue
             pair = load_pair(n, folder / s["ground_truth"], folder / s["trajectory"], "kitti", "kitti", "devkit")
             got = evaluate_sequences([pair])[0]["sequences"][n]
             for key in ("t_err_pct", "r_err_deg_per_m", "ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg"):

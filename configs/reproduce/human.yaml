@@ -8,7 +8,7 @@ description: >
   inspection walk, pauses, a hand now and then in view), every 6th frame kept as in the paper;
   tiny CL-VO (cascade from the committed flow prior, frozen) and tiny DeepVO; the rotation
   weight zeta of Eq. 6 chosen on the validation walk (CL-VO 1, DeepVO 10; the paper's 0.001 for
-  its human-motion data leaves rotation out of the loss on poses in metres and radians), 20 epochs a
+  its human-motion data leaves rotation out of the loss on poses in metres and radians), 40 epochs a
   curriculum stage; train 00-04, validation 05, test 06-07.
 data:
   root: runs/human/data
@@ -20,7 +20,7 @@ data:
 table: path
 seeds: [0, 1, 2]
 budget:
-  epochs: 20
+  epochs: 40
   overrides: []
 methods:
   - {name: "CL-VO (GA-CL, frozen flow prior)", config: configs/clvo_human_tiny.yaml, overrides: [model.freeze_flow=true, checkpoint_rule=final-stage]}
@@ -51,4 +51,11 @@ choices:
     data: runs/human/data
     sequences: ["05"]
     methods: ["CL-VO (GA-CL, frozen flow prior)", DeepVO, DeepVO (GA-CL)]
-    note: "benchmarks/human_zeta_validation.py --epochs 20, seed 0, each row's best checkpoint over all stages (CL-VO's from its alpha = 1 stage: the sweep predates the final-stage rule below) run on the validation walk 05, ATE without alignment m (RPE deg/frame): CL-VO 15.84 (4.48), 9.76 (2.18), 14.55 (2.17), 11.75 (2.10); DeepVO 14.56 (6.76), 12.85 (2.41), 8.50 (2.55), 9.44 (2.53) for zeta 0.001, 1, 10, 100. DeepVO (GA-CL) takes DeepVO's. Checked with CL-VO's final-stage checkpoints (--rule final-stage), as the plan tests it: 38.24 (3.95), 11.89 (2.28), 22.78 (2.23), 15.61 (2.00); zeta = 1 again. The budget, 20 epochs a stage (5 before): at 5, ATE on 05 was CL-VO 23.06, 10.48, 19.18, 20.75 and DeepVO 23.37, 29.44, 22.59, 18.74."
+    note: "benchmarks/human_zeta_validation.py --epochs 20, seed 0, each row's best checkpoint over all stages (CL-VO's from its alpha = 1 stage: the sweep predates the final-stage rule below) run on the validation walk 05, ATE without alignment m (RPE deg/frame): CL-VO 15.84 (4.48), 9.76 (2.18), 14.55 (2.17), 11.75 (2.10); DeepVO 14.56 (6.76), 12.85 (2.41), 8.50 (2.55), 9.44 (2.53) for zeta 0.001, 1, 10, 100. DeepVO (GA-CL) takes DeepVO's. Checked with CL-VO's final-stage checkpoints (--rule final-stage), as the plan tests it: 38.24 (3.95), 11.89 (2.28), 22.78 (2.23), 15.61 (2.00); zeta = 1 again. The sweep's budget, 20 epochs a stage (5 before): at 5, ATE on 05 was CL-VO 23.06, 10.48, 19.18, 20.75 and DeepVO 23.37, 29.44, 22.59, 18.74."
+  - what: the budget, 40 epochs a curriculum stage
+    chosen: "40"
+    among: ["5", "20"]
+    data: runs/human/data
+    sequences: ["05"]
+    methods: ["CL-VO (GA-CL, frozen flow prior)", DeepVO, DeepVO (GA-CL)]
+    note: "benchmarks/human_zeta_validation.py --rows deepvo --zetas 10 --epochs 40, seed 0: DeepVO's ATE on the validation walk 05 5.09 m at 40 a stage, 8.50 at 20; its validation loss stops falling at about epoch 100 (best at 106; means over ten epochs 0.474, 0.455, 0.456 from epoch 91). At 20, DeepVO's best epoch was the last on two seeds of three; CL-VO's last stage peaked within its first six epochs, so CL-VO takes the common budget without a check of its own."
