@@ -169,7 +169,8 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS | F
         accelerator=cfg.accelerator, devices=cfg.devices if cfg.devices == "auto" else int(cfg.devices),
         callbacks=[ModelCheckpoint(dirpath=d / "checkpoints", filename="last", monitor=None, save_top_k=1, enable_version_counter=False)],
         logger=CSVLogger(str(d), name="csv", version=""), plugins=[AtomicCheckpointIO()], enable_progress_bar=cfg.progress,
-        num_sanity_val_steps=0, deterministic=deterministic_mode(cfg.deterministic), log_every_n_steps=10, enable_model_summary=False,
+        num_sanity_val_steps=0, deterministic=deterministic_mode(cfg.deterministic), log_every_n_steps=max(1, min(10, steps_per_epoch)),
+        enable_model_summary=False,
         use_distributed_sampler=False,
     )
     loader.sampler.epoch_source = lambda: trainer.fit_loop.epoch_progress.current.processed
