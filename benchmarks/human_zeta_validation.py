@@ -4,14 +4,15 @@ walks, scored on the validation walk 05 only, never on the test walks 06-07.
 The paper gives zeta = 0.001 for its human-motion data without saying its pose units; on clvo's
 pose vectors (metres, radians) a walk's frame-to-frame rotation (a few degrees) and translation (a
 quarter metre) are of one size, so zeta = 0.001 leaves rotation out of the loss. Each row of the
-plan (CL-VO with its frozen prior, DeepVO) is trained as ``clvo reproduce`` trains it, one seed,
+plan (CL-VO with its frozen prior, DeepVO; ``--rows deepvo-gacl``: DeepVO (GA-CL), which the plan gives
+DeepVO's zeta) is trained as ``clvo reproduce`` trains it, one seed,
 with each zeta, and its best checkpoint (chosen on 05's validation loss, as in the plan) is run on
 05: ATE without alignment and the frame-to-frame RPE, the plan's table.
 
 The choice was made with ``--rule best`` (the best checkpoint over all stages: for GA-CL on the
 validation loss, always an alpha = 1 one); the plan now tests its GA-CL rows with ``final-stage``.
 
-Run: .venv/bin/python benchmarks/human_zeta_validation.py [--rows clvo deepvo] [--zetas 0.001 1 10 100] [--rule best]
+Run: .venv/bin/python benchmarks/human_zeta_validation.py [--rows clvo deepvo deepvo-gacl] [--zetas 0.001 1 10 100] [--rule best]
 (``clvo reproduce --plan configs/reproduce/human.yaml --prepare`` renders the walks first; each
 run takes 3-12 min here at 20 epochs a stage, two can share the two cores: one process per row)
 """
@@ -25,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CLVO = str(Path(sys.executable).with_name("clvo"))
 PLAN = ROOT / "configs" / "reproduce" / "human.yaml"
-ROWS = {"clvo": "CL-VO (GA-CL, frozen flow prior)", "deepvo": "DeepVO"}  # the plan's rows swept, by name
+ROWS = {"clvo": "CL-VO (GA-CL, frozen flow prior)", "deepvo": "DeepVO", "deepvo-gacl": "DeepVO (GA-CL)"}  # the plan's rows swept, by name
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
@@ -50,7 +51,7 @@ def run(row: str, zeta: str, data: Path, out: Path, epochs: int, seed: int, rule
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rows", nargs="+", default=list(ROWS), choices=list(ROWS))
+    ap.add_argument("--rows", nargs="+", default=["clvo", "deepvo"], choices=list(ROWS))
     ap.add_argument("--zetas", nargs="+", default=["0.001", "1", "10", "100"])
     ap.add_argument("--data", default=str(ROOT / "runs" / "human" / "data"))
     ap.add_argument("--out", default=str(ROOT / "runs" / "human-zeta"))
