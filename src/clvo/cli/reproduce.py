@@ -48,22 +48,23 @@ def render_if_missing(plan, root: str, progress: bool = True) -> None:
     if len(have) == len(wanted):
         return
     spec = plan.data.synth
-    missing = " ".join(sorted(set(wanted) - set(have)))
     if spec is None:
+        missing = " ".join(sorted(set(wanted) - set(have)))
         raise FileNotFoundError(f"{root}: sequences {missing} are missing and plan {plan.name} does not say how to render them; "
                                 "give --data ROOT (KITTI layout)")
-    _render(spec, root, set(wanted) - set(have), missing, progress)
+    _render(spec, root, set(wanted) - set(have), progress)
 
 
-def _render(spec, root, absent: set[str], missing: str, progress: bool = True):
+def _render(spec, root, absent: set[str], progress: bool = True):
     """Render ``spec`` into ``root`` (with ``every`` > 1, into ``root/rendered`` and every k-th frame
-    into ``root``); ``absent`` and ``missing`` name the sequences wanted, for the errors."""
+    into ``root``); ``absent`` names the sequences wanted there, for the errors."""
     import os
     from pathlib import Path
 
     from ..recordings.convert import parse_size
     from ..synth.generate import generate_dataset, preset_config
 
+    missing = " ".join(sorted(absent))
     target = Path(root) / "rendered" if spec.every > 1 else Path(root)
     if (target / "manifest.json").exists():
         raise FileExistsError(f"{target} holds rendered data without sequences {missing}; choose another --data or remove it")
@@ -99,25 +100,24 @@ def _render_test_recording(spec, test_root: str, test: list[str], progress: bool
     into ``test_root/rendered``, each sequence written as a Málaga extract under ``test_root/extracts``
     and converted back as ``clvo convert --from malaga`` converts a real one, so that only the GPS
     track and the frames reach the test."""
+    import shutil
     from dataclasses import replace
     from pathlib import Path
 
     if spec.layout == "kitti":
-        return _render(spec, test_root, set(test), " ".join(test), progress)
+        return _render(spec, test_root, set(test), progress)
     from ..recordings.convert import write_kitti_sequence
     from ..recordings.readers import read_malaga
     from ..synth.malaga import write_malaga_extract
 
     rendered = Path(test_root) / "rendered"
     if not all((rendered / "poses" / f"{n}.txt").is_file() for n in spec.sequences):
-        _render(replace(spec, every=1), rendered, set(spec.sequences), " ".join(spec.sequences), progress)
+        _render(replace(spec, every=1), rendered, set(spec.sequences), progress)
     for i, name in enumerate(spec.sequences):
         if (Path(test_root) / "sequences" / name).is_dir():
             continue
         extract = Path(test_root) / "extracts" / f"malaga-urban-dataset-extract-{name}"
         if extract.exists():
-            import shutil
-
             shutil.rmtree(extract)  # an interrupted earlier write
         print(f"clvo reproduce: writing {name} as a Malaga extract ({extract}) and converting it (clvo convert --from malaga)", flush=True)
         write_malaga_extract(rendered, name, extract, gps_noise_m=spec.gps_noise_m, seed=spec.seed * 1000 + i)
