@@ -99,7 +99,8 @@ data:
   val: ["01"]
   test: ["03", "09"]
   test_root: {test_root}
-  test_synth: {{preset: randomized, seed: 3, stereo: {stereo}, frames: 32, size: 192x256, layout: malaga, gps_noise_m: {noise}, sequences: ["03", "09"]}}
+  test_synth: {{preset: randomized, seed: 3, stereo: {stereo}, frames: 32, size: 192x256, layout: malaga,
+               gps_noise_m: {noise}, gps_hz: {hz}, sequences: ["03", "09"]}}
 table: gps
 methods:
   - {{name: VISO2-S-like, kind: stereo, group: classical}}
@@ -108,19 +109,20 @@ methods:
 
 def test_a_rendered_test_recording_reaches_the_test_as_a_converted_malaga_extract(tmp_path):
     """``data.test_synth`` with ``layout: malaga``: each sequence is rendered, written as a Malaga
-    extract and converted back; the test root then holds frames cropped to KITTI's aspect and a 1 Hz
-    GPS track that is the rendered truth's positions (east, north, up = camera x, z, -y), not poses."""
+    extract and converted back; the test root then holds frames cropped to KITTI's aspect and a GPS
+    track at the plan's rate that is the rendered truth's positions (east, north, up = camera x, z,
+    -y), not poses."""
     import numpy as np
 
     from clvo.cli.reproduce import render_if_missing
     from clvo.experiments.plan import load_plan
     from clvo.io import read_kitti_poses
 
-    for noise in (0.0, 2.0):
+    for noise, hz in ((0.0, 1.0), (2.0, 2.0)):
         d = tmp_path / f"noise{noise:g}"
         plan_file = d / "plan.yaml"
         d.mkdir()
-        plan_file.write_text(RENDERED.format(root=d / "train", test_root=d / "test", stereo="true", noise=noise))
+        plan_file.write_text(RENDERED.format(root=d / "train", test_root=d / "test", stereo="true", noise=noise, hz=hz))
         plan = load_plan(plan_file)
         render_if_missing(plan, _training_root(d), progress=False)
         for name in ("03", "09"):
@@ -131,15 +133,15 @@ def test_a_rendered_test_recording_reaches_the_test_as_a_converted_malaga_extrac
             assert (h, w) == (round(256 / (1241 / 376)), 256)
             gps = np.loadtxt(d / "test" / "gps" / f"{name}.txt")
             truth = read_kitti_poses(d / "test" / "rendered" / "poses" / f"{name}.txt").poses
-            assert len(gps) == 4 and np.allclose(np.diff(gps[:, 0]), 1.0)  # 3.2 s at 10 Hz: fixes at 0, 1, 2, 3 s
-            enu = truth[::10][:, [0, 2, 1], 3] * [1, 1, -1]
+            assert len(gps) == 3 * hz + 1 and np.allclose(np.diff(gps[:, 0]), 1 / hz)  # 3.2 s of frames at 10 Hz: fixes up to 3 s
+            enu = truth[:: round(10 / hz)][:, [0, 2, 1], 3] * [1, 1, -1]
             err = gps[:, 1:] - (enu - enu[0])
             if noise == 0:
                 assert np.abs(err).max() < 1e-3
             else:
                 assert 0.5 < np.std(err) < 5  # relative to the first fix, itself noisy
     a, b = (np.loadtxt(tmp_path / f"noise{n}" / "test" / "gps" / "03.txt") for n in ("0", "2"))
-    assert not np.allclose(a[:, 1:], b[:, 1:], atol=0.1)
+    assert not np.allclose(a[:, 1:], b[::2, 1:], atol=0.1)
 
 
 def _training_root(d):
@@ -152,9 +154,12 @@ def test_a_rendered_malaga_recording_must_be_stereo_and_have_a_test_root(tmp_pat
     from clvo.experiments.plan import load_plan
 
     plan_file = tmp_path / "plan.yaml"
-    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root=tmp_path / "test", stereo="false", noise=1.0))
+    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root=tmp_path / "test", stereo="false", noise=1.0, hz=1))
     with pytest.raises(ValueError, match="stereo"):
         load_plan(plan_file)
-    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root="", stereo="true", noise=1.0).replace("  test_root: \n", ""))
+    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root="", stereo="true", noise=1.0, hz=1).replace("  test_root: \n", ""))
     with pytest.raises(ValueError, match="test_root"):
+        load_plan(plan_file)
+    plan_file.write_text(RENDERED.format(root=tmp_path / "train", test_root=tmp_path / "test", stereo="true", noise=1.0, hz=0))
+    with pytest.raises(ValueError, match="gps_hz must be positive"):
         load_plan(plan_file)

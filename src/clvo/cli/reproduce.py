@@ -120,7 +120,7 @@ def _render_test_recording(spec, test_root: str, test: list[str], progress: bool
         if extract.exists():
             shutil.rmtree(extract)  # an interrupted earlier write
         print(f"clvo reproduce: writing {name} as a Malaga extract ({extract}) and converting it (clvo convert --from malaga)", flush=True)
-        write_malaga_extract(rendered, name, extract, gps_noise_m=spec.gps_noise_m, seed=spec.seed * 1000 + i)
+        write_malaga_extract(rendered, name, extract, gps_noise_m=spec.gps_noise_m, gps_hz=spec.gps_hz, seed=spec.seed * 1000 + i)
         write_kitti_sequence(read_malaga(extract), test_root, name, progress=False)
 
 

@@ -37,7 +37,7 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
         ts = plan.data.test_synth
         if ts is not None:
             data += (f" (rendered by clvo synth, preset {ts.preset}, seed {ts.seed}" + (f", {ts.size}" if ts.size else "")
-                     + (f", written as Malaga extracts with GPS fixes at 1 Hz and {ts.gps_noise_m:g} m of noise, and read back through "
+                     + (f", written as Malaga extracts with GPS fixes at {ts.gps_hz:g} Hz and {ts.gps_noise_m:g} m of noise, and read back through "
                         "clvo convert --from malaga" if ts.layout == "malaga" else "") + ")")
     tails = f"the last {d['val_from_train']:.0%} of each training sequence" if d["val_from_train"] else ""
     val = " + ".join(p for p in (" ".join(d["val"]), tails) if p)

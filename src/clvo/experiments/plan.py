@@ -30,9 +30,10 @@ class SynthSpec:
     sequences: list[str] = field(default_factory=list)  # [] = the preset's
     every: int = 1  # keep every k-th rendered frame (the paper takes every 6th of its 30 Hz walking data)
     # kitti, or malaga (data.test_synth only): each rendered sequence written as a Málaga extract with
-    # GPS fixes of gps_noise_m metres' noise at 1 Hz, then read back through clvo convert --from malaga
+    # GPS fixes of gps_noise_m metres' noise at gps_hz, then read back through clvo convert --from malaga
     layout: str = "kitti"
     gps_noise_m: float = 1.0
+    gps_hz: float = 1.0  # the Malaga extracts' GPS rate
 
 
 @dataclass
@@ -210,6 +211,9 @@ def load_plan(path: str | Path) -> Plan:
             problems.append(f"data.test_synth.layout must be kitti or malaga, got {d.test_synth.layout!r}")
         if d.test_synth.layout == "malaga" and not d.test_synth.stereo:
             problems.append("data.test_synth: a Malaga extract is stereo; set stereo: true")
+        if d.test_synth.layout == "malaga" and not (d.test_synth.gps_hz > 0 and d.test_synth.gps_noise_m >= 0):
+            problems.append(f"data.test_synth: gps_hz must be positive and gps_noise_m not negative, got {d.test_synth.gps_hz:g} and "
+                            f"{d.test_synth.gps_noise_m:g}")
         if set(d.test) - set(d.test_synth.sequences):
             problems.append(f"data.test_synth renders {d.test_synth.sequences}, not the test sequences {sorted(set(d.test) - set(d.test_synth.sequences))}")
     if plan.table not in TABLES:
