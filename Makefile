@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-quick bench demo clean
+.PHONY: install constraints test test-quick bench demo clean
 
 install: $(STAMP)
 
@@ -12,6 +12,12 @@ $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
+
+# Pin what the venv holds now (after a deliberate upgrade that the suite passed with): constraints.txt's
+# header comments are kept, its versions replaced by pip freeze's (the local +cpu tag dropped).
+constraints: $(STAMP)
+	{ grep '^#' constraints.txt; $(BIN)/pip freeze --exclude-editable | sed 's/+cpu//'; } > constraints.txt.new
+	mv constraints.txt.new constraints.txt
 
 # Two workers, one per core; the tests marked slow start first (tests/conftest.py); the 15 slowest are listed.
 test: $(STAMP)
