@@ -384,6 +384,8 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     report = (out / "report.md").read_text()
     assert "ATE (m)" in report and "average ATE" in report and "t_err (%)" not in report
     assert (out / "figures" / "fig8_human.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out / "figures" / "fig9_validation.png").read_bytes()[:4] == b"\x89PNG"  # no ablation: the learned row's curve
+    assert "figures/fig9_validation.png" in report and "every learned row" in report
 
 
 def test_a_method_can_run_fewer_seeds_than_the_plan(tmp_path):
@@ -546,16 +548,21 @@ def test_committed_real_results_recompute_from_their_committed_trajectories():
 def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
     """A learned run whose CSV logs are gone (a report rebuilt from its committed trajectories) has no
     validation curve: Fig. 9 leaves it out, and with no curve at all there is no Fig. 9, where the
-    report used to stop with "max() arg is an empty sequence"."""
-    from clvo.experiments.figures import ablation_curves
+    report used to stop with "max() arg is an empty sequence". Runs that logged only the validation
+    loss (paths shorter than the devkit's segments) get one panel, the loss."""
+    from clvo.experiments.figures import validation_curves
 
     curve = [{"epoch": e, "t_err_pct": 10.0 - e, "r_err_deg_per_100m": 3.0, "stage": e // 2} for e in range(4)]
     col = {"logged": "tab:red", "gone": "tab:blue"}
-    assert ablation_curves({"gone": {"curves": {0: []}}}, {"gone": "gone"}, tmp_path / "none.png", col) is None
+    assert validation_curves({"gone": {"curves": {0: []}}}, {"gone": "gone"}, tmp_path / "none.png", col, "t") is None
     assert not (tmp_path / "none.png").exists()
-    out = ablation_curves({"gone": {"curves": {0: []}}, "logged": {"curves": {0: curve}}}, {"gone": "gone", "logged": "logged"},
-                          tmp_path / "fig9.png", col)
+    out = validation_curves({"gone": {"curves": {0: []}}, "logged": {"curves": {0: curve}}}, {"gone": "gone", "logged": "logged"},
+                            tmp_path / "fig9.png", col, "t")
     assert out is not None and out.stat().st_size > 1000
+    width = lambda p: int.from_bytes(p.read_bytes()[16:20], "big")  # the PNG header's IHDR width
+    losses = [{"epoch": e, "t_err_pct": None, "r_err_deg_per_100m": None, "loss": 1.0 / (e + 1), "stage": 0} for e in range(4)]
+    one = validation_curves({"walk": {"curves": {0: losses}}}, {"walk": "walk"}, tmp_path / "loss.png", {"walk": "tab:red"}, "t")
+    assert width(one) < 0.6 * width(out)  # no devkit segment in validation: one panel, the loss
 
 
 @pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)

@@ -100,6 +100,16 @@ def relative_files(results: dict, folder: Path) -> dict:
     return out
 
 
+def fig9(arrays: dict, ablation: dict[str, str], learned: dict[str, str], figdir: Path, col: dict[str, str]) -> tuple[Path | None, str]:
+    """Fig. 9 with its caption: the curriculum ablation's validation curves, or, in a plan without
+    one, every learned row's, which show whether the budget reached a plateau."""
+    if ablation:
+        return (figures.validation_curves(arrays, ablation, figdir / "fig9_ablation.png", col, "Curriculum ablation on the validation data"),
+                "Fig. 9: validation errors against epoch for the curriculum ablation")
+    return (figures.validation_curves(arrays, learned, figdir / "fig9_validation.png", col, "Validation errors of the learned rows"),
+            "Fig. 9: validation errors against epoch of every learned row (where each stopped falling)")
+
+
 def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
     """Write everything; returns (results, report.md, report.html)."""
     results, arrays = collect(plan, out, root)
@@ -161,7 +171,7 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
     figs = [
         (figures.trajectories(shown, plan.data.test, figdir / "fig5_trajectories.png", col), "Fig. 5: top views of the test sequences against ground truth"),
         (figures.errors_vs_length_and_speed(shown, figdir / "fig6_errors.png", col), "Fig. 6: errors against path length and speed"),
-        (figures.ablation_curves(arrays, curves, figdir / "fig9_ablation.png", col), "Fig. 9: validation errors against epoch for the curriculum ablation"),
+        fig9(arrays, curves, {m.name: m.name for m in plan.methods if m.name in main and m.kind == "learned"}, figdir, col),
         (figures.alpha_sweep(sweep_points(plan, out, results), figdir / "fig2_alpha.png"), "Fig. 2: normalised first-stage errors against alpha"),
     ]
     if plan.table == "gps":

@@ -1,6 +1,7 @@
 """The report's figures, from the arrays :func:`.results.collect` read back from the runs' files:
 Fig. 5 (top views against ground truth), Fig. 6 (errors against path length and speed),
-Fig. 9 (validation errors against epoch for the curriculum ablation, stage switches marked),
+Fig. 9 (validation errors against epoch for the curriculum ablation, or for every learned row where
+there is none, stage switches marked),
 Fig. 8 (one human-motion sequence: top view, pose components, CDF of the absolute error) and
 Fig. 7 (estimates over the GPS track, for data without ground truth)."""
 
@@ -86,35 +87,39 @@ def errors_vs_length_and_speed(arrays: dict, path: Path, col: dict[str, str]) ->
     return save(fig, path, dpi=90)
 
 
-def ablation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[str, str]) -> Path | None:
-    """Fig. 9: validation t_err and r_err against epoch for the curriculum rows (GA-CL,
-    anti-curriculum, relative only, bounded from the start); thin lines per seed, the mean over
-    the seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
+def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dict[str, str], title: str) -> Path | None:
+    """Fig. 9: validation t_err and r_err against epoch (the validation loss where no sequence is long
+    enough for the devkit's segments) for the rows in ``labels``: the curriculum ablation's, or each
+    learned row's, to show where its error stopped falling; thin lines per seed, the mean over the
+    seeds that reached an epoch thick, stage switches of the first seed as dotted lines."""
     rows = [(m, labels[m]) for m in labels if any(arrays.get(m, {}).get("curves", {}).values())]  # a run without logged epochs draws nothing
     if not rows:
         return None
+    has_t = any(r.get("t_err_pct") is not None for m, _ in rows for c in arrays[m]["curves"].values() for r in c)
+    panels = ([("t_err_pct", "validation translation error (%)"), ("r_err_deg_per_100m", "validation rotation error (deg/100 m)")] if has_t
+              else [("loss", "validation loss (its scale changes with alpha)")])
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
+    axes = axes[0]
     for m, label in rows:
         curves = [c for c in arrays[m]["curves"].values() if c]
-        for k, (ax, key) in enumerate(zip(axes, ("t_err_pct", "r_err_deg_per_100m"))):
+        for k, (ax, (key, _)) in enumerate(zip(axes, panels)):
             for c in curves:
-                ax.plot([r["epoch"] + 1 for r in c], [r[key] if r[key] is not None else np.nan for r in c], "-", color=col[m], lw=0.6, alpha=0.45)
+                ax.plot([r["epoch"] + 1 for r in c], [r[key] if r.get(key) is not None else np.nan for r in c], "-", color=col[m], lw=0.6, alpha=0.45)
             n = max(len(c) for c in curves)
-            mean = [np.nanmean([c[e][key] if e < len(c) and c[e][key] is not None else np.nan for c in curves]) for e in range(n)]
+            mean = [np.nanmean([c[e][key] if e < len(c) and c[e].get(key) is not None else np.nan for c in curves]) for e in range(n)]
             ax.plot(np.arange(1, n + 1), mean, "-", color=col[m], lw=2.0, label=label if k == 0 else None)
             first = curves[0]
             for a, b in zip(first, first[1:]):
                 if b["stage"] != a["stage"]:
                     ax.axvline(a["epoch"] + 1.5, color=col[m], ls=":", lw=1.0)
-    axes[0].set_ylabel("validation translation error (%)")
-    axes[1].set_ylabel("validation rotation error (deg/100 m)")
-    for ax in axes:
+    for ax, (_, ylabel) in zip(axes, panels):
         ax.set_xlabel("epoch")
+        ax.set_ylabel(ylabel)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
-    fig.suptitle("Curriculum ablation on the validation data (dotted: stage switches)")
+    fig.suptitle(f"{title} (dotted: stage switches)")
     return save(fig, path, dpi=90)
 
 
