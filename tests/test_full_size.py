@@ -4,8 +4,9 @@ FlowNet2-CSS checkpoint written as flownet2-pytorch wrote it (the old torch form
 ``cuda:0``, ``best_EPE`` a tensor), and ``clvo reproduce --plan configs/reproduce/kitti.yaml``
 running its first CL-VO row (full size, the cascade fine-tuned from that file, ``deterministic:
 warn``) for two training steps and predicting its test sequences. One curriculum stage, not
-GA-CL's three: each epoch writes checkpoints of 2.8 GB (weights and Adam's moments), and the
-stage switching is tested at the tiny size (test_training, test_curriculum)."""
+GA-CL's three: each epoch writes a last.ckpt of 2.8 GB (weights and Adam's moments) and a
+weights-only best.ckpt of 0.95 GB, and the stage switching is tested at the tiny size
+(test_training, test_curriculum)."""
 
 import collections
 import io
@@ -91,4 +92,6 @@ def test_kitti_plan_runs_full_size_clvo_on_kittis_frame_sizes(tmp_path):
     assert {n: tuple(v["source"]) for n, v in frames.items()} == {"00": (376, 1241), "01": (376, 1241), "02": (376, 1241),
                                                                    "08": (370, 1226), "09": (370, 1226)}
     assert frames["00"]["focal_px_at_input"][0] == pytest.approx(718.856 * 640 / 1241)
-    shutil.rmtree(out)  # 5.7 GB of checkpoints
+    best = torch.load(run / "checkpoints" / "best.ckpt", map_location="cpu", weights_only=False, mmap=True)
+    assert "optimizer_states" not in best and (run / "checkpoints" / "best.ckpt").stat().st_size < 0.4 * (run / "checkpoints" / "last.ckpt").stat().st_size
+    shutil.rmtree(out)  # 3.8 GB of checkpoints

@@ -66,6 +66,7 @@ def test_the_tested_checkpoint_is_recorded(reproduced):
     assert (tested["epoch"], tested["global_step"], tested["stage"], tested["val_loss"]) == (ck["epoch"] + 1, ck["global_step"], last["stage"],
                                                                                             pytest.approx(last["val_loss"]))
     assert tested["alpha"] == (1.0, 0.5, 0.1)[last["stage"]]  # GA-CL's stages
+    assert "optimizer_states" not in ck and tested["monitor"] == ck["clvo"]["monitor"]["name"] and tested["monitor_value"] is not None
     assert results["methods"]["DeepVO (GA-CL)"]["seeds"]["0"]["tested"] == tested
     assert results["methods"]["VISO2-M-like"]["seeds"]["0"]["tested"] is None
     report = (folder / "report.md").read_text()

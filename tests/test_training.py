@@ -145,8 +145,9 @@ def test_stage_switches_restore_stage_best_with_a_fresh_optimizer_and_checkpoint
     model, _, _ = load_trained(out / "checkpoints" / "best.ckpt")
     owner = [e for e in probe.epochs if e["digest"] == _digest(model)]
     assert owner, "best.ckpt holds weights no epoch validated"
-    state = next(v for k, v in best_ckpt["callbacks"].items() if "'monitor': None" not in k)
-    assert float(state["best_model_score"]) == pytest.approx(owner[-1]["monitored"][state["monitor"]], rel=1e-6)
+    assert "optimizer_states" not in best_ckpt and "optimizer_states" in torch.load(out / "checkpoints" / "last.ckpt", weights_only=False)
+    saved = best_ckpt["clvo"]["monitor"]  # weights only: the monitor's value is clvo's record, not a callback's state
+    assert saved["value"] == pytest.approx(owner[-1]["monitored"][saved["name"]], rel=1e-6)
 
 
 @pytest.mark.slow(15)

@@ -64,14 +64,15 @@ def tested_checkpoint(path: str | Path) -> dict:
     of ``best.ckpt``'s monitor (validation t_err, or the loss where the validation sequences are
     under 100 m)."""
     path = Path(path)
-    ckpt = safe_load(path, "cpu", mmap=True)  # metadata only: a full-size checkpoint's 2.8 GB of weights stay on disk
+    ckpt = safe_load(path, "cpu", mmap=True)  # metadata only: a full-size checkpoint's weights (0.95 GB) stay on disk
     state = ckpt.get("clvo", {}).get("curriculum", {})
     history = state.get("history") or [{}]
     last = history[-1]
     stage = (state.get("stages") or [{}])[last["stage"]] if "stage" in last else {}
-    monitor, value = None, None
-    for k, v in (ckpt.get("callbacks") or {}).items():
-        if k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
+    saved = ckpt.get("clvo", {}).get("monitor") or {}
+    monitor, value = saved.get("name"), saved.get("value")
+    for k, v in (ckpt.get("callbacks") or {}).items():  # a checkpoint written before clvo recorded its monitor
+        if monitor is None and k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
             monitor, score = v["monitor"], v.get("current_score")
             value = None if score is None else float(score)
     rule = ckpt.get("clvo", {}).get("config", {}).get("checkpoint_rule", "best")

@@ -140,8 +140,10 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, callbacks, built) -> Path:
     every = cfg.check_val_every_n_epoch
     total_epochs = sum(-(-s.max_epochs // every) * every for s in module.curriculum.stages)  # a stage ends at a validation
     callbacks = list(callbacks or []) + [
+        # best.ckpt is for testing, never resumed from: weights and clvo's record without Adam's moments
+        # (a third of last.ckpt: 0.95 GB against 2.8 at full size)
         ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=module.select_monitor(best_monitor(module.val_sequences)), mode="min", save_top_k=1,
-                        enable_version_counter=False),
+                        enable_version_counter=False, save_weights_only=True),
         ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1, enable_version_counter=False),
     ]
     trainer = L.Trainer(
