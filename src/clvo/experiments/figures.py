@@ -97,7 +97,7 @@ def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dic
         return None
     has_t = any(r.get("t_err_pct") is not None for m, _ in rows for c in arrays[m]["curves"].values() for r in c)
     panels = ([("t_err_pct", "validation translation error (%)"), ("r_err_deg_per_100m", "validation rotation error (deg/100 m)")] if has_t
-              else [("loss", "validation loss (its scale changes with alpha)")])
+              else [("loss", "validation loss (log scale; it changes with alpha and each row's weights)")])
     plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
     axes = axes[0]
@@ -113,10 +113,13 @@ def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dic
             for a, b in zip(first, first[1:]):
                 if b["stage"] != a["stage"]:
                     ax.axvline(a["epoch"] + 1.5, color=col[m], ls=":", lw=1.0)
-    for ax, (_, ylabel) in zip(axes, panels):
+    for ax, (key, ylabel) in zip(axes, panels):
         ax.set_xlabel("epoch")
         ax.set_ylabel(ylabel)
-        ax.set_ylim(bottom=0)
+        if key == "loss":
+            ax.set_yscale("log")  # rows of other loss weights (zeta) lie decades apart
+        else:
+            ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     fig.suptitle(f"{title} (dotted: stage switches)")
