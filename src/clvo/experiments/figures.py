@@ -97,9 +97,9 @@ def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dic
         return None
     has_t = any(r.get("t_err_pct") is not None for m, _ in rows for c in arrays[m]["curves"].values() for r in c)
     panels = ([("t_err_pct", "validation translation error (%)"), ("r_err_deg_per_100m", "validation rotation error (deg/100 m)")] if has_t
-              else [("loss", "validation loss (log scale; it changes with alpha and each row's weights)")])
+              else [("loss", "validation loss (log scale)")])
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels) + (0 if has_t else 1), 4.5), squeeze=False)
     axes = axes[0]
     for m, label in rows:
         curves = [c for c in arrays[m]["curves"].values() if c]
@@ -122,7 +122,8 @@ def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dic
             ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
-    fig.suptitle(f"{title} (dotted: stage switches)")
+    note = "" if has_t else "\nthe loss's scale changes with alpha and with each row's zeta"
+    fig.suptitle(f"{title} (dotted: stage switches){note}", fontsize=10 if note else None)
     return save(fig, path, dpi=90)
 
 
