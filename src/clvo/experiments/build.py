@@ -107,7 +107,7 @@ def fig9(arrays: dict, ablation: dict[str, str], learned: dict[str, str], figdir
         return (figures.validation_curves(arrays, ablation, figdir / "fig9_ablation.png", col, "Curriculum ablation on the validation data"),
                 "Fig. 9: validation errors against epoch for the curriculum ablation")
     return (figures.validation_curves(arrays, learned, figdir / "fig9_validation.png", col, "Validation errors of the learned rows"),
-            "Fig. 9: validation errors against epoch of every learned row (where each stopped falling)")
+            "Fig. 9: validation errors against epoch of every learned row (whether each had stopped falling)")
 
 
 def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wall_s: float) -> tuple[dict, Path, Path]:
