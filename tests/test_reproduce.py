@@ -386,7 +386,7 @@ def test_human_motion_plan_subsamples_and_reports_path_errors(tmp_path):
     assert "ATE (m)" in report and "average ATE" in report and "t_err (%)" not in report
     assert (out / "figures" / "fig8_human.png").read_bytes()[:4] == b"\x89PNG"
     assert (out / "figures" / "fig9_validation.png").read_bytes()[:4] == b"\x89PNG"  # no ablation: the learned row's curve
-    assert "figures/fig9_validation.png" in report and "every learned row" in report
+    assert "figures/fig9_validation.png" in report and "every learned row" in report and "where each row stood" in report
 
 
 def test_a_method_can_run_fewer_seeds_than_the_plan(tmp_path):

@@ -151,7 +151,8 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
         blocks += [("h", "Curriculum ablation (Fig. 9's rows) on the test sequences"), ("table", ahead, arows),
                    ("ul", [f"{n}: {status(results['methods'][n])}" for n in curves])]
     budget_note = (f"Each learned run had up to {plan.budget.scaled(factor)} epochs per curriculum stage; the paper trains up to 200 per stage "
-                   "on a GPU, so a small budget measures early training, not convergence.")
+                   "on a GPU, and a budget short of a row's plateau measures early training, not convergence"
+                   + (" (Fig. 9's validation curves show where each row stood)." if not curves else "."))
     blocks += [("h", "What this shows"), ("p", reading(results, plan.compare, budget_note, plan.table))]
     if plan.factors:
         lines, close = factor_lines(results, plan.factors, plan.table)
