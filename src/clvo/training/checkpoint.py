@@ -71,10 +71,11 @@ def tested_checkpoint(path: str | Path) -> dict:
     stage = (state.get("stages") or [{}])[last["stage"]] if "stage" in last else {}
     saved = ckpt.get("clvo", {}).get("monitor") or {}
     monitor, value = saved.get("name"), saved.get("value")
-    for k, v in (ckpt.get("callbacks") or {}).items():  # a checkpoint written before clvo recorded its monitor
-        if monitor is None and k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
-            monitor, score = v["monitor"], v.get("current_score")
-            value = None if score is None else float(score)
+    if monitor is None:  # a checkpoint written before clvo recorded its monitor: the callback's state
+        for k, v in (ckpt.get("callbacks") or {}).items():
+            if k.startswith("ModelCheckpoint") and isinstance(v, dict) and v.get("monitor"):
+                monitor, score = v["monitor"], v.get("current_score")
+                value = None if score is None else float(score)
     rule = ckpt.get("clvo", {}).get("config", {}).get("checkpoint_rule", "best")
     return {"file": path.name, "rule": rule, "epoch": int(ckpt["epoch"]) + 1, "global_step": int(ckpt["global_step"]), "stage": last.get("stage"),
             "alpha": stage.get("alpha"), "window": stage.get("window"), "epoch_in_stage": last.get("epoch_in_stage"),

@@ -142,8 +142,12 @@ class VOModule(L.LightningModule):
             warnings.warn("best.ckpt is chosen on the validation loss (no validation sequence is long enough for a devkit segment), whose "
                           "scale changes with alpha from stage to stage, so the best over all stages favours the alpha = 1 stage; "
                           "checkpoint_rule=final-stage keeps the last stage's best", stacklevel=2)
-        self.checkpoint_monitor = monitor if self.cfg.checkpoint_rule == "best" else "val/final_stage"
         return self.checkpoint_monitor
+
+    @property
+    def checkpoint_monitor(self) -> str:
+        """The metric ``best.ckpt``'s callback watches (see :meth:`select_monitor`)."""
+        return self.monitor if self.cfg.checkpoint_rule == "best" else "val/final_stage"
 
     def start_stage(self) -> None:
         """Begin the stage the curriculum moved to: the best weights of the stage just ended, and
@@ -189,8 +193,8 @@ class VOModule(L.LightningModule):
     def monitored(self) -> dict:
         """best.ckpt's monitor and its value at this save, which ``tested_checkpoint`` records (a
         weights-only checkpoint keeps no callback state)."""
-        name = getattr(self, "checkpoint_monitor", None)
-        value = self.trainer.callback_metrics.get(name) if name and self._trainer is not None else None
+        name, trainer = self.checkpoint_monitor, getattr(self, "_trainer", None)
+        value = trainer.callback_metrics.get(name) if trainer is not None else None
         return {"name": name, "value": None if value is None else float(value)}
 
     def on_load_checkpoint(self, checkpoint):
