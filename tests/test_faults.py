@@ -116,6 +116,35 @@ def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
         assert torch.equal(v, b["state_dict"][k]), k
 
 
+@pytest.mark.slow(30)
+def test_a_kill_after_the_next_stage_saved_its_best_still_restores_the_stage_that_ended(data, tmp_path):
+    """Stages of two epochs: epoch 2 begins stage 1 from stage 0's best weights, improves (the
+    stage's first validation) and saves stage 1's best before last.ckpt. Killed while that
+    last.ckpt is half written, the run resumes from epoch 1's, so it must restore stage 0's best
+    again, not the stage-1 weights saved in between (a single stage-best file used to hold those)."""
+    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=2)])
+    out = ref.communicate(timeout=600)[0]
+    assert ref.returncode == 0, out
+    run = tmp_path / "run"
+    p = start(["train", *overrides(data, run, epochs=2)], pause=1.0)
+    lasts = 0
+    while p.poll() is None and lasts < 3:
+        line = p.stdout.readline()
+        lasts += line.startswith("WRITING") and "last.ckpt" in line
+    assert p.poll() is None, "the run finished before epoch 2's last.ckpt"
+    p.send_signal(signal.SIGKILL)
+    p.communicate()
+    assert torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)["epoch"] == 1
+    p = start(["train", "--resume", *overrides(data, run, epochs=2)])
+    out = p.communicate(timeout=600)[0]
+    assert p.returncode == 0, out
+    a = torch.load(tmp_path / "ref" / "checkpoints" / "last.ckpt", weights_only=True)
+    b = torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)
+    assert a["epoch"] == b["epoch"] == 5
+    for k, v in a["state_dict"].items():
+        assert torch.equal(v, b["state_dict"][k]), k
+
+
 def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, capsys):
     import errno
 

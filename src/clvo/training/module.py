@@ -34,7 +34,6 @@ class VOModule(L.LightningModule):
         self.curriculum = Curriculum(preset(c.preset, c.window, c.max_epochs, c.patience, c.alphas), ramp_epochs=c.ramp_epochs)
         self.normalizer_state = normalizer_state
         self.val_sequences = val_sequences or []
-        self.stage_best_path = Path(cfg.out) / "stage_best.pt"
         self.monitor = "val/loss"  # what best.ckpt is chosen on (select_monitor)
         self.pending_restore = False  # a stage ended: start the next one at the next epoch's start
         self.restore_weights = False  # ... from the stage-best weights (a stage that ended in its ramp has none)
@@ -123,9 +122,10 @@ class VOModule(L.LightningModule):
             value = val_loss if self.monitor == "val/loss" else metrics[0]
             final = self.curriculum.stage == len(self.curriculum.stages) - 1
             self.log("val/final_stage", float(value) if final else math.inf, sync_dist=True)
+        stage = self.curriculum.stage
         step = self.curriculum.update(val_loss, epochs=self.cfg.check_val_every_n_epoch)
         if self.trainer.is_global_zero and step["improved"]:
-            atomic_torch_save(self.model.state_dict(), self.stage_best_path)
+            atomic_torch_save(self.model.state_dict(), self.stage_best_path(stage))
         # The weights stay those just validated until the checkpoint callbacks have saved them
         # under this epoch's metrics; the next stage begins at the next epoch's start.
         self.pending_restore = bool(step["restore"] or (step["advance"] and self.cfg.curriculum.fresh_optimizer))
@@ -144,6 +144,12 @@ class VOModule(L.LightningModule):
                           "checkpoint_rule=final-stage keeps the last stage's best", stacklevel=2)
         return self.checkpoint_monitor
 
+    def stage_best_path(self, stage: int) -> Path:
+        """Curriculum stage ``stage``'s best weights so far: one file a stage, so that a run killed
+        after the next stage saved its first best, and resumed from a checkpoint before the switch,
+        restores the stage that ended and not the weights saved since."""
+        return Path(self.cfg.out) / f"stage_best.{stage}.pt"
+
     @property
     def checkpoint_monitor(self) -> str:
         """The metric ``best.ckpt``'s callback watches (see :meth:`select_monitor`)."""
@@ -153,8 +159,15 @@ class VOModule(L.LightningModule):
         """Begin the stage the curriculum moved to: the best weights of the stage just ended, and
         (``curriculum.fresh_optimizer``) a new Adam and learning-rate schedule."""
         self.trainer.strategy.barrier()
+        ended = self.curriculum.stage - 1
         if self.restore_weights:
-            self.model.load_state_dict(torch.load(self.stage_best_path, map_location=self.device, weights_only=True))
+            path = self.stage_best_path(ended)
+            if not path.exists() and (Path(self.cfg.out) / "stage_best.pt").exists():  # a run begun before one file a stage
+                path = Path(self.cfg.out) / "stage_best.pt"
+            self.model.load_state_dict(torch.load(path, map_location=self.device, weights_only=True))
+        if self.trainer.is_global_zero:  # no checkpoint from here on restores a stage before the one that ended
+            for old in range(ended):
+                self.stage_best_path(old).unlink(missing_ok=True)
         if self.cfg.curriculum.fresh_optimizer:
             self.trainer.strategy.setup_optimizers(self.trainer)
         self.pending_restore = False
