@@ -36,3 +36,34 @@ def pytest_collection_modifyitems(config, items):
     slow = sorted((i for i in items if seconds(i)), key=lambda i: -seconds(i))
     quick = [i for i in items if not seconds(i)]
     items[:] = [i for pair in zip(slow, quick) for i in pair] + slow[len(quick):] + quick[len(slow):]
+
+
+PEAK = pytest.StashKey[float]()
+
+
+def matmul_peak_gflops() -> float:
+    """float32 matmul peak (2048^3, best of five, the process's threads), as the benchmarks measure it."""
+    import time
+
+    import torch
+
+    a, b = torch.randn(2048, 2048), torch.randn(2048, 2048)
+    best = float("inf")
+    for _ in range(5):
+        t = time.perf_counter()
+        a @ b
+        best = min(best, time.perf_counter() - t)
+    return 2 * 2048**3 / best / 1e9
+
+
+def pytest_configure(config):
+    if not os.environ.get("PYTEST_XDIST_WORKER"):  # once, before the workers start: the idle machine's
+        config.stash[PEAK] = matmul_peak_gflops()
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """The run's time means little without the machine's speed (these machines differ by up to
+    3.7x): the summary ends with the float32 matmul peak measured as the run began."""
+    if PEAK in config.stash:
+        terminalreporter.write_line(f"float32 matmul peak at the start: {config.stash[PEAK]:.0f} GFLOP/s")
+

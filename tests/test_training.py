@@ -93,6 +93,25 @@ def _digest(model) -> str:
     return h.hexdigest()
 
 
+@pytest.mark.parametrize("preset, rule, warns", [("ga-cl", "best", True), ("ga-cl", "final-stage", False), ("relative", "best", False)])
+def test_choosing_best_ckpt_on_the_loss_across_alphas_warns(tmp_path, preset, rule, warns):
+    """The validation loss's scale moves with alpha, so "the lowest loss over all stages" favours
+    alpha = 1: a run that chooses so is told; one choosing within the final stage, or whose stages
+    share one alpha, is not."""
+    import warnings
+
+    from clvo.training.config import load_config
+    from clvo.training.module import VOModule
+
+    cfg = load_config(None, ["model.name=deepvo", "model.size=tiny", f"curriculum.preset={preset}", f"checkpoint_rule={rule}", f"out={tmp_path}"])
+    module = VOModule(cfg)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        monitor = module.select_monitor("val/loss")
+    assert monitor == ("val/loss" if rule == "best" else "val/final_stage")
+    assert any("favours the alpha = 1 stage" in str(w.message) for w in seen) == warns
+
+
 def test_stage_switches_restore_stage_best_with_a_fresh_optimizer_and_checkpoints_hold_the_validated_weights(data, tmp_path):
     """Patience 1: every stage ends at its first epoch without improvement, so each switch must
     bring back weights other than the last validated ones. At the first step of a new stage:
