@@ -121,7 +121,8 @@ def test_a_kill_after_the_next_stage_saved_its_best_still_restores_the_stage_tha
     """Stages of two epochs: epoch 2 begins stage 1 from stage 0's best weights, improves (the
     stage's first validation) and saves stage 1's best before last.ckpt. Killed while that
     last.ckpt is half written, the run resumes from epoch 1's, so it must restore stage 0's best
-    again, not the stage-1 weights saved in between (a single stage-best file used to hold those)."""
+    again, not the stage-1 weights saved in between (a single stage-best file used to hold those).
+    Once finished, no stage-best file is left."""
     ref = start(["train", *overrides(data, tmp_path / "ref", epochs=2)])
     out = ref.communicate(timeout=600)[0]
     assert ref.returncode == 0, out
@@ -143,6 +144,7 @@ def test_a_kill_after_the_next_stage_saved_its_best_still_restores_the_stage_tha
     assert a["epoch"] == b["epoch"] == 5
     for k, v in a["state_dict"].items():
         assert torch.equal(v, b["state_dict"][k]), k
+    assert not list(run.glob("stage_best*")), "a finished run keeps no stage-best weights"
 
 
 def test_a_full_disk_keeps_the_previous_checkpoint(data, tmp_path, monkeypatch, capsys):

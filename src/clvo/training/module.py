@@ -54,6 +54,11 @@ class VOModule(L.LightningModule):
             print(f"global batch {batch} sub-trajectories a step ({self.cfg.data.batch_size} a process x {self.trainer.world_size} processes x "
                   f"{self.cfg.accumulate_grad_batches} accumulated), lr {lr:g} (lr_scaling {self.cfg.lr_scaling})")
 
+    def on_fit_end(self):
+        if self.curriculum.finished and self.trainer.is_global_zero:  # no stage is restored again
+            for path in Path(self.cfg.out).glob("stage_best.*.pt"):
+                path.unlink()
+
     def configure_optimizers(self):
         opt = torch.optim.Adam([p for p in self.model.parameters() if p.requires_grad], lr=self.global_batch()[1])
         if self.cfg.lr_decay == 1.0:
