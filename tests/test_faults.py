@@ -136,6 +136,7 @@ def test_a_kill_after_the_next_stage_saved_its_best_still_restores_the_stage_tha
     p.send_signal(signal.SIGKILL)
     p.communicate()
     assert torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)["epoch"] == 1
+    torch.save({}, run / "stage_best.pt")  # as a run begun before one file a stage left it
     p = start(["train", "--resume", *overrides(data, run, epochs=2)])
     out = p.communicate(timeout=600)[0]
     assert p.returncode == 0, out

@@ -56,7 +56,7 @@ class VOModule(L.LightningModule):
 
     def on_fit_end(self):
         if self.curriculum.finished and self.trainer.is_global_zero:  # no stage is restored again
-            for path in Path(self.cfg.out).glob("stage_best.*.pt"):
+            for path in Path(self.cfg.out).glob("stage_best*.pt"):  # with the single file of a run begun before one a stage
                 path.unlink()
 
     def configure_optimizers(self):
