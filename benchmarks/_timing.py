@@ -14,6 +14,15 @@ def best_of(fn, repeat: int = 5, warmup: int = 1) -> float:
     return best
 
 
+def matmul_peak_gflops(n: int = 2048) -> float:
+    """float32 matmul peak on the CPU (n^3, best of five, the process's threads): the number every
+    table and the test summary give beside its times."""
+    import torch
+
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    return 2 * n**3 / best_of(lambda: a @ b, repeat=5) / 1e9
+
+
 def print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
     widths = [max(len(str(r[i])) for r in [header] + rows) for i in range(len(header))]
     print(f"\n{title}")

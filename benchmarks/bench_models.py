@@ -16,7 +16,7 @@ import torch.nn.functional as F
 from torch.utils.flop_counter import FlopCounterMode
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import best_of, print_table  # noqa: E402
+from _timing import best_of, matmul_peak_gflops, print_table  # noqa: E402
 
 from clvo.models import build_model, model_config  # noqa: E402
 from clvo.models.flownet import DIV_FLOW, upsample4  # noqa: E402
@@ -24,9 +24,7 @@ from clvo.models.ops import correlation_allpairs, correlation_loop, correlation_
 
 
 def peak_gflops() -> tuple[float, float]:
-    a, b = torch.randn(2048, 2048), torch.randn(2048, 2048)
-    t = best_of(lambda: a @ b, repeat=5)
-    mm = 2 * 2048**3 / t / 1e9
+    mm = matmul_peak_gflops()
     x, w = torch.randn(8, 256, 48, 160), torch.randn(256, 256, 3, 3)
     t = best_of(lambda: F.conv2d(x, w, padding=1), repeat=3)
     conv = 2 * 8 * 256 * 256 * 9 * 48 * 160 / t / 1e9

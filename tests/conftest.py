@@ -41,24 +41,14 @@ def pytest_collection_modifyitems(config, items):
 PEAK = pytest.StashKey[float]()
 
 
-def matmul_peak_gflops() -> float:
-    """float32 matmul peak (2048^3, best of five, the process's threads), as the benchmarks measure it."""
-    import time
-
-    import torch
-
-    a, b = torch.randn(2048, 2048), torch.randn(2048, 2048)
-    best = float("inf")
-    for _ in range(5):
-        t = time.perf_counter()
-        a @ b
-        best = min(best, time.perf_counter() - t)
-    return 2 * 2048**3 / best / 1e9
-
-
 def pytest_configure(config):
     if not os.environ.get("PYTEST_XDIST_WORKER"):  # once, before the workers start: the idle machine's
-        config.stash[PEAK] = matmul_peak_gflops()
+        import importlib.util
+
+        spec = importlib.util.spec_from_file_location("_timing", Path(__file__).resolve().parents[1] / "benchmarks" / "_timing.py")
+        timing = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(timing)
+        config.stash[PEAK] = timing.matmul_peak_gflops()
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):

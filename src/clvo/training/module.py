@@ -166,9 +166,9 @@ class VOModule(L.LightningModule):
         self.trainer.strategy.barrier()
         ended = self.curriculum.stage - 1
         if self.restore_weights:
-            path = self.stage_best_path(ended)
-            if not path.exists() and (Path(self.cfg.out) / "stage_best.pt").exists():  # a run begun before one file a stage
-                path = Path(self.cfg.out) / "stage_best.pt"
+            path, single = self.stage_best_path(ended), Path(self.cfg.out) / "stage_best.pt"  # the file of a run begun before one a stage
+            if not path.exists() and single.exists():
+                path = single
             self.model.load_state_dict(torch.load(path, map_location=self.device, weights_only=True))
         if self.trainer.is_global_zero:  # no checkpoint from here on restores a stage before the one that ended
             for old in range(ended):
