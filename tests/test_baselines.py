@@ -9,6 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from clvo.baselines import MonoVO, StereoVO
+from clvo.baselines.mono import MonoConfig
 from clvo.cli.main import main
 from clvo.evaluation import ate
 from clvo.io import read_kitti_poses
@@ -93,6 +94,32 @@ def test_mono_on_real_kitti(tmp_path, seq, max_ate, scale_range):
     assert ((0.7 < first) & (first < 1.3)).all(), first
     rows = list(csv.DictReader(open(tmp_path / f"{seq}_log.csv")))
     assert len(rows) == 51 and set(rows[0]) == {"frame", "features", "inliers", "state", "scale", "time_s"}
+
+
+class CountingFrames:
+    """Frames that can be read again, counting how often they are."""
+
+    def __init__(self, frames):
+        self.frames, self.reads = frames, 0
+
+    def __iter__(self):
+        self.reads += 1
+        return iter(self.frames)
+
+
+def test_mono_reads_the_road_ahead_in_a_second_pass_where_the_frames_can_be_read_again(rendered):
+    """A second pass takes the road ahead from the first pass's path; frames given as an iterator are
+    read once and get the road's plane, exactly as with ``road_ahead`` off."""
+    seq, left, _ = rendered
+    frames = CountingFrames(left[:50])
+    twice, _ = MonoVO(seq.camera.K).run(frames)
+    assert frames.reads == 2
+    once, _ = MonoVO(seq.camera.K).run(iter(left[:50]))
+    plane, _ = MonoVO(seq.camera.K, MonoConfig(road_ahead=False)).run(CountingFrames(left[:50]))
+    np.testing.assert_array_equal(once, plane)
+    _, step_gt, step_twice, _ = per_frame(seq.path.poses[:50], twice)
+    moving = step_gt > 0.5
+    assert 0.9 < np.median(step_twice[moving] / step_gt[moving]) < 1.1  # a flat world: the path's road is the plane
 
 
 def test_stereo_without_a_right_camera_is_a_clear_error(tmp_path, capsys):

@@ -439,8 +439,9 @@ def test_every_learned_run_of_every_shipped_plan_builds_its_training_config(plan
 def test_committed_reports_say_which_choices_touched_their_test_data(results_file):
     """Every committed results.json records the choices behind its rows, and its report's sentence on
     the test data is the one those choices give: no report calls its test data untouched where a
-    recorded choice was made on it. The real plan's results were made with today's plan, so its
-    record is the plan's."""
+    recorded choice was made on it. The real plan's results were made with the plan as it then was:
+    each choice they record is in today's plan unchanged (the plan has one made since, VISO2-M-like's
+    road ahead of 2026-12-21, which the committed VISO2-M-like row predates, as README says)."""
     from clvo.experiments.plan import choice_records
     from clvo.experiments.report import held_out_sentence
 
@@ -453,7 +454,8 @@ def test_committed_reports_say_which_choices_touched_their_test_data(results_fil
     if results["choices"] and any(c["on_test"] for c in results["choices"]):
         assert "on which no setting was chosen" not in md
     if results["plan"] == "real":
-        assert results["choices"] == choice_records(load_plan(ROOT / "configs" / "reproduce" / "real.yaml"))
+        today = choice_records(load_plan(ROOT / "configs" / "reproduce" / "real.yaml"))
+        assert results["choices"] and all(c in today for c in results["choices"])
 
 
 @pytest.mark.parametrize("results_file", sorted((ROOT / "docs" / "results").glob("*/results.json")), ids=lambda p: p.parent.name)

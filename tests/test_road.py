@@ -1,10 +1,10 @@
-"""The dense road scale (baselines.road) on a textured plane rendered exactly by ray casting: the
-homography's step and the motion's pitch, known by construction."""
+"""The dense road scale (baselines.road) on a textured road rendered exactly by ray casting, a plane or
+one bending through a dip or over a crest: the step and the motion's pitch, known by construction."""
 
 import numpy as np
 import pytest
 
-from clvo.baselines.road import highpass, motion_pitch, road_region, road_step
+from clvo.baselines.road import highpass, motion_pitch, profile_depths, road_profile, road_region, road_step
 
 K = np.array([[707.0, 0.0, 601.0], [0.0, 707.0, 183.0], [0.0, 0.0, 1.0]])
 SHAPE = (370, 1226)
@@ -78,3 +78,61 @@ def test_road_step_says_nothing_on_a_road_without_texture():
     img0, img1, R, t = pair(1.0, 0.0, flat=True)
     fit = road_step(highpass(img0), highpass(img1), road_region(SHAPE, K), R, t, HEIGHT, 0.0, max_step=4.0)
     assert fit is None or fit.contrast < 0.02
+
+
+def bent_road(z: np.ndarray, kappa: float) -> np.ndarray:
+    """The height (y, down) of a road bending at ``kappa`` per metre (positive: a dip, the road rising ahead)."""
+    return HEIGHT - 0.5 * kappa * z**2
+
+
+def render_bent(R_wc: np.ndarray, c: np.ndarray, kappa: float) -> np.ndarray:
+    """:func:`render` for the road of :func:`bent_road`: each ray meets it at the smaller positive root."""
+    v, u = np.mgrid[0 : SHAPE[0], 0 : SHAPE[1]].astype(np.float64)
+    d = np.stack([u, v, np.ones_like(u)], -1) @ np.linalg.inv(K).T @ R_wc
+    a, b, c0 = 0.5 * kappa * d[..., 2] ** 2, d[..., 1] + kappa * c[2] * d[..., 2], c[1] - bent_road(c[2], kappa)
+    disc = b**2 - 4 * a * c0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = (-b + np.sqrt(disc)) / (2 * a) if kappa else -c0 / b
+    lam = np.where((disc >= 0) & (lam > 0), lam, np.nan)
+    x, z = c[0] + lam * d[..., 0], c[2] + lam * d[..., 2]
+    return np.where(np.isfinite(lam), texture(x, z), 0.8)
+
+
+def car_on_bent_road(z: float, kappa: float, pitch: float) -> tuple[np.ndarray, np.ndarray]:
+    """World-to-camera rotation and centre of a camera ``HEIGHT`` above the road at ``z``, pitched ``pitch``
+    down over the road's tangent there (a car's camera follows its road)."""
+    return pitch_down(pitch - np.arctan(kappa * z)), np.array([0.0, bent_road(z, kappa) - HEIGHT, z])
+
+
+@pytest.mark.parametrize("kappa, step", [(0.002, 0.8), (-0.002, 1.5)])
+def test_the_road_ahead_reads_the_step_where_the_road_bends(kappa, step):
+    """Over a dip (the road 10 cm above the car's tangent plane 10 m ahead) the plane reads the step
+    about 4 % long, over a crest 3 % short; the road along the path the car then drives reads it
+    within 1 %."""
+    pitch = np.radians(1.0)
+    (R0, c0), (R1, c1) = car_on_bent_road(0.0, kappa, pitch), car_on_bent_road(step, kappa, pitch)
+    I0, I1 = highpass(render_bent(R0, c0, kappa)), highpass(render_bent(R1, c1, kappa))
+    R, t = R1 @ R0.T, -R1 @ c1 + R1 @ c0
+    true, region, p = np.linalg.norm(c1 - c0), road_region(SHAPE, K), motion_pitch(R, t)
+    plane = road_step(I0, I1, region, R, t, HEIGHT, p, max_step=4.0)
+    ahead = []
+    for z in np.arange(0.0, 30.0, 0.5):
+        Rz, cz = car_on_bent_road(z, kappa, pitch)
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R0 @ Rz.T, R0 @ (cz - c0)
+        ahead.append(T)
+    depths = profile_depths(region, road_profile(np.stack(ahead), HEIGHT, p))
+    bent = road_step(I0, I1, region, R, t, HEIGHT, p, max_step=4.0, depths=depths)
+    assert np.sign(kappa) * (plane.step / true - 1) > 0.02  # the plane's error: long in a dip, short on a crest
+    assert abs(bent.step / true - 1) < 0.01
+
+
+def test_the_road_ahead_of_a_straight_path_is_the_plane():
+    img0, img1, R, t = pair(1.2, np.radians(0.7))
+    p, region = motion_pitch(R, t), road_region(SHAPE, K)
+    ahead = np.tile(np.eye(4), (40, 1, 1))
+    ahead[:, :3, 3] = np.arange(40)[:, None] * (pitch_down(p) @ np.array([0.0, 0.0, 0.7]))
+    depths = profile_depths(region, road_profile(ahead, HEIGHT, p))
+    plane = road_step(highpass(img0), highpass(img1), region, R, t, HEIGHT, p, max_step=4.0)
+    bent = road_step(highpass(img0), highpass(img1), region, R, t, HEIGHT, p, max_step=4.0, depths=depths)
+    assert bent.step == pytest.approx(plane.step, rel=1e-4)

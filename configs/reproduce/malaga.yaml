@@ -39,6 +39,13 @@ choices:
     sequences: ["01"]
     methods: [VISO2-M-like]
     note: "Also on rendered replays of KITTI 00 01 02 08 09's first 160 poses (benchmarks/mono_real.py); a first look at clip 06's frames chose nothing."
+  - what: VISO2-M-like's road ahead (a second pass takes the road 6-14 m ahead from the first pass's path, a slope and a bend fitted, and keeps per frame whichever of it and the plane aligns the road's pixels better)
+    chosen: the path's slope and bend, or the plane, per frame
+    among: [the plane alone, the plane's nearest rows only, the path point by point (within 10 / 2 cm a metre), the path's slope and bend alone, the path point by point or the plane, the plane wherever the fit leaves its bounds]
+    data: ../shared/data/kitti_mini
+    sequences: ["01"]
+    methods: [VISO2-M-like]
+    note: "Also on rendered replays of KITTI 00 01 02 09's first 160 poses and ten windows of 00 01 02 08 09 (benchmarks/mono_real.py --windows); README, 'The road ahead'."
   - what: VISO2-M-like's slow start (wait for rotation-free parallax, gate the scale by acceleration, seed the scale history from agreeing scales)
     chosen: these three
     among: [the earlier speed gate alone]

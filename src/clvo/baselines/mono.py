@@ -21,11 +21,17 @@ keeps too few tracks in front of both cameras, takes the rotation that turns its
 (:mod:`.rotation`). ``ground="none"`` is for a handheld camera, which sees no road: poses up to
 scale, each motion's length carried on from the last by the depths of the tracks both triangulate.
 
+The road is not a plane: through a dip or over a crest the plane of the car's tangent misplaces the
+road 6-14 m ahead, where its pixels are, by centimetres (3-4 % of scale at a bend of 500 m radius).
+A second pass takes the road there from the path the first pass drove (:func:`.road.road_profile`)
+and keeps, frame by frame, whichever of that road and the plane the road's pixels align better.
+
 A bad frame (too few tracks or inliers, too little parallax, no ground plane) never stops the
 run: it gets a constant-velocity guess and a flag in the per-frame log.
 """
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import cv2
@@ -33,7 +39,7 @@ import numpy as np
 
 from ..geometry.np_se3 import matrix_to_rotvec, rotvec_to_matrix, skew
 from .features import detect_spread, track
-from .road import highpass, motion_pitch, road_region, road_step
+from .road import highpass, motion_pitch, profile_depths, road_profile, road_region, road_step
 from .rotation import rotation_only
 
 
@@ -67,6 +73,8 @@ class MonoConfig:
     road_width_px: int = 608  # the road is compared at this width (wider frames reduced; half of 1216, chosen on the training replays)
     road_pitch_window: int = 15  # the camera's pitch over the road: the median of this many frames' motion pitches
     road_min_contrast: float = 0.15  # a road whose best alignment is not this much better than standing still tells nothing
+    road_ahead: bool = True  # a second pass reads the road's profile ahead from the first pass's path (road.road_profile); frames
+    # given as an iterator that cannot be read twice get the road's plane
 
 
 def fit_ground_height(X: np.ndarray, rng: np.random.Generator, iters: int = 200, tol: float = 0.03, lowest_support: float = 0.9) -> float | None:
@@ -119,9 +127,25 @@ class MonoVO:
         self._raw = float("nan")  # the last frame's step from the ground before any gate
         self._pitches: list[float] = []  # the motions' pitches over the road (radians), for its normal
         self._depths = (-1, np.zeros(0, np.int64), np.zeros(0))  # ground none: frame, track ids and depths there (path units)
+        self._ahead: np.ndarray | None = None  # the first pass's poses, whose path ahead is the road's profile
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
-        """(N, 4, 4) camera-to-world poses and a per-frame log for an iterable of grey frames.
+        """(N, 4, 4) camera-to-world poses and a per-frame log for grey frames: one pass, then, with the road's
+        scale (``road_ahead``) and frames that can be read again (a list, or an object whose ``__iter__`` reads
+        them anew), a second in which the road 6-14 m ahead of each frame, where its pixels are, is not the plane
+        of the car's tangent but the road the first pass's path drove on there (:func:`.road.road_profile`)."""
+        cfg = self.cfg
+        again = cfg.ground == "road" and cfg.road_ahead and cfg.scale_mode == "height" and not isinstance(frames, Iterator)
+        self._ahead = None
+        poses, log = self._run(frames, gt_poses, progress, total, "mono VO, pass 1 of 2" if again else "mono VO")
+        if again:
+            self._ahead = poses
+            poses, log = self._run(frames, gt_poses, progress, total, "mono VO, pass 2 of 2 (the road ahead)")
+            self._ahead = None
+        return poses, log
+
+    def _run(self, frames, gt_poses, progress, total, desc):
+        """One pass over the frames.
 
         Tracks are chained frame to frame but the motion is estimated from a reference frame that is kept until the
         tracks' parallax left after removing the rotation reaches ``key_parallax_px`` (VISO2's motion threshold): at a
@@ -139,7 +163,7 @@ class MonoVO:
         prev, pts, ref_pts, ref_k, ids, next_id = None, None, None, 0, None, 0
         turns = []  # the rotation from the reference frame to each frame that waited for parallax (None: not found)
         last_rel = np.eye(4)
-        for k, grey in enumerate(tqdm(frames, disable=not progress, desc="mono VO", unit="frame", total=total)):
+        for k, grey in enumerate(tqdm(frames, disable=not progress, desc=desc, unit="frame", total=total)):
             t0 = time.perf_counter()
             factor = min(1.0, cfg.road_width_px / grey.shape[1])
             hp = highpass(grey, factor) if cfg.ground == "road" else None
@@ -293,7 +317,7 @@ class MonoVO:
         if cfg.ground == "none":
             return self._relative_step(p0, p1, R, t, mask, ids, gap, k), "ok"
         if cfg.ground == "road":
-            h = self._road_height(R, t, gap, *road)
+            h = self._road_height(R, t, gap, k, *road)
         else:
             h = self._points_height(p0, p1, R, t, mask)
         if h is None or h <= 0:
@@ -348,7 +372,7 @@ class MonoVO:
         below = (X[:, 2] > 0) & (X[:, 1] > 0) & (p0[inl][:, 1] > cfg.road_from * 2 * self.K[1, 2])
         return fit_ground_height(X[below], self.rng, lowest_support=cfg.ground_support)
 
-    def _road_height(self, R, t, gap, region, I0, I1) -> float | None:
+    def _road_height(self, R, t, gap, k, region, I0, I1) -> float | None:
         """The camera's height over the road in units of the step, from the road's pixels (:func:`road_step`), the
         road's normal the median of the recent motions' pitches (:func:`motion_pitch`): one frame's translation
         is off by a degree now and then, the camera's mounting and the road's slope change slowly."""
@@ -359,7 +383,15 @@ class MonoVO:
         if not self._pitches:
             return None
         pitch = float(np.median(self._pitches[-cfg.road_pitch_window :]))
-        fit = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap)
+        depths = None
+        if self._ahead is not None:  # the road ahead of the reference frame, from the first pass's path
+            ahead = np.linalg.inv(self._ahead[k - gap]) @ self._ahead[k - gap :]
+            depths = profile_depths(region, road_profile(ahead, cfg.camera_height, pitch))
+        fit = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap, depths)
+        if depths is not None:  # the road's pixels say which of the two roads they are on
+            flat = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap)
+            if flat is not None and (fit is None or flat.contrast > fit.contrast):
+                fit = flat
         return None if fit is None or fit.contrast < cfg.road_min_contrast else cfg.camera_height / fit.step
 
     def _plausible(self, s: float, k: int) -> bool:

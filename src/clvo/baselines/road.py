@@ -11,6 +11,10 @@ frame, under a truncated absolute difference of high-passed images (exposure cha
 and shadows in the region cost little), found on a grid and refined. The road's normal comes from the
 motion: a car drives along its road, so the translation's pitch is the camera's pitch over it
 (:func:`motion_pitch`; a degree of pitch is worth about 10 % of scale).
+
+A road is a plane only locally: where it bends through a dip or over a crest, :func:`road_profile`
+takes it from the path the car then drives, and :func:`profile_cost` moves each road pixel by its
+depth on that road instead of by the plane's homography.
 """
 
 from dataclasses import dataclass
@@ -95,27 +99,100 @@ class RoadStep:
 
 
 def road_step(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, R: np.ndarray, t: np.ndarray, height: float, pitch: float,
-              max_step: float) -> RoadStep | None:
+              max_step: float, depths: np.ndarray | None = None) -> RoadStep | None:
     """The step that best aligns the road of two high-passed frames under the motion ``(R, unit t)`` of
     a camera ``height`` above the road and pitched ``pitch`` over it: a grid of 41 steps up to
     ``max_step``, refined between the best one's neighbours. None where the road's image did not
-    change, or the best step is at the end of the search."""
+    change, or the best step is at the end of the search. ``depths``: the road's per-row depths
+    (:func:`profile_depths`) instead of the plane."""
     from scipy.optimize import minimize_scalar
 
     t = np.asarray(t, np.float64).ravel()
     t = t / (np.linalg.norm(t) + 1e-12)
+    if depths is None:
+        def cost(s):
+            return road_cost(I0, I1, region, R, t, s, pitch, height)
+    else:
+        def cost(s):
+            return profile_cost(I0, I1, region, depths, R, t, s)
     grid = np.linspace(0.0, max_step, 41)
-    costs = np.array([road_cost(I0, I1, region, R, t, s, pitch, height) for s in grid])
+    costs = np.array([cost(s) for s in grid])
     finite = np.isfinite(costs)
     if not finite.any():
         return None
     i = int(np.argmin(np.where(finite, costs, np.inf)))
     if i == len(grid) - 1:
         return None
-    res = minimize_scalar(lambda s: min(road_cost(I0, I1, region, R, t, s, pitch, height), 1.0), bounds=(grid[max(i - 1, 0)], grid[i + 1]),
+    res = minimize_scalar(lambda s: min(cost(s), 1.0), bounds=(grid[max(i - 1, 0)], grid[i + 1]),
                           method="bounded", options={"xatol": 1e-4})
     step, best = float(res.x), min(float(res.fun), costs[i])
     still = costs[0] if finite[0] else costs[finite].max()
     if not 0.0 < step < max_step or still < 1e-4:  # the road's image did not change at all
         return None
     return RoadStep(step, float(1.0 - best / still))
+
+
+def road_profile(ahead: np.ndarray, height: float, pitch: float, max_slope: float = 0.0175, max_bend: float = 1e-3) -> np.ndarray:
+    """The road's height profile ahead of a camera, (M, 2) samples of (depth z, y) in its frame (y down).
+    A car drives on the road it sees: where the road bends through a dip or over a crest, the plane of
+    the car's tangent puts the road 6-14 m ahead, where its pixels are, centimetres off (a 1 % change
+    of grade over 10 m: 5 cm, 3 % of scale), and the path the car then drives says where the road was.
+    The road lies ``height`` below each later camera of the path ``ahead`` ((M, 4, 4) camera-to-reference
+    poses, the first the identity) along its road normal (``pitch``), followed until the path turns
+    out of the view ahead (in a corner the road it drives next is beside the pixels straight ahead);
+    its departure from the plane over the first 25 m is fitted as ``a z + b z^2``, ``|a|`` at most
+    ``max_slope`` (a degree) and ``|b|`` at most ``max_bend`` per metre (a vertical curve of 500 m
+    radius: a path's own errors, a pitch drifting by hundredths of a degree a frame, look like a
+    bend too), and beyond the path the road runs on parallel to the plane."""
+    n = road_normal(pitch)
+    P = ahead[:, :3, 3] + height * (ahead[:, :3, :3] @ n)
+    P = P[: np.argmin(np.append(np.abs(P[:, 0]) <= 0.25 * np.abs(P[:, 2]) + 1.0, False))]  # until the path turns out of sight
+    _, keep = np.unique(np.floor(np.maximum.accumulate(P[:, 2]) / 0.25), return_index=True)  # forward progress, a sample per 25 cm
+    z, y = P[keep, 2], P[keep, 1]
+
+    def plane(z):
+        return (height - z * np.sin(pitch)) / np.cos(pitch)
+
+    off = np.clip(y - plane(z), -0.1 * np.abs(z), 0.1 * np.abs(z))  # no sample leaves the plane by more than 10 cm a metre
+    near = (z > 0.5) & (z < 25.0)
+    a = b = 0.0
+    if near.sum() >= 3 and z[near].max() > 5.0:
+        a, b = np.linalg.lstsq(np.stack([z[near], z[near] ** 2], 1), off[near], rcond=None)[0]
+        a, b = float(np.clip(a, -max_slope, max_slope)), float(np.clip(b, -max_bend, max_bend))
+    zs = np.arange(0.0, max(float(z[near].max()) if near.any() else 0.0, 1.0) + 1e-9, 0.5)
+    zs = np.concatenate([zs, zs[-1] + np.array([50.0, 500.0])])
+    zc = np.minimum(zs, zs[-3])
+    return np.stack([zs, plane(zs) + a * zc + b * zc**2], 1)
+
+
+def profile_depths(region: RoadRegion, profile: np.ndarray, iters: int = 12) -> np.ndarray:
+    """The depth (z) at which each row of ``region`` meets the road of ``profile`` (:func:`road_profile`;
+    the road's height constant across the lane), by fixed-point iteration from the nearest sample's
+    plane: the ray of normalised row ``v`` meets it where ``z v = y(z)``. NaN for rows above it."""
+    v = (np.arange(region.rows.start, region.rows.stop) - region.K[1, 2]) / region.K[1, 1]
+    z = np.where(v > 1e-3, profile[0, 1] / np.maximum(v, 1e-3), np.nan)
+    for _ in range(iters):
+        z = np.interp(z, profile[:, 0], profile[:, 1]) / np.maximum(v, 1e-3)
+    return np.where((v > 1e-3) & (z > 0), z, np.nan)
+
+
+def profile_cost(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, depths: np.ndarray, R: np.ndarray, t: np.ndarray, step: float,
+                 truncate: float = 0.1) -> float:
+    """:func:`road_cost` for a road of per-row ``depths`` (:func:`profile_depths`) in place of the plane's
+    homography: each road pixel moves to where the motion ``(R, step t)`` takes its point on the road."""
+    K = region.K
+    u = np.arange(region.cols.start, region.cols.stop, dtype=np.float64)
+    xn = (u[None, :] - K[0, 2]) / K[0, 0]
+    yn = (np.arange(region.rows.start, region.rows.stop)[:, None] - K[1, 2]) / K[1, 1]
+    X = np.stack(np.broadcast_arrays(xn * depths[:, None], yn * depths[:, None], depths[:, None]), -1) @ R.T + step * t
+    with np.errstate(invalid="ignore", divide="ignore"):
+        front = X[..., 2] > 0.1
+        mx = np.where(front, K[0, 0] * X[..., 0] / X[..., 2] + K[0, 2], -1e4).astype(np.float32)
+        my = np.where(front, K[1, 1] * X[..., 1] / X[..., 2] + K[1, 2], -1e4).astype(np.float32)
+    mx, my = np.nan_to_num(mx, nan=-1e4), np.nan_to_num(my, nan=-1e4)
+    warped = cv2.remap(I1, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=np.nan)
+    d = np.abs(warped[region.mask] - I0[region.rows, region.cols][region.mask])
+    d = d[np.isfinite(d)]
+    if len(d) < 0.3 * region.mask.sum():
+        return float("inf")
+    return float(np.mean(np.minimum(d, truncate)))

@@ -44,7 +44,7 @@ def run_on_recording(method: str, rec, camera_height: float | None = 1.65, scale
     if method == "mono":
         if scale == "gt" and rec.poses is None:
             raise FormatError(rec.source, None, "has no ground truth to take the scale from (--scale gt)")
-        return MonoVO(K, mono_config(camera_height, scale)).run(left.grey(rec.frames), rec.poses, progress=progress, total=n)
+        return MonoVO(K, mono_config(camera_height, scale)).run(GreyFrames(left, rec.frames), rec.poses, progress=progress, total=n)
     if method != "stereo":
         raise ValueError(f"baseline must be mono or stereo, got {method!r}")
     if rec.right is None or rec.baseline is None:
@@ -53,6 +53,17 @@ def run_on_recording(method: str, rec, camera_height: float | None = 1.65, scale
         raise FormatError(rec.source, None, f"stereo needs {right} beside its {left_cam or 'left camera'} with as many images, and the right "
                           "camera's projection in calib.txt (render with clvo synth --stereo)")
     return StereoVO(K, rec.baseline).run(zip(left.grey(rec.frames), left.grey(rec.right)), progress=progress, total=n)
+
+
+class GreyFrames:
+    """A recording's frames through a pipeline as grey images, read anew by every iteration (mono VO's second
+    pass reads them again instead of holding a sequence's frames in memory)."""
+
+    def __init__(self, pipeline, frames):
+        self.pipeline, self.frames = pipeline, frames
+
+    def __iter__(self):
+        return iter(self.pipeline.grey(self.frames))
 
 
 def mono_config(camera_height: float | None, scale: str = "height") -> MonoConfig:
