@@ -4,7 +4,8 @@ frames of KITTI 00-10 (``clvo synth --preset kitti-like --motion replay:``) at K
 (384x1216, the nearest multiple of 64 to its 370x1226; at 192x640 the tracks' noise doubles and the
 road's pixels quarter, which measures the rendering more than the method). Each row twice: scale
 from the camera height (the method) and from the ground truth (a diagnosis: what is left is the
-rotation's and the translation direction's error). Sequences 00 01 02 08 09 are KITTI's
+rotation's and the translation direction's error), and with the road read as the car's tangent
+plane in one pass (the baseline of the road ahead). Sequences 00 01 02 08 09 are KITTI's
 training sequences, on which the method may be developed; the others are test sequences.
 
 Run: .venv/bin/python benchmarks/mono_real.py [--replays runs/mono-replays] [--frames 160] [--size 384x1216] [--windows]
@@ -25,20 +26,25 @@ SHARED = ROOT.parent / "shared" / "data"
 TRAIN = {"00", "01", "02", "08", "09"}
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import print_table  # noqa: E402
+from _timing import matmul_peak_gflops, print_table  # noqa: E402
 
 from clvo.synth.motion import MAX_ROAD_GRADE  # noqa: E402
 
 
-def score(root: Path, name: str, scale: str) -> dict:
-    from clvo.baselines.sequence import flagged_frames, run_baseline
+def score(root: Path, name: str, scale: str, plane: bool = False) -> dict:
+    """``plane``: the road read as the car's tangent plane in one pass (``road_ahead`` off), the baseline
+    of the road ahead."""
+    from dataclasses import replace
+
+    from clvo.baselines.sequence import flagged_frames, mono_config, run_baseline
     from clvo.evaluation import ate
     from clvo.evaluation.absolute import path_length_ratio
     from clvo.evaluation.kitti_devkit import trajectory_distances
     from clvo.io import read_kitti_poses
 
     t0 = time.perf_counter()
-    poses, log = run_baseline("mono", root, name, scale=scale)
+    config = replace(mono_config(1.65, scale), road_ahead=not plane)
+    poses, log = run_baseline("mono", root, name, scale=scale, config=config)
     gt = read_kitti_poses(root / "poses" / f"{name}.txt").poses[: len(poses)]
     path = float(trajectory_distances(gt, "float64")[-1])
     return {"ate": ate(gt, poses, "sim3")[0], "ratio": path_length_ratio(gt, poses), "path": path, "flagged": flagged_frames(log),
@@ -119,7 +125,7 @@ def main() -> None:
     rows, no_road = [], []
     for kind, root, n, *label in jobs:
         n_label = label[0] if label else n
-        h, g = score(root, n, "height"), score(root, n, "gt")
+        h, g, p = score(root, n, "height"), score(root, n, "gt"), score(root, n, "height", plane=True)
         ratio = "-" if h["ratio"] is None else f"{h['ratio']:.3f}"
         grade = steepest(root, n)
         if kind == "replay" and grade is None:
@@ -127,12 +133,17 @@ def main() -> None:
         if grade is not None and grade > MAX_ROAD_GRADE:
             no_road.append(f"{kind} {n_label}")
         rows.append([f"{kind} {n_label}", "train" if n in TRAIN else "test", str(h["frames"]), f"{h['path']:.1f}", "-" if grade is None else f"{grade:.2f}",
-                     f"{h['ate']:.3f}", ratio, str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}"])
+                     f"{h['ate']:.3f}", ratio, str(h["flagged"]), f"{g['ate']:.3f}", f"{h['s']:.1f}",
+                     f"{p['ate']:.3f} / {'-' if p['ratio'] is None else format(p['ratio'], '.3f')}", f"{p['s']:.1f}"])
     print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
-                ["sequence", "KITTI split", "frames", "path m", "steepest grade", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s"], rows)
+                ["sequence", "KITTI split", "frames", "path m", "steepest grade", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s",
+                 "the plane: ATE m / ratio", "s"], rows)
     ate_h = np.array([float(r[5]) for r in rows])
     ok = [r[6] != "-" and float(r[5]) <= 1.0 and 0.85 <= float(r[6]) <= 1.18 for r in rows]
-    print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m")
+    plane = np.array([float(r[10].split(" / ")[0]) for r in rows])
+    print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m (the plane: {np.median(plane):.3f}); "
+          f"the road ahead takes {sum(float(r[9]) for r in rows) / sum(float(r[11]) for r in rows):.2f}x the plane's time")
+    print(f"float32 matmul peak: {matmul_peak_gflops():.0f} GFLOP/s")
     for name in no_road:
         print(f"{name}: its ground truth climbs or falls more than {MAX_ROAD_GRADE} m a metre (steepest grade), so the replay renders a ramp "
               "no road has: that row measures the ground truth's height drift, not the method")

@@ -20,18 +20,19 @@ def baseline_camera(root: str | Path, name: str, camera: str = "auto") -> str:
 
 
 def run_baseline(method: str, root: str | Path, name: str, camera_height: float | None = 1.65, scale: str = "height",
-                 progress: bool = False, camera: str = "auto") -> tuple[np.ndarray, list[dict]]:
+                 progress: bool = False, camera: str = "auto", config: MonoConfig | None = None) -> tuple[np.ndarray, list[dict]]:
     """(N, 4, 4) camera-to-world poses and the per-frame log of ``mono`` (VISO2-M-like, metric
     scale from the camera height; ``scale="gt"`` takes it from the ground truth, for diagnosis)
     or ``stereo`` (VISO2-S-like) on sequence ``name`` of the KITTI-layout ``root``. ``camera_height=None``:
-    a handheld camera, mono poses up to scale (:func:`mono_config`)."""
+    a handheld camera, mono poses up to scale (:func:`mono_config`); ``config`` replaces that config."""
     from ..recordings.readers import read_kitti
 
     rec = read_kitti(root, name, baseline_camera(root, name, camera), need_poses=scale == "gt" and method == "mono")
-    return run_on_recording(method, rec, camera_height, scale, progress)
+    return run_on_recording(method, rec, camera_height, scale, progress, config)
 
 
-def run_on_recording(method: str, rec, camera_height: float | None = 1.65, scale: str = "height", progress: bool = False) -> tuple[np.ndarray, list[dict]]:
+def run_on_recording(method: str, rec, camera_height: float | None = 1.65, scale: str = "height", progress: bool = False,
+                     config: MonoConfig | None = None) -> tuple[np.ndarray, list[dict]]:
     """The same on any :class:`clvo.recordings.recording.Recording` (undistorted and cropped as it says)."""
     from ..io import FormatError
     from ..recordings.convert import FramePipeline
@@ -44,7 +45,7 @@ def run_on_recording(method: str, rec, camera_height: float | None = 1.65, scale
     if method == "mono":
         if scale == "gt" and rec.poses is None:
             raise FormatError(rec.source, None, "has no ground truth to take the scale from (--scale gt)")
-        return MonoVO(K, mono_config(camera_height, scale)).run(GreyFrames(left, rec.frames), rec.poses, progress=progress, total=n)
+        return MonoVO(K, config or mono_config(camera_height, scale)).run(GreyFrames(left, rec.frames), rec.poses, progress=progress, total=n)
     if method != "stereo":
         raise ValueError(f"baseline must be mono or stereo, got {method!r}")
     if rec.right is None or rec.baseline is None:
