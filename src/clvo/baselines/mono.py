@@ -128,6 +128,7 @@ class MonoVO:
         self._pitches: list[float] = []  # the motions' pitches over the road (radians), for its normal
         self._depths = (-1, np.zeros(0, np.int64), np.zeros(0))  # ground none: frame, track ids and depths there (path units)
         self._ahead: np.ndarray | None = None  # the first pass's poses, whose path ahead is the road's profile
+        self._plane_fits: dict[tuple[int, int], object] = {}  # the first pass's road-plane fits, by (frame, gap)
 
     def run(self, frames, gt_poses: np.ndarray | None = None, progress: bool = False, total: int | None = None):
         """(N, 4, 4) camera-to-world poses and a per-frame log for grey frames: one pass, then, with the road's
@@ -136,12 +137,12 @@ class MonoVO:
         of the car's tangent but the road the first pass's path drove on there (:func:`.road.road_profile`)."""
         cfg = self.cfg
         again = cfg.ground == "road" and cfg.road_ahead and cfg.scale_mode == "height" and not isinstance(frames, Iterator)
-        self._ahead = None
+        self._ahead, self._plane_fits = None, {}
         poses, log = self._run(frames, gt_poses, progress, total, "mono VO, pass 1 of 2" if again else "mono VO")
         if again:
             self._ahead = poses
             poses, log = self._run(frames, gt_poses, progress, total, "mono VO, pass 2 of 2 (the road ahead)")
-            self._ahead = None
+            self._ahead, self._plane_fits = None, {}
         return poses, log
 
     def _run(self, frames, gt_poses, progress, total, desc):
@@ -383,15 +384,18 @@ class MonoVO:
         if not self._pitches:
             return None
         pitch = float(np.median(self._pitches[-cfg.road_pitch_window :]))
-        depths = None
-        if self._ahead is not None:  # the road ahead of the reference frame, from the first pass's path
+        if self._ahead is None or (k, gap) not in self._plane_fits:
+            fit = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap)
+        else:  # the second pass meets the first's frames and motions again: its plane fit is the first's
+            fit = self._plane_fits[(k, gap)]
+        if self._ahead is None:
+            self._plane_fits[(k, gap)] = fit
+        else:  # the road ahead of the reference frame, from the first pass's path; the road's pixels say which road they are on
             ahead = np.linalg.inv(self._ahead[k - gap]) @ self._ahead[k - gap :]
             depths = profile_depths(region, road_profile(ahead, cfg.camera_height, pitch))
-        fit = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap, depths)
-        if depths is not None:  # the road's pixels say which of the two roads they are on
-            flat = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap)
-            if flat is not None and (fit is None or flat.contrast > fit.contrast):
-                fit = flat
+            bent = road_step(I0, I1, region, R, t, cfg.camera_height, pitch, cfg.max_step_m * gap, depths)
+            if bent is not None and (fit is None or not fit.contrast > bent.contrast):
+                fit = bent
         return None if fit is None or fit.contrast < cfg.road_min_contrast else cfg.camera_height / fit.step
 
     def _plausible(self, s: float, k: int) -> bool:

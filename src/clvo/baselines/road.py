@@ -85,6 +85,12 @@ def road_cost(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, R: np.ndarray,
     size = (region.cols.stop - region.cols.start, region.rows.stop - region.rows.start)
     warped = cv2.warpPerspective(I1, H @ box, size, flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                  borderMode=cv2.BORDER_CONSTANT, borderValue=np.nan)
+    return _warped_cost(I0, warped, region, truncate)
+
+
+def _warped_cost(I0: np.ndarray, warped: np.ndarray, region: RoadRegion, truncate: float) -> float:
+    """Mean truncated absolute difference between ``I0``'s road region and the second frame warped onto
+    it (NaN outside the second frame); inf where too little of the region is left."""
     d = np.abs(warped[region.mask] - I0[region.rows, region.cols][region.mask])
     d = d[np.isfinite(d)]
     if len(d) < 0.3 * region.mask.sum():
@@ -113,8 +119,10 @@ def road_step(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, R: np.ndarray,
         def cost(s):
             return road_cost(I0, I1, region, R, t, s, pitch, height)
     else:
+        RX = road_points(region, depths) @ R.T
+
         def cost(s):
-            return profile_cost(I0, I1, region, depths, R, t, s)
+            return profile_cost(I0, I1, region, RX, t, s)
     grid = np.linspace(0.0, max_step, 41)
     costs = np.array([cost(s) for s in grid])
     finite = np.isfinite(costs)
@@ -176,23 +184,26 @@ def profile_depths(region: RoadRegion, profile: np.ndarray, iters: int = 12) -> 
     return np.where((v > 1e-3) & (z > 0), z, np.nan)
 
 
-def profile_cost(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, depths: np.ndarray, R: np.ndarray, t: np.ndarray, step: float,
-                 truncate: float = 0.1) -> float:
-    """:func:`road_cost` for a road of per-row ``depths`` (:func:`profile_depths`) in place of the plane's
-    homography: each road pixel moves to where the motion ``(R, step t)`` takes its point on the road."""
+def road_points(region: RoadRegion, depths: np.ndarray) -> np.ndarray:
+    """The road's point (rows, cols, 3) under each pixel of ``region``'s box, for per-row ``depths``
+    (:func:`profile_depths`), in the first camera's frame."""
     K = region.K
-    u = np.arange(region.cols.start, region.cols.stop, dtype=np.float64)
-    xn = (u[None, :] - K[0, 2]) / K[0, 0]
+    xn = (np.arange(region.cols.start, region.cols.stop, dtype=np.float64)[None, :] - K[0, 2]) / K[0, 0]
     yn = (np.arange(region.rows.start, region.rows.stop)[:, None] - K[1, 2]) / K[1, 1]
-    X = np.stack(np.broadcast_arrays(xn * depths[:, None], yn * depths[:, None], depths[:, None]), -1) @ R.T + step * t
+    return np.stack(np.broadcast_arrays(xn * depths[:, None], yn * depths[:, None], depths[:, None]), -1)
+
+
+def profile_cost(I0: np.ndarray, I1: np.ndarray, region: RoadRegion, RX: np.ndarray, t: np.ndarray, step: float,
+                 truncate: float = 0.1) -> float:
+    """:func:`road_cost` for a road that is not a plane: ``RX``, its points (:func:`road_points`) turned by
+    the motion's rotation, move to where the step ``step`` along ``t`` takes them, in place of the plane's
+    homography."""
+    K = region.K
+    X = RX + step * t
     with np.errstate(invalid="ignore", divide="ignore"):
         front = X[..., 2] > 0.1
         mx = np.where(front, K[0, 0] * X[..., 0] / X[..., 2] + K[0, 2], -1e4).astype(np.float32)
         my = np.where(front, K[1, 1] * X[..., 1] / X[..., 2] + K[1, 2], -1e4).astype(np.float32)
     mx, my = np.nan_to_num(mx, nan=-1e4), np.nan_to_num(my, nan=-1e4)
     warped = cv2.remap(I1, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=np.nan)
-    d = np.abs(warped[region.mask] - I0[region.rows, region.cols][region.mask])
-    d = d[np.isfinite(d)]
-    if len(d) < 0.3 * region.mask.sum():
-        return float("inf")
-    return float(np.mean(np.minimum(d, truncate)))
+    return _warped_cost(I0, warped, region, truncate)
