@@ -286,6 +286,26 @@ def test_clvo_starts_from_flownet2css_weights(ref):
     torch.testing.assert_close(feats, got["c61"][0].flatten(1), atol=1e-6, rtol=1e-5)
 
 
+def test_clvo_cascade_starts_from_a_trained_clvo_checkpoint(tmp_path):
+    """A trained CL-VO's cascade (as a ``clvo train`` or shipped checkpoint holds it, under
+    ``model.``) is copied whole and only it: the pose head keeps its own start."""
+    torch.manual_seed(0)
+    trained, fresh = (build_model(model_config("clvo", "tiny")) for _ in range(2))
+    path = tmp_path / "trained.ckpt"
+    torch.save({"clvo": {"config": {}}, "state_dict": {f"model.{k}": v for k, v in trained.state_dict().items()}}, path)
+    head = {k: v.clone() for k, v in fresh.state_dict().items() if not k.startswith(("flownetc", "flownets_1", "flownets_2"))}
+    copied = copy_flownet2css_into_clvo(fresh, path)
+    cascade = [k for k in trained.state_dict() if k.startswith(("flownetc", "flownets_1", "flownets_2"))]
+    assert copied == sorted(cascade)
+    for k in cascade:
+        torch.testing.assert_close(fresh.state_dict()[k], trained.state_dict()[k], rtol=0, atol=0)
+    for k, v in head.items():
+        torch.testing.assert_close(fresh.state_dict()[k], v, rtol=0, atol=0)
+    assert any(not torch.equal(v, trained.state_dict()[k]) for k, v in head.items())
+    with pytest.raises(ValueError, match="FlowNet2-CSS checkpoint or a CL-VO checkpoint"):
+        copy_flownet2css_into_clvo(fresh, {"conv_redir.0.weight": torch.zeros(1)})
+
+
 @pytest.mark.parametrize("name", ["clvo", "deepvo"])
 def test_tiny_models_gradients_reach_every_parameter(name):
     torch.manual_seed(0)

@@ -153,14 +153,18 @@ def save_flownet2(model: torch.nn.Module, path: str | Path, epoch: int = 0, best
 
 
 def copy_flownet2css_into_clvo(model: CLVO, path_or_state) -> list[str]:
-    """Start CL-VO's flow cascade from FlowNet2-CSS weights (all of C and S1, S2's encoder).
+    """Start CL-VO's flow cascade from FlowNet2-CSS weights (all of C and S1, S2's encoder), or
+    from the cascade of a trained CL-VO (a ``clvo train`` or shipped ``.ckpt``), e.g. to train a
+    new pose head on the cascade the shipped model froze.
 
     Returns the keys copied. The widths must agree: NVIDIA's for ``size='full'``, a tiny
     ``clvo pretrain-flow`` checkpoint for ``size='tiny'``.
     """
     state = read_state_dict(path_or_state)
-    if flownet2_class(state) is not FlowNet2CSS:
-        raise ValueError("CL-VO's cascade starts from a FlowNet2-CSS checkpoint")
+    if any(k.startswith("model.flownetc.") for k in state):
+        state = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
+    elif flownet2_class(state) is not FlowNet2CSS:
+        raise ValueError("CL-VO's cascade starts from a FlowNet2-CSS checkpoint or a CL-VO checkpoint")
     own = {k: v for k, v in model.state_dict().items() if k.split(".")[0] in ("flownetc", "flownets_1", "flownets_2")}
     subset = {k: state[k].float() for k in own if k in state}
     flow = torch.nn.ModuleDict({"flownetc": model.flownetc, "flownets_1": model.flownets_1, "flownets_2": model.flownets_2})

@@ -76,7 +76,7 @@ class TrainConfig:
     strategy: str = "auto"
     num_nodes: int = 1
     max_batches_per_epoch: int = 0  # 0 = all
-    flownet2_css: str = ""  # an NVIDIA FlowNet2-CSS checkpoint to start CL-VO's cascade from
+    flownet2_css: str = ""  # a FlowNet2-CSS checkpoint (NVIDIA's, clvo pretrain-flow's) or a CL-VO .ckpt to start CL-VO's cascade from
     flownet_s: str = ""  # a FlowNet2-S checkpoint (clvo pretrain-flow network=s, or NVIDIA's) to start DeepVO's encoder from
     progress: bool = True
     deterministic: str = "warn"  # true | warn | false: torch.use_deterministic_algorithms; warn runs on where CUDA has no deterministic kernel
