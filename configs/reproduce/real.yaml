@@ -11,8 +11,9 @@ description: >
   frames each. ATE after Sim(3), the path-length ratio before any alignment (the metric scale
   learned from renders), RPE; the training frames' mean motion (a straight line) as the floor
   every row must beat, and VISO2-M-like on the same frames. The shipped model
-  (weights/clvo_tiny_synth.ckpt: the CL-VO row's training with its cascade the flow prior fine-tuned
-  with starts from rest, configs/flownet2_tiny_rand_slow.yaml; weights in float16) runs as it is and after
+  (weights/clvo_tiny_synth.ckpt: the CL-VO row's training on 58 streets of the same draw, 00-57, validation
+  58-59, with its cascade the flow prior fine-tuned with starts from rest, configs/flownet2_tiny_rand_slow.yaml;
+  weights in float16; weights/clvo_tiny_synth.md) runs as it is and after
   clvo adapt on each clip's own frames (no poses; the camera 1.65 m above the road, as KITTI's),
   three adaptation seeds.
 data:
@@ -79,3 +80,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model, shipped model + clvo adapt]
     note: "Mean ATE after Sim(3) before adaptation 3.28 against 4.84 m, lower on all eight replays, and validation t_err on streets 20-21 6.5 against 10.6 %: the rule, set before either model ran on the real clips."
+  - what: the shipped model's training (58 randomized streets of the same draw, 00-57, validation 58-59, 3 epochs a stage; best.ckpt)
+    chosen: 58 streets, 3 epochs a stage
+    among: [the 20 streets of the CL-VO row (the model it replaced; the same recipe retrained), 58 streets at 8 epochs a stage, 58 streets in grey, each run's last epoch instead of best.ckpt]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt]
+    note: "Mean ATE after Sim(3) before adaptation 2.84 against 3.28 m, mean |log path ratio| 0.212 against 0.230: the rule, set before any candidate ran on the real clips."

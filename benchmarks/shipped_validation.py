@@ -1,0 +1,60 @@
+"""How the shipped model is chosen: candidate checkpoints scored, before any adaptation, on the
+rendered validation replays of ``adapt_validation.py`` (the first 160 poses of KITTI 00, 02, 03,
+04, 05, 07, 09 and 10 under randomized looks; never 06 and 01, whose real frames are the test).
+Each candidate's mean ATE after Sim(3), its median, its mean |log path-length ratio| (the metric
+scale) and each replay's ratio, beside the shipped model in the same run. Ground truth only scores.
+
+Run: .venv/bin/python benchmarks/shipped_validation.py CKPT [CKPT ...] (the shipped model is added first;
+about 15 s a checkpoint here once the replays are rendered, which takes about 30 s)
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import print_table  # noqa: E402
+from adapt_validation import ROOT, SHARED, render  # noqa: E402
+
+
+def scores(checkpoint: str, recs: dict) -> list[dict]:
+    """Each replay's ATE(Sim3) and path ratio for ``checkpoint``'s predictions."""
+    from clvo.adaptation.adapt import load_frames
+    from clvo.adaptation.config import config_from_overrides
+    from clvo.cli.adapt import trajectory_scores
+    from clvo.training.predict import predict_relative, trajectory_from_relative
+
+    out = []
+    for rec in recs.values():
+        d = load_frames(checkpoint, rec, config_from_overrides([]))
+        out.append(trajectory_scores(rec.poses, trajectory_from_relative(predict_relative(d["model"], d["frames"], d["normalizer"]))))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("checkpoints", nargs="*", help="candidate clvo checkpoints")
+    ap.add_argument("--data", default=str(ROOT / "runs" / "adapt-val"), help="where the replays are rendered (once)")
+    args = ap.parse_args()
+    if not SHARED.is_dir():
+        sys.exit(f"{SHARED} is missing: the replays follow KITTI's ground-truth poses from ../shared/data")
+    from clvo.recordings.readers import read_kitti
+
+    data = Path(args.data)
+    recs = {n: read_kitti(data / n, n, "auto") for n in render(data, 160)}
+    rows = []
+    for ck in [str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), *args.checkpoints]:
+        sc = scores(ck, recs)
+        ate = np.array([x["ate_sim3_m"] for x in sc])
+        ratio = np.array([x["path_length_ratio"] for x in sc])
+        rows.append([Path(ck).parent.parent.name + "/" + Path(ck).name if "checkpoints" in ck else Path(ck).name, f"{ate.mean():.3f}",
+                     f"{np.median(ate):.3f}", f"{ate.max():.3f}", f"{np.abs(np.log(ratio)).mean():.3f}", " ".join(f"{r:.2f}" for r in ratio)])
+        print(" | ".join(rows[-1]), flush=True)
+    print_table(f"candidates on the validation replays {' '.join(recs)} (160 frames, before adaptation)",
+                ["checkpoint", "mean ATE Sim(3) m", "median", "largest", "mean |log path ratio|", "path ratios"], rows)
+
+
+if __name__ == "__main__":
+    main()
