@@ -33,6 +33,12 @@ def scores(checkpoint: str, recs: dict) -> list[dict]:
     return out
 
 
+def label(checkpoint: str) -> str:
+    """A checkpoint's name in the table: its path under runs/ (run/checkpoints/best.ckpt), else its file name."""
+    path = Path(checkpoint).resolve()
+    return str(path.relative_to(ROOT / "runs")) if path.is_relative_to(ROOT / "runs") else path.name
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("checkpoints", nargs="*", help="candidate clvo checkpoints")
@@ -49,7 +55,7 @@ def main() -> None:
         sc = scores(ck, recs)
         ate = np.array([x["ate_sim3_m"] for x in sc])
         ratio = np.array([x["path_length_ratio"] for x in sc])
-        rows.append([Path(ck).parent.parent.name + "/" + Path(ck).name if "checkpoints" in ck else Path(ck).name, f"{ate.mean():.3f}",
+        rows.append([label(ck), f"{ate.mean():.3f}",
                      f"{np.median(ate):.3f}", f"{ate.max():.3f}", f"{np.abs(np.log(ratio)).mean():.3f}", " ".join(f"{r:.2f}" for r in ratio)])
         print(" | ".join(rows[-1]), flush=True)
     print_table(f"candidates on the validation replays {' '.join(recs)} (160 frames, before adaptation)",
