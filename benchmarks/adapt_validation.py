@@ -47,6 +47,14 @@ def render(out: Path, frames: int) -> list[str]:
     return done
 
 
+def summary(scores: list[dict]) -> dict:
+    """Mean, median and largest ATE after Sim(3), the mean |log path ratio| and each path ratio of a
+    list of :func:`clvo.cli.adapt.trajectory_scores`."""
+    ate = np.array([x["ate_sim3_m"] for x in scores])
+    ratio = np.array([x["path_length_ratio"] for x in scores])
+    return {"mean": ate.mean(), "median": np.median(ate), "largest": ate.max(), "log_ratio": np.abs(np.log(ratio)).mean(), "ratios": ratio}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--checkpoint", default=str(ROOT / "weights" / "clvo_tiny_synth.ckpt"))
@@ -86,9 +94,8 @@ def main() -> None:
               flush=True)
 
     def row(label, sc):
-        ate = np.array([x["ate_sim3_m"] for x in sc])
-        ratio = np.array([x["path_length_ratio"] for x in sc])
-        return [label, f"{ate.mean():.3f}", f"{np.median(ate):.3f}", f"{np.abs(np.log(ratio)).mean():.3f}", " ".join(f"{r:.2f}" for r in ratio)]
+        m = summary(sc)
+        return [label, f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['log_ratio']:.3f}", " ".join(f"{r:.2f}" for r in m["ratios"])]
 
     rows = [row("before adaptation", before)] + [row(s or "default", sc) for s, sc in scores.items()]
     print_table(f"clvo adapt on validation replays {' '.join(names)} ({args.clip or args.frames} frames, seed 0); {Path(args.checkpoint).name}",

@@ -122,10 +122,11 @@ def main() -> None:
         jobs += [("replay", root, n) for root, n in render_replays(replays, args.frames, args.size)]
     if args.windows or args.only_windows:
         jobs += [("window", root, n, label) for root, n, label in render_windows(replays / "windows", args.frames, args.size)]
-    rows, no_road = [], []
+    rows, measured, no_road = [], [], []
     for kind, root, n, *label in jobs:
         n_label = label[0] if label else n
         h, g, p = score(root, n, "height"), score(root, n, "gt"), score(root, n, "height", plane=True)
+        measured.append((h, p))
         ratio = "-" if h["ratio"] is None else f"{h['ratio']:.3f}"
         grade = steepest(root, n)
         if kind == "replay" and grade is None:
@@ -138,11 +139,12 @@ def main() -> None:
     print_table("VISO2-M-like: ATE after Sim(3) and path-length ratio (goal: ATE <= 1.0 m, ratio 0.85-1.18)",
                 ["sequence", "KITTI split", "frames", "path m", "steepest grade", "ATE m", "ratio", "flagged", "ATE m, gt scale", "s",
                  "the plane: ATE m / ratio", "s"], rows)
-    ate_h = np.array([float(r[5]) for r in rows])
-    ok = [r[6] != "-" and float(r[5]) <= 1.0 and 0.85 <= float(r[6]) <= 1.18 for r in rows]
-    plane = np.array([float(r[10].split(" / ")[0]) for r in rows])
-    print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {np.median(ate_h):.3f} m (the plane: {np.median(plane):.3f}); "
-          f"the road ahead takes {sum(float(r[9]) for r in rows) / sum(float(r[11]) for r in rows):.2f}x the plane's time")
+    # the goal on the numbers as the table shows them
+    ok = [h["ratio"] is not None and round(h["ate"], 3) <= 1.0 and 0.85 <= round(h["ratio"], 3) <= 1.18 for h, _ in measured]
+    median_h, median_p = (np.median([x["ate"] for x in col]) for col in zip(*measured))
+    time_ratio = sum(h["s"] for h, _ in measured) / sum(p["s"] for _, p in measured)
+    print(f"\n{sum(ok)} of {len(rows)} rows meet the goal; median ATE {median_h:.3f} m (the plane: {median_p:.3f}); "
+          f"the road ahead takes {time_ratio:.2f}x the plane's time")
     print(f"float32 matmul peak: {matmul_peak_gflops():.0f} GFLOP/s")
     for name in no_road:
         print(f"{name}: its ground truth climbs or falls more than {MAX_ROAD_GRADE} m a metre (steepest grade), so the replay renders a ramp "

@@ -12,11 +12,9 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
-from adapt_validation import ROOT, SHARED, render  # noqa: E402
+from adapt_validation import ROOT, SHARED, render, summary  # noqa: E402
 
 
 def scores(checkpoint: str, recs: dict) -> list[dict]:
@@ -52,11 +50,9 @@ def main() -> None:
     recs = {n: read_kitti(data / n, n, "auto") for n in render(data, 160)}
     rows = []
     for ck in [str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), *args.checkpoints]:
-        sc = scores(ck, recs)
-        ate = np.array([x["ate_sim3_m"] for x in sc])
-        ratio = np.array([x["path_length_ratio"] for x in sc])
-        rows.append([label(ck), f"{ate.mean():.3f}",
-                     f"{np.median(ate):.3f}", f"{ate.max():.3f}", f"{np.abs(np.log(ratio)).mean():.3f}", " ".join(f"{r:.2f}" for r in ratio)])
+        m = summary(scores(ck, recs))
+        rows.append([label(ck), f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['largest']:.3f}", f"{m['log_ratio']:.3f}",
+                     " ".join(f"{r:.2f}" for r in m["ratios"])])
         print(" | ".join(rows[-1]), flush=True)
     print_table(f"candidates on the validation replays {' '.join(recs)} (160 frames, before adaptation)",
                 ["checkpoint", "mean ATE Sim(3) m", "median", "largest", "mean |log path ratio|", "path ratios"], rows)

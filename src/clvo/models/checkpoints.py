@@ -68,6 +68,12 @@ def flownet2_class(state: dict):
     raise ValueError(f"not a FlowNet2-C, -S, -CS or -CSS state dict (top-level names: {prefixes})")
 
 
+def clvo_model_state(state: dict) -> dict:
+    """The model's weights in a clvo training checkpoint's state dict: its ``model.`` entries, the
+    prefix removed (Lightning's module holds the model as ``model``)."""
+    return {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
+
+
 def _load_strict(module: torch.nn.Module, state: dict, what: str) -> None:
     own = module.state_dict()
     missing = [k for k in own if k not in state]
@@ -162,7 +168,7 @@ def copy_flownet2css_into_clvo(model: CLVO, path_or_state) -> list[str]:
     """
     state = read_state_dict(path_or_state)
     if any(k.startswith("model.flownetc.") for k in state):
-        state = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
+        state = clvo_model_state(state)
     elif flownet2_class(state) is not FlowNet2CSS:
         raise ValueError("CL-VO's cascade starts from a FlowNet2-CSS checkpoint or a CL-VO checkpoint")
     own = {k: v for k, v in model.state_dict().items() if k.split(".")[0] in ("flownetc", "flownets_1", "flownets_2")}

@@ -5,7 +5,7 @@ from pathlib import Path
 import torch
 
 from ..models import ModelConfig, build_model
-from ..models.checkpoints import safe_load  # noqa: F401  (re-exported for callers of training.checkpoint)
+from ..models.checkpoints import clvo_model_state, safe_load  # noqa: F401  (safe_load re-exported for callers of training.checkpoint)
 from .subtrajectories import Normalizer
 
 
@@ -25,7 +25,7 @@ def load_trained(path: str | Path, device: str = "cpu"):
     cfg = ckpt["clvo"]["config"]
     mc = {k: v for k, v in cfg["model"].items() if k in ModelConfig.__dataclass_fields__}
     model = build_model(ModelConfig(**mc))
-    state = {k.removeprefix("model."): v for k, v in ckpt["state_dict"].items() if k.startswith("model.")}
+    state = clvo_model_state(ckpt["state_dict"])
     try:
         model.load_state_dict(state, strict=True)
     except RuntimeError as exc:
@@ -53,7 +53,7 @@ def export_checkpoint(source_path: str | Path, out: str | Path, half: bool | Non
     if half is None:
         half = any(v.dtype == torch.float16 for v in source["state_dict"].values())
     if state is None:
-        state = {k.removeprefix("model."): v for k, v in source["state_dict"].items() if k.startswith("model.")}
+        state = clvo_model_state(source["state_dict"])
     return atomic_torch_save(slim(source, state, half, **extra), out)
 
 
