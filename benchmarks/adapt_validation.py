@@ -67,6 +67,7 @@ def main() -> None:
         sys.exit(f"{SHARED} is missing: the replays follow KITTI's ground-truth poses from ../shared/data")
 
     from clvo.adaptation.adapt import adapt, correspondences, load_frames
+    from clvo.adaptation.cascade import adapt_cascade
     from clvo.adaptation.config import config_from_overrides
     from clvo.cli.adapt import trajectory_scores
     from clvo.recordings.readers import read_kitti
@@ -75,6 +76,7 @@ def main() -> None:
     data = Path(args.data)
     names = render(data, args.frames)
     scores: dict[str, list] = {s: [] for s in args.set}
+    cascade: dict[str, list] = {s: [] for s in args.set}  # the clip's flow loss after the cascade's adaptation
     before = []
     for n in names:
         rec = read_kitti(data / n, n, "auto")
@@ -87,9 +89,15 @@ def main() -> None:
         before.append(trajectory_scores(gt, trajectory_from_relative(predict_relative(model, frames, norm))))
         start = copy.deepcopy(model.regressor.state_dict())
         for s in args.set:
+            cfg = config_from_overrides([kv for kv in s.split(",") if kv], camera_height=height)
             model.regressor.load_state_dict(start)
-            adapt(model, c, K, config_from_overrides([kv for kv in s.split(",") if kv], camera_height=height), progress=False)
-            scores[s].append(trajectory_scores(gt, trajectory_from_relative(predict_relative(model, frames, norm))))
+            m, cs = model, c
+            if cfg.cascade_steps:  # the cascade adapts first: its own copy, and the pose head's features and flow from it
+                m = copy.deepcopy(model)
+                cascade[s].append(adapt_cascade(m, frames, norm, cfg, progress=False)["loss_after"])
+                cs = correspondences(m, frames, norm, K, cfg, d["fine"][:n_frames])
+            adapt(m, cs, K, cfg, progress=False)
+            scores[s].append(trajectory_scores(gt, trajectory_from_relative(predict_relative(m, frames, norm))))
         print(f"{n}: before {before[-1]['ate_sim3_m']:.3f} m; " + ", ".join(f"{s or 'default'} {v[-1]['ate_sim3_m']:.3f}" for s, v in scores.items()),
               flush=True)
 
@@ -97,9 +105,14 @@ def main() -> None:
         m = summary(sc)
         return [label, f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['log_ratio']:.3f}", " ".join(f"{r:.2f}" for r in m["ratios"])]
 
-    rows = [row("before adaptation", before)] + [row(s or "default", sc) for s, sc in scores.items()]
+    rows = [row("before adaptation", before) + [""]] + [row(s or "default", sc) + [cascade_census(cascade[s])] for s, sc in scores.items()]
     print_table(f"clvo adapt on validation replays {' '.join(names)} ({args.clip or args.frames} frames, seed 0); {Path(args.checkpoint).name}",
-                ["setting", "mean ATE Sim(3) m", "median", "mean |log path ratio|", "path ratios"], rows)
+                ["setting", "mean ATE Sim(3) m", "median", "mean |log path ratio|", "path ratios", "cascade's census loss after"], rows)
+
+
+def cascade_census(logs: list[dict]) -> str:
+    """The mean census term after the cascade's adaptation over the replays ('' where it did not adapt)."""
+    return f"{np.mean([x['census'] for x in logs]):.4f}" if logs else ""
 
 
 if __name__ == "__main__":

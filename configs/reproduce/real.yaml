@@ -87,3 +87,17 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model, shipped model + clvo adapt]
     note: "Mean ATE after Sim(3) before adaptation 2.84 against 3.28 m, mean |log path ratio| 0.212 against 0.230: the rule, set before any candidate ran on the real clips."
+  - what: the shipped model kept (a later round, 2026-12-22)
+    chosen: the model of 2026-12-21
+    among: ["the same training at frame stride 1 only (data.augment.strides=[1])"]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt]
+    note: "Before adaptation 2.72 against 2.84 m (mean |log path ratio| 0.152 against 0.212), after clvo adapt 1.607 against 1.513 m; the rule asked for both (weights/clvo_tiny_synth.md)."
+  - what: clvo adapt's cascade stage (the cascade's flow adapted to the clip with the census loss before the pose head adapts)
+    chosen: off (the cascade as trained)
+    among: [200 steps at 1e-4 with the census loss alone, the same with edge-aware smoothness 0.05]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + clvo adapt]
+    note: "Mean ATE after adaptation 1.578 and 1.639 against 1.513 m with the cascade as trained (2026-12-22, one seed); README, 'Your own camera'."

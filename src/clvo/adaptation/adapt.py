@@ -1,7 +1,7 @@
 """Fine-tune CL-VO's pose head on a camera's own frames, with losses that need no poses.
 
-The cascade (frozen) gives each consecutive pair the features the LSTM reads; the
-correspondences come from optical flow, forwards and backwards: DIS (OpenCV) on the frames at
+The cascade (frozen, unless it adapts first: below) gives each consecutive pair the features the
+LSTM reads; the correspondences come from optical flow, forwards and backwards: DIS (OpenCV) at
 twice the model's size by default, or the cascade's own FlowNet2-CS flow. Flow that is not
 forward-backward consistent (occlusions, the image border, moving objects that break it) is left
 out, as unsupervised flow methods do. The LSTM and regressor are then trained to predict relative
@@ -16,6 +16,11 @@ test clips: DIS over the cascade's flow (which under-reads the road's motion by 
 frames unlike its training renders), a level camera over a fitted tilt (which drifts to degrees
 and biases the scale), and the budget (``config``: a number of passes over the clip, so that a
 clip of 160 frames gets more steps than one of 51; ``benchmarks/adapt_validation.py``).
+
+With ``cascade_steps`` the cascade first adapts its own flow to the clip (``cascade``: the census
+loss, no labels), and the features and correspondences come from the adapted cascade. Off by
+default: on the validation replays it made the flow more consistent but the poses after the head's
+adaptation no better (README, "Your own camera").
 """
 
 from dataclasses import asdict, dataclass
@@ -26,6 +31,7 @@ import torch.nn.functional as F
 
 from ..evaluation.flow import forward_backward_ok
 from ..geometry import pose_to_matrix
+from .cascade import adapt_cascade
 from .config import AdaptConfig
 from .geometry import cauchy, road_normal, road_px, sampson_px
 
@@ -248,9 +254,12 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, de
     d = load_frames(checkpoint, rec, cfg, device)
     model, norm, K, frames = d["model"], d["normalizer"], d["K"], d["frames"]
     t0 = time.time()
-    c = correspondences(model, frames, norm, K, cfg, d["fine"])
     before = predict_relative(model, frames, norm)
+    cascade = adapt_cascade(model, frames, norm, cfg, progress=progress)
+    c = correspondences(model, frames, norm, K, cfg, d["fine"])
     log = adapt(model, c, K, cfg, progress=progress)
+    if cascade:
+        log["cascade"] = cascade
     after = predict_relative(model, frames, norm)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
                device=str(next(model.parameters()).device),

@@ -30,9 +30,17 @@ class AdaptConfig:
     fb_absolute: float = 0.5
     flow: str = "dis"  # the correspondences' flow: DIS (OpenCV) on the frames at fine_scale x the model's size, or the model's cascade
     fine_scale: int = 2
+    cascade_steps: int = 0  # steps of the cascade's own adaptation (census loss, adaptation.cascade) before the pose head's; 0: frozen
+    cascade_lr: float = 1e-4
+    cascade_pairs: int = 4  # pairs a step, each forwards and backwards
+    cascade_anchor: float = 0.0  # weight of the pull of the cascade's weights to the checkpoint's
+    smooth_weight: float = 0.0  # of the flow's edge-aware smoothness beside the census error (0: chosen on validation replays)
+    cascade_occlusion: bool = False  # score only forward-backward consistent pixels (UnFlow's mask)
     seed: int = 0
 
     def __post_init__(self):
+        if self.cascade_steps < 0 or self.cascade_pairs < 1:
+            raise ValueError(f"cascade_steps must be >= 0 and cascade_pairs >= 1, got {self.cascade_steps} and {self.cascade_pairs}")
         if self.steps < 0 or self.passes <= 0:
             raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
 

@@ -25,6 +25,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=None, help="optimiser steps, in place of --passes")
     p.add_argument("--flow", default="dis", choices=["dis", "cascade"],
                    help="flow of the correspondences: OpenCV DIS at twice the model's input size, or the model's own cascade")
+    p.add_argument("--cascade-steps", type=int, default=AdaptConfig.cascade_steps,
+                   help="first adapt the cascade's flow for this many steps with the census loss (0: the cascade stays as trained)")
+    p.add_argument("--cascade-lr", type=float, default=AdaptConfig.cascade_lr, help="Adam's learning rate for the cascade")
     p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
     p.add_argument("--lr", type=float, default=AdaptConfig.lr, help="Adam's learning rate for the LSTM and regressor")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
@@ -50,8 +53,10 @@ def run(args) -> int:
         raise ValueError(f"--steps must be at least 1, got {args.steps}")
     if args.passes <= 0:
         raise ValueError(f"--passes must be above 0, got {args.passes}")
+    if args.cascade_steps < 0:
+        raise ValueError(f"--cascade-steps must be 0 or more, got {args.cascade_steps}")
     cfg = AdaptConfig(steps=args.steps or 0, passes=args.passes, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed,
-                      flow=args.flow, fit_tilt=args.fit_tilt)
+                      flow=args.flow, fit_tilt=args.fit_tilt, cascade_steps=args.cascade_steps, cascade_lr=args.cascade_lr)
     device = resolve_device(args.device)  # before any frame is read
     out = Path(args.out)
     if out.is_file():
@@ -68,7 +73,8 @@ def run(args) -> int:
     if rec.poses is not None:
         log["ground_truth"] = {"before": trajectory_scores(rec.poses, before), "after": trajectory_scores(rec.poses, after)}
     state = {k: v.cpu() for k, v in res["model"].state_dict().items()}  # a checkpoint loads on any machine
-    export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=None, state=state, adapted=log)
+    # float32 whatever the source: the adapted weights are off a float16 checkpoint's grid (a cascade step at 1e-4 is below it)
+    export_checkpoint(args.checkpoint, out / "adapted.ckpt", half=False, state=state, adapted=log)
     (out / "adapt.json").write_text(json.dumps(log, indent=2) + "\n")
     lb, la = log["loss_before"], log["loss_after"]
     print(f"adapted on {log['frames']} frames ({log['steps']} steps) in {log['wall_s']:.0f} s: loss {lb['total']:.4f} -> {la['total']:.4f}; "

@@ -106,6 +106,11 @@ class CLVO(_SequenceVO):
         flow = stages[1](pairs, flow)
         return flow, stages[2](pairs, flow)
 
+    def cascade_flow(self, pairs: torch.Tensor) -> torch.Tensor:
+        """FlowNet2-CS's flow (B, 2, H, W) in pixels of stacked pairs (B, 6, H, W), without the last
+        stage: what ``clvo adapt`` trains the cascade on."""
+        return self._stage_s1(pairs, self._stage_c(pairs))
+
     def _stage_c(self, pairs):
         return upsample4(self.flownetc(pairs)[0] * DIV_FLOW)
 
