@@ -64,7 +64,10 @@ def main() -> None:
     data = Path(args.data)
     if not data.is_dir():
         sys.exit(f"{data} is missing (the shared real clips are in ../shared/data/kitti_mini)")
-    names = args.sequences or (["06", "01"] if data == REAL else sorted(p.parent.parent.name for p in data.glob("*/sequences/*/image_*")))
+    names = args.sequences or (["06", "01"] if data.resolve() == REAL.resolve() else
+                               sorted({p.parent.name for p in [*data.glob("*/sequences/*/image_*"), *data.glob("sequences/*/image_*")]}))
+    if not names:
+        sys.exit(f"{data}: no sequences/NN/image_* (a KITTI-layout root, or a folder of them)")
     peak = matmul_peak_gflops()
     total: dict[str, dict] = {}
     wall: dict[str, float] = {}
@@ -89,8 +92,9 @@ def main() -> None:
             m = copy.deepcopy(d["model"])
             t = time.perf_counter()
             adapt_cascade(m, frames, d["normalizer"], config_from_overrides([kv for kv in s.split(",") if kv]), progress=False)
-            wall[s] = wall.get(s, 0.0) + time.perf_counter() - t
-            add(f"cascade after adapting on the clip: {s}", scores(grey, *cascade_flows(m, x)))
+            row = f"cascade after adapting on the clip: {s}"
+            wall[row] = wall.get(row, 0.0) + time.perf_counter() - t
+            add(row, scores(grey, *cascade_flows(m, x)))
         for name, fn in classical.items():
             fw = np.stack([fn(a, b) for a, b in zip(grey[:-1], grey[1:])])
             bw = np.stack([fn(b, a) for a, b in zip(grey[:-1], grey[1:])])
@@ -99,9 +103,8 @@ def main() -> None:
     rows = []
     for name, sums in total.items():
         m = finish_unlabeled(sums)
-        s = next((k for k in wall if name.endswith(k)), None)
         rows.append([name, f"{m['photometric']:.4f}", f"{m['census']:.4f}", f"{100 * m['fb_consistent']:.1f} %",
-                     f"{wall[s] / len(names):.0f} s" if s else ""])
+                     f"{wall[name] / len(names):.0f} s" if name in wall else ""])
     print_table(f"flow on {data.name} {' '.join(names)} at the model's input size, no labels (float32 matmul peak {peak:.0f} GFLOP/s)",
                 ["flow", "photometric error", "census error", "forward-backward consistent", "adaptation a clip"], rows)
 

@@ -45,6 +45,22 @@ def test_the_census_loss_is_lowest_at_the_true_flow_under_an_exposure_change():
     assert float(terms["smooth"]) < 1e-6 and float(terms["visible"]) > 0.9  # a uniform flow is smooth; most of it lands inside
 
 
+def test_the_occlusion_mask_reads_the_backward_flow_where_the_forward_flow_lands():
+    """Forward flow 2 px right everywhere; the backward flow brings pixels back only in the left half
+    of image 2. A pixel is visible exactly where it lands in that half (x + 2 < W / 2), not where it
+    starts, and never where it lands outside."""
+    from clvo.adaptation.flow_losses import visible
+
+    h, w = 8, 32
+    fw = _flow(h, w, 2.0, 0.0)
+    bw = _flow(h, w, -2.0, 0.0).clone()
+    bw[..., w // 2 :] = 5.0
+    m = visible(fw, bw, check=True)[0, 0]
+    cols = torch.arange(w).expand(h, w)
+    assert torch.equal(m.bool(), cols + 2 < w // 2)
+    assert torch.equal(visible(fw, bw, check=False)[0, 0].bool(), cols + 2 <= w - 1)
+
+
 def _clip(h: int, w: int, n: int, step: tuple[float, float]) -> np.ndarray:
     """(n, h, w, 3) uint8 frames of a texture moved by ``step`` px a frame (frame k is the texture
     read at x - k step, so the forward flow is ``step`` everywhere), the exposure changing from
@@ -78,7 +94,10 @@ def test_cascade_adaptation_learns_a_clips_flow_without_labels():
 
     before, s2 = epe(), [p.clone() for p in model.flownets_2.parameters()]
     torch.manual_seed(0)
+    model.train()
     log = adapt_cascade(model, frames, norm, AdaptConfig(cascade_steps=40, cascade_lr=1e-4, cascade_anchor=0.0), progress=False)
+    assert model.training  # the mode it was in, as the weights' trainable flags below
+    model.eval()
     after = epe()
     assert log["loss_after"]["census"] < log["loss_before"]["census"]
     assert after < 0.8 * before, (before, after)

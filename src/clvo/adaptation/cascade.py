@@ -1,11 +1,13 @@
 """Fine-tune CL-VO's cascade on a camera's own frames without labels, before its pose head adapts.
 
-FlowNet2-C and the first FlowNet2-S stage (whose flow the last stage warps the second image by,
-and whose encoder the LSTM reads) are trained on random pairs of the clip with the census loss,
-forwards and backwards, over the pixels that pass the forward-backward check, and an edge-aware
-smoothness (``flow_losses``); a pull of every weight to the checkpoint's (L2-SP) keeps the flow
-learned on renders. The last stage's encoder is not trained: no flow of it reaches a loss (CL-VO
-keeps no decoder there), and the pose head adapts afterwards to the features the new flow gives.
+FlowNet2-C and the first FlowNet2-S stage (whose flow the last stage warps the second image by)
+are trained on random pairs of the clip with the census loss, forwards and backwards, over the
+pixels that land inside the other image (``flow_losses``). Options, off by default as chosen on
+the validation replays: only forward-backward consistent pixels (``cascade_occlusion``), an
+edge-aware smoothness (``smooth_weight``), a pull of every weight to the checkpoint's
+(``cascade_anchor``, L2-SP). The last stage's encoder, which the LSTM reads, is not trained: no
+flow of it reaches a loss (CL-VO keeps no decoder there), and the pose head adapts afterwards to
+the features the new flow gives.
 """
 
 import numpy as np
@@ -57,21 +59,27 @@ def adapt_cascade(model, frames: np.ndarray, normalizer, cfg: AdaptConfig, progr
     was_training = model.training
     model.eval()
     before = clip_flow_loss(model, x, grey, cfg)
-    for p in params:
-        p.requires_grad_(True)
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
     opt = torch.optim.Adam(params, lr=cfg.cascade_lr)
     n = len(frames) - 1
-    for _ in tqdm(range(cfg.cascade_steps), desc="adapt cascade", unit="step", disable=not progress, mininterval=1.0):
-        idx = rng.choice(n, size=min(cfg.cascade_pairs, n), replace=False)
-        loss, _ = _loss(model, x, grey, idx, cfg)
-        pull = sum(((p - p0) ** 2).sum() for p, p0 in zip(params, start))
-        opt.zero_grad()
-        (loss + cfg.cascade_anchor * pull).backward()
-        opt.step()
-    for p, t in zip(params, trainable):
-        p.requires_grad_(t)
+    try:
+        for p in params:
+            p.requires_grad_(True)
+        for _ in tqdm(range(cfg.cascade_steps), desc="adapt cascade", unit="step", disable=not progress, mininterval=1.0):
+            idx = rng.choice(n, size=min(cfg.cascade_pairs, n), replace=False)
+            loss, _ = _loss(model, x, grey, idx, cfg)
+            if cfg.cascade_anchor:
+                loss = loss + cfg.cascade_anchor * sum(((p - p0) ** 2).sum() for p, p0 in zip(params, start))
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    finally:
+        for p, t in zip(params, trainable):
+            p.requires_grad_(t)
+            p.grad = None
+        model.train(was_training)
+    model.eval()
     after = clip_flow_loss(model, x, grey, cfg)
     model.train(was_training)
     return {"steps": cfg.cascade_steps, "loss_before": before, "loss_after": after}

@@ -41,6 +41,9 @@ class AdaptConfig:
     def __post_init__(self):
         if self.cascade_steps < 0 or self.cascade_pairs < 1:
             raise ValueError(f"cascade_steps must be >= 0 and cascade_pairs >= 1, got {self.cascade_steps} and {self.cascade_pairs}")
+        if self.cascade_lr <= 0 or self.cascade_anchor < 0 or self.smooth_weight < 0:
+            raise ValueError(f"cascade_lr must be > 0, cascade_anchor and smooth_weight >= 0, got {self.cascade_lr}, {self.cascade_anchor} "
+                             f"and {self.smooth_weight}")
         if self.steps < 0 or self.passes <= 0:
             raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
 

@@ -1,7 +1,9 @@
 """Losses that train optical flow without labels, as unsupervised flow methods do (UnFlow, Meister
 et al. 2018; DDFlow and ARFlow after them): the census error of the first image against the second
-warped back by the flow over the pixels that land inside the image (optionally only where the flow
-passes the forward-backward check, UnFlow's occlusion mask), and an edge-aware smoothness.
+warped back by the flow (here the second image's census signature is warped, where those methods
+take the census of the warped image), over the pixels that land inside the image (optionally only
+where the flow passes the forward-backward check, UnFlow's occlusion mask), and an edge-aware
+smoothness.
 
 The census transform compares each pixel with its neighbours, so the loss does not change under
 the brightness and contrast changes of real cameras (exposure, vignetting) that a photometric
@@ -65,7 +67,7 @@ def smoothness(flow: torch.Tensor, grey: torch.Tensor, edge: float = 10.0) -> to
 
 
 def unsupervised_flow_loss(grey1: torch.Tensor, grey2: torch.Tensor, fw: torch.Tensor, bw: torch.Tensor,
-                           smooth_weight: float, occlusion: bool = True) -> tuple[torch.Tensor, dict]:
+                           smooth_weight: float, occlusion: bool = False) -> tuple[torch.Tensor, dict]:
     """The loss of forward and backward flows (B, 2, H, W) between grey images (B, 1, H, W) in
     [0, 1]: the census error over visible pixels (landing inside the other image and, with
     ``occlusion``, forward-backward consistent), both ways, plus ``smooth_weight`` times the

@@ -46,7 +46,8 @@ def export_checkpoint(source_path: str | Path, out: str | Path, half: bool | Non
     """``source_path`` (a clvo checkpoint) as a slim checkpoint (see :func:`slim`): its own weights
     or ``state`` (a model's state_dict, e.g. after ``clvo adapt``), float16 with ``half``, in the
     source's precision with ``half=None``; ``extra`` goes into the clvo entry. The shipped
-    ``weights/clvo_tiny_synth.ckpt`` and ``clvo adapt``'s ``adapted.ckpt`` are written so."""
+    ``weights/clvo_tiny_synth.ckpt`` is written so (float16), and ``clvo adapt``'s ``adapted.ckpt``
+    (float32: its adapted weights are off a float16 file's grid)."""
     from ..io.atomic import atomic_torch_save
 
     source = safe_load(source_path)
