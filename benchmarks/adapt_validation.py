@@ -5,7 +5,11 @@ its own draw (``clvo synth --preset randomized --seed 20NN``, 128x384: the shipp
 training size), the camera height the render drew as the known height. One adaptation seed a
 setting; the settings change the adaptation loop's knobs from the earlier default (300 steps at a
 learning rate of 1e-4) one at a time, then together; '' is today's default. Ground truth is read
-only to score.
+only to score. The correspondences are the default's for every setting (so a setting of the flow or
+its forward-backward check changes nothing) except one that adapts the cascade first
+(``cascade_steps``), which gets its own copy of the model and its correspondences from it; the
+last column is then the cascade's census loss after its adaptation. README's cascade table:
+``--set '' cascade_steps=200,smooth_weight=0 cascade_steps=200,smooth_weight=0.05`` (35 min here).
 
 Run: .venv/bin/python benchmarks/adapt_validation.py [--checkpoint weights/clvo_tiny_synth.ckpt] [--set steps=150 ...]
 (rendering the eight replays takes about 30 s; the whole comparison about 50 min here, ``--clip 51`` a third of it)
