@@ -25,14 +25,9 @@ from _timing import matmul_peak_gflops, print_table  # noqa: E402
 
 def scores(grey: np.ndarray, fw: np.ndarray, bw: np.ndarray) -> dict:
     """Label-free errors of forward and backward flows (P, H, W, 2) of grey frames (P+1, H, W), summed over pairs."""
-    from clvo.evaluation.flow import unlabeled_errors
+    from clvo.evaluation.flow import unlabeled_errors_of_pairs
 
-    sums: dict = {}
-    for i in range(len(fw)):
-        for k, v in unlabeled_errors(grey[i], grey[i + 1], fw[i], bw[i]).items():
-            if k in ("photo_sum", "census_sum", "pixels", "fb_ok", "fb_pixels"):
-                sums[k] = sums.get(k, 0) + v
-    return sums
+    return unlabeled_errors_of_pairs(grey[:-1], grey[1:], fw, bw)
 
 
 def cascade_flows(model, x) -> tuple[np.ndarray, np.ndarray]:
@@ -58,7 +53,8 @@ def main() -> None:
     from clvo.adaptation.adapt import load_frames
     from clvo.adaptation.cascade import adapt_cascade
     from clvo.adaptation.config import config_from_overrides
-    from clvo.evaluation.flow import finish_unlabeled
+    from clvo.baselines.optical_flow import CLASSICAL
+    from clvo.evaluation.flow import UNLABELED_SUMS, finish_unlabeled
     from clvo.recordings.readers import read_kitti
 
     data = Path(args.data)
@@ -72,14 +68,11 @@ def main() -> None:
     total: dict[str, dict] = {}
     wall: dict[str, float] = {}
 
-    def add(name, sums):
-        t = total.setdefault(name, {})
-        for k, v in sums.items():
-            t[k] = t.get(k, 0) + v
+    def add(name, errors):
+        t = total.setdefault(name, dict.fromkeys(UNLABELED_SUMS, 0))
+        for k in UNLABELED_SUMS:
+            t[k] += errors[k]
 
-    dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
-    classical = {"OpenCV DIS (medium)": lambda a, b: dis.calc(a, b, None),
-                 "OpenCV Farneback": lambda a, b: cv2.calcOpticalFlowFarneback(a, b, None, 0.5, 3, 15, 3, 5, 1.2, 0)}
     for n in names:
         root = data / n if (data / n / "sequences").is_dir() else data
         rec = read_kitti(root, n, "auto")
@@ -95,10 +88,10 @@ def main() -> None:
             row = f"cascade after adapting on the clip: {s}"
             wall[row] = wall.get(row, 0.0) + time.perf_counter() - t
             add(row, scores(grey, *cascade_flows(m, x)))
-        for name, fn in classical.items():
-            fw = np.stack([fn(a, b) for a, b in zip(grey[:-1], grey[1:])])
-            bw = np.stack([fn(b, a) for a, b in zip(grey[:-1], grey[1:])])
-            add(name, scores(grey, fw, bw))
+        for name, fn in CLASSICAL.items():
+            fw = np.stack([fn(a, b) for a, b in zip(frames[:-1], frames[1:])])
+            bw = np.stack([fn(b, a) for a, b in zip(frames[:-1], frames[1:])])
+            add(f"OpenCV {name}", scores(grey, fw, bw))
         print(f"{n}: {len(frames)} frames", flush=True)
     rows = []
     for name, sums in total.items():

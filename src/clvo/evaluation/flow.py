@@ -89,6 +89,20 @@ def unlabeled_errors(grey1: np.ndarray, grey2: np.ndarray, flow: np.ndarray, bac
     return finish_unlabeled(out)
 
 
+UNLABELED_SUMS = ("photo_sum", "census_sum", "pixels", "fb_ok", "fb_pixels")
+
+
+def unlabeled_errors_of_pairs(grey1: np.ndarray, grey2: np.ndarray, flows: np.ndarray, backs: np.ndarray) -> dict:
+    """:func:`unlabeled_errors` of pairs (P, H, W) grey and (P, H, W, 2) flows, summed over them
+    (``UNLABELED_SUMS``, which add up over more pairs) with their ratios."""
+    sums = dict.fromkeys(UNLABELED_SUMS, 0)
+    for a, b, f, r in zip(grey1, grey2, flows, backs):
+        e = unlabeled_errors(a, b, f, r)
+        for k in UNLABELED_SUMS:
+            sums[k] += e[k]
+    return finish_unlabeled(sums)
+
+
 def finish_unlabeled(sums: dict) -> dict:
     n = max(sums["pixels"], 1)
     return dict(sums, photometric=sums["photo_sum"] / n, census=sums["census_sum"] / n,

@@ -66,7 +66,7 @@ def evaluate_unlabeled(model, images: np.ndarray) -> tuple[dict, dict]:
     the classical methods."""
     import cv2
 
-    from ..evaluation.flow import finish_unlabeled, unlabeled_errors
+    from ..evaluation.flow import unlabeled_errors_of_pairs
 
     images = np.asarray(images)
     grey = np.stack([[cv2.cvtColor(np.ascontiguousarray(p), cv2.COLOR_RGB2GRAY) for p in pair] for pair in images])
@@ -83,12 +83,5 @@ def evaluate_unlabeled(model, images: np.ndarray) -> tuple[dict, dict]:
         forward[name] = np.stack([fn(a, b) for a, b in images])
         seconds[name] = (time.perf_counter() - t) / len(images)
         backward[name] = np.stack([fn(b, a) for a, b in images])
-    results = {}
-    for name in forward:
-        sums = {}
-        for i in range(len(images)):
-            e = unlabeled_errors(grey[i, 0], grey[i, 1], forward[name][i], backward[name][i])
-            for k in ("photo_sum", "census_sum", "pixels", "fb_ok", "fb_pixels"):
-                sums[k] = sums.get(k, 0) + e[k]
-        results[name] = finish_unlabeled(sums)
+    results = {name: unlabeled_errors_of_pairs(grey[:, 0], grey[:, 1], forward[name], backward[name]) for name in forward}
     return results, seconds
