@@ -26,7 +26,7 @@ def scores(checkpoint: str, recs: dict) -> list[dict]:
 
     out = []
     for rec in recs.values():
-        d = load_frames(checkpoint, rec, config_from_overrides([]))
+        d = load_frames(checkpoint, rec, config_from_overrides(["flow=cascade"]))  # no DIS frames: nothing adapts here
         out.append(trajectory_scores(rec.poses, trajectory_from_relative(predict_relative(d["model"], d["frames"], d["normalizer"]))))
     return out
 
