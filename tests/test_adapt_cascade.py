@@ -45,6 +45,30 @@ def test_the_census_loss_is_lowest_at_the_true_flow_under_an_exposure_change():
     assert float(terms["smooth"]) < 1e-6 and float(terms["visible"]) > 0.9  # a uniform flow is smooth; most of it lands inside
 
 
+def test_the_photometric_term_finds_the_flow_at_fixed_exposure_and_scores_an_exposure_change():
+    """The same move without an exposure change: the photometric term at the true flow is a small
+    fraction of that at zero flow or a pixel off, and the loss adds it at ``photo_weight``. With the
+    exposure change it is no longer small at the true flow (the change itself, 0.3 of the texture's
+    mean less 0.05), where the census term stays small: why census carries the loss on real cameras."""
+    h, w = 64, 192
+    g2 = _texture(h, w, 0)
+    fw, bw = _flow(h, w, 2.0, 1.0), _flow(h, w, -2.0, -1.0)
+    g1 = warp(g2, fw)
+
+    def photo(a, f, b):
+        return float(unsupervised_flow_loss(a, g2, f, b, smooth_weight=0.0)[1]["photo"])
+
+    true = photo(g1, fw, bw)
+    assert true < 0.05 * photo(g1, torch.zeros_like(fw), torch.zeros_like(bw))
+    assert true < 0.2 * photo(g1, fw + _flow(h, w, 1.0, 0.0), bw - _flow(h, w, 1.0, 0.0))
+    plain, terms = unsupervised_flow_loss(g1, g2, fw, bw, smooth_weight=0.0)
+    weighted, _ = unsupervised_flow_loss(g1, g2, fw, bw, smooth_weight=0.0, photo_weight=3.0)
+    assert float(weighted - plain) == pytest.approx(3.0 * float(terms["photo"]), rel=1e-4)
+    dark = 0.7 * g1 + 0.05
+    _, dark_terms = unsupervised_flow_loss(dark, g2, fw, bw, smooth_weight=0.0)
+    assert float(dark_terms["photo"]) > 0.05 > 20 * true and float(dark_terms["census"]) < 0.05
+
+
 def test_the_occlusion_mask_reads_the_backward_flow_where_the_forward_flow_lands():
     """Forward flow 2 px right everywhere; the backward flow brings pixels back only in the left half
     of image 2. A pixel is visible exactly where it lands in that half (x + 2 < W / 2), not where it
@@ -77,8 +101,8 @@ def _clip(h: int, w: int, n: int, step: tuple[float, float]) -> np.ndarray:
 
 @pytest.mark.slow(25)
 def test_cascade_adaptation_learns_a_clips_flow_without_labels():
-    """The shipped model's cascade, adapted on a clip's frames with the census loss alone, moves
-    its flow towards the true one (known by construction, never shown to it); the last stage's
+    """The shipped model's cascade, adapted on a clip's frames with the default loss (census and
+    photometric, under the clip's exposure changes), moves its flow towards the true one (known by construction, never shown to it); the last stage's
     encoder, which no flow loss reaches, is left as it was."""
     from clvo.adaptation.cascade import adapt_cascade
     from clvo.training.checkpoint import load_trained
@@ -117,7 +141,7 @@ def test_clvo_adapt_cascade_steps_change_the_cascade_in_the_written_checkpoint(t
     assert main(["adapt", "--checkpoint", str(ck), "--from", "kitti", str(src), "--out", str(out), "--steps", "1", "--cascade-steps", "2",
                  "--no-progress", "--device", "cpu"]) == 0
     log = json.loads((out / "adapt.json").read_text())
-    assert log["cascade"]["steps"] == 2 and set(log["cascade"]["loss_before"]) == {"census", "smooth", "visible"}
+    assert log["cascade"]["steps"] == 2 and set(log["cascade"]["loss_before"]) == {"census", "photo", "smooth", "visible"}
     old, new = (clvo_model_state(safe_load(f)["state_dict"]) for f in (ck, out / "adapted.ckpt"))
     changed = {k.split(".")[0] for k in old if not torch.equal(old[k].float(), new[k].float())}
     assert {"flownetc", "flownets_1"} <= changed and "flownets_2" not in changed
@@ -128,3 +152,5 @@ def test_cascade_settings_are_checked():
         AdaptConfig(cascade_steps=-1)
     with pytest.raises(ValueError, match="cascade_pairs"):
         AdaptConfig(cascade_pairs=0)
+    with pytest.raises(ValueError, match="photo_weight"):
+        AdaptConfig(photo_weight=-1.0)

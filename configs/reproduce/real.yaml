@@ -101,3 +101,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model + clvo adapt]
     note: "Mean ATE after adaptation 1.578 and 1.639 against 1.513 m with the cascade as trained (2026-12-22, one seed); README, 'Your own camera'."
+  - what: the weight of the photometric term beside the census loss in clvo adapt's cascade stage (photo_weight)
+    chosen: "3"
+    among: ["0 (the census loss alone)", "1"]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 51 frames under randomized looks (benchmarks/adapt_flow.py --data runs/adapt-val --frames 51)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + clvo adapt]
+    note: "The lowest photometric error after warping among the weights whose census error is within 5 % of the census loss alone's: 0.0209 (census 0.2075) against 0.0219 (0.2115) at 1 and 0.0229 (0.2145) at 0, DIS 0.0207 (0.2188); 3 is the largest weight tried. The rule, set before the run (2026-12-22); README, 'Your own camera'."

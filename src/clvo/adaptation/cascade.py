@@ -2,9 +2,10 @@
 
 FlowNet2-C and the first FlowNet2-S stage (whose flow the last stage warps the second image by)
 are trained on random pairs of the clip with the census loss, forwards and backwards, over the
-pixels that land inside the other image (``flow_losses``). Options, off by default as chosen on
-the validation replays: only forward-backward consistent pixels (``cascade_occlusion``), an
-edge-aware smoothness (``smooth_weight``), a pull of every weight to the checkpoint's
+pixels that land inside the other image (``flow_losses``), plus a photometric term over the same
+pixels (``photo_weight``, 3 as chosen on the validation replays). Options, off by default as
+chosen there: only forward-backward consistent pixels (``cascade_occlusion``), an edge-aware
+smoothness (``smooth_weight``), a pull of every weight to the checkpoint's
 (``cascade_anchor``, L2-SP). The last stage's encoder, which the LSTM reads, is not trained: no
 flow of it reaches a loss (CL-VO keeps no decoder there), and the pose head adapts afterwards to
 the features the new flow gives.
@@ -26,12 +27,12 @@ def _loss(model, x: torch.Tensor, grey: torch.Tensor, idx: np.ndarray, cfg: Adap
     """The unsupervised flow loss of the pairs (idx, idx + 1), both ways in one batch."""
     a, b = x[idx], x[idx + 1]
     fw, bw = model.cascade_flow(torch.cat([torch.cat([a, b], 1), torch.cat([b, a], 1)])).chunk(2)
-    return unsupervised_flow_loss(grey[idx], grey[idx + 1], fw, bw, cfg.smooth_weight, cfg.cascade_occlusion)
+    return unsupervised_flow_loss(grey[idx], grey[idx + 1], fw, bw, cfg.smooth_weight, cfg.cascade_occlusion, cfg.photo_weight)
 
 
 @torch.no_grad()
 def clip_flow_loss(model, x: torch.Tensor, grey: torch.Tensor, cfg: AdaptConfig, chunk: int = 16) -> dict:
-    """The census and smoothness terms and the visible share over every consecutive pair, averaged."""
+    """The census, photometric and smoothness terms and the visible share over every consecutive pair, averaged."""
     n, sums = len(x) - 1, {}
     for s in range(0, n, chunk):
         idx = np.arange(s, min(n, s + chunk))

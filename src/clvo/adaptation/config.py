@@ -36,14 +36,15 @@ class AdaptConfig:
     cascade_anchor: float = 0.0  # weight of the pull of the cascade's weights to the checkpoint's
     smooth_weight: float = 0.0  # of the flow's edge-aware smoothness beside the census error (0: chosen on validation replays)
     cascade_occlusion: bool = False  # score only forward-backward consistent pixels (UnFlow's mask)
+    photo_weight: float = 3.0  # of the absolute grey difference (grey in [0, 1]) beside the census error (chosen on validation replays)
     seed: int = 0
 
     def __post_init__(self):
         if self.cascade_steps < 0 or self.cascade_pairs < 1:
             raise ValueError(f"cascade_steps must be >= 0 and cascade_pairs >= 1, got {self.cascade_steps} and {self.cascade_pairs}")
-        if self.cascade_lr <= 0 or self.cascade_anchor < 0 or self.smooth_weight < 0:
-            raise ValueError(f"cascade_lr must be > 0, cascade_anchor and smooth_weight >= 0, got {self.cascade_lr}, {self.cascade_anchor} "
-                             f"and {self.smooth_weight}")
+        if self.cascade_lr <= 0 or self.cascade_anchor < 0 or self.smooth_weight < 0 or self.photo_weight < 0:
+            raise ValueError(f"cascade_lr must be > 0, cascade_anchor, smooth_weight and photo_weight >= 0, got {self.cascade_lr}, "
+                             f"{self.cascade_anchor}, {self.smooth_weight} and {self.photo_weight}")
         if self.steps < 0 or self.passes <= 0:
             raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
 

@@ -3,7 +3,8 @@ et al. 2018; DDFlow and ARFlow after them): the census error of the first image 
 warped back by the flow (here the second image's census signature is warped, where those methods
 take the census of the warped image), over the pixels that land inside the image (optionally only
 where the flow passes the forward-backward check, UnFlow's occlusion mask), and an edge-aware
-smoothness.
+smoothness, and optionally a photometric term (the mean absolute grey difference, as ARFlow and
+the self-supervised depth methods add beside a structural term).
 
 The census transform compares each pixel with its neighbours, so the loss does not change under
 the brightness and contrast changes of real cameras (exposure, vignetting) that a photometric
@@ -66,18 +67,25 @@ def smoothness(flow: torch.Tensor, grey: torch.Tensor, edge: float = 10.0) -> to
     return sx + sy
 
 
+def photometric(grey1: torch.Tensor, warped: torch.Tensor) -> torch.Tensor:
+    """(B, 1, H, W) absolute grey difference, smoothed at zero (sqrt(d^2 + 1e-6)) for its gradient."""
+    return torch.sqrt((grey1 - warped) ** 2 + 1e-6)
+
+
 def unsupervised_flow_loss(grey1: torch.Tensor, grey2: torch.Tensor, fw: torch.Tensor, bw: torch.Tensor,
-                           smooth_weight: float, occlusion: bool = False) -> tuple[torch.Tensor, dict]:
+                           smooth_weight: float, occlusion: bool = False, photo_weight: float = 0.0) -> tuple[torch.Tensor, dict]:
     """The loss of forward and backward flows (B, 2, H, W) between grey images (B, 1, H, W) in
     [0, 1]: the census error over visible pixels (landing inside the other image and, with
-    ``occlusion``, forward-backward consistent), both ways, plus ``smooth_weight`` times the
-    smoothness; with its terms and the visible share."""
+    ``occlusion``, forward-backward consistent), both ways, plus ``photo_weight`` times the
+    photometric error over the same pixels and ``smooth_weight`` times the smoothness; with its
+    terms and the visible share."""
     c1, c2 = soft_census(grey1), soft_census(grey2)
-    terms = {"census": 0.0, "smooth": 0.0, "visible": 0.0}
-    for flow, back, ca, cb, g in ((fw, bw, c1, c2, grey1), (bw, fw, c2, c1, grey2)):
+    terms = {"census": 0.0, "photo": 0.0, "smooth": 0.0, "visible": 0.0}
+    for flow, back, ca, cb, ga, gb in ((fw, bw, c1, c2, grey1, grey2), (bw, fw, c2, c1, grey2, grey1)):
         m = visible(flow, back, occlusion)
-        err = census_distance(ca, warp(cb, flow))
-        terms["census"] = terms["census"] + (err * m).sum() / m.sum().clamp_min(1.0) / 2
-        terms["smooth"] = terms["smooth"] + smoothness(flow, g).mean() / 2
+        n = m.sum().clamp_min(1.0)
+        terms["census"] = terms["census"] + (census_distance(ca, warp(cb, flow)) * m).sum() / n / 2
+        terms["photo"] = terms["photo"] + (photometric(ga, warp(gb, flow)) * m).sum() / n / 2
+        terms["smooth"] = terms["smooth"] + smoothness(flow, ga).mean() / 2
         terms["visible"] = terms["visible"] + float(m.mean()) / 2
-    return terms["census"] + smooth_weight * terms["smooth"], terms
+    return terms["census"] + photo_weight * terms["photo"] + smooth_weight * terms["smooth"], terms
