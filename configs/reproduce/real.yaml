@@ -108,3 +108,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model + clvo adapt]
     note: "The lowest photometric error after warping among the weights whose census error is within 5 % of the census loss alone's: 0.0209 (census 0.2075) against 0.0219 (0.2115) at 1 and 0.0229 (0.2145) at 0, DIS 0.0207 (0.2188); 3 is the largest weight tried. The rule, set before the run (2026-12-22); README, 'Your own camera'."
+  - what: clvo adapt's cascade stage, again with the photometric term chosen (photo_weight=3)
+    chosen: off (the cascade as trained)
+    among: [200 steps at 1e-4 with the census loss and the photometric term 3]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py --set '' cascade_steps=200)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + clvo adapt]
+    note: "Mean ATE after adaptation 1.803 against 1.675 m with the cascade as trained in the same run (2026-12-22, one seed; the earlier rule); README, 'Your own camera'."
