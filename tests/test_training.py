@@ -58,13 +58,16 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     a = clvo("train", *overrides(data, tmp_path / "a", **ov))
     out_a = a.communicate(timeout=600)[0]
     assert a.returncode == 0, out_a
-    b = clvo("train", *overrides(data, tmp_path / "b", **ov))
+    b = clvo("train", *overrides(data, tmp_path / "b", **ov), start_new_session=True)
     last = tmp_path / "b" / "checkpoints" / "last.ckpt"
     t0 = time.time()
     while not last.exists() and b.poll() is None and time.time() - t0 < 600:
         time.sleep(0.02)
-    b.send_signal(signal.SIGKILL)
-    b.communicate()
+    # the whole process group, as a machine going down would: a DataLoader worker forked in the
+    # instant of a kill of its parent alone takes the orphaned state for its own (torch's watchdog
+    # compares with the parent it found at start) and lives on, holding the output pipe open
+    os.killpg(b.pid, signal.SIGKILL)
+    b.communicate(timeout=60)
     killed_epoch = final_state(tmp_path / "b")["epoch"]
     assert killed_epoch < 5, "the kill came too late to interrupt training"
     assert not list((tmp_path / "b" / "checkpoints").glob("*.tmp"))

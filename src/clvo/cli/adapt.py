@@ -26,7 +26,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--flow", default="dis", choices=["dis", "cascade"],
                    help="flow of the correspondences: OpenCV DIS at twice the model's input size, or the model's own cascade")
     p.add_argument("--cascade-steps", type=int, default=AdaptConfig.cascade_steps,
-                   help="first adapt the cascade's flow for this many steps with the census loss (0: the cascade stays as trained)")
+                   help="first adapt the cascade's flow for this many steps with the census and photometric losses (0: the cascade stays as trained)")
     p.add_argument("--cascade-lr", type=float, default=AdaptConfig.cascade_lr, help="Adam's learning rate for the cascade")
     p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
     p.add_argument("--lr", type=float, default=AdaptConfig.lr, help="Adam's learning rate for the LSTM and regressor")
