@@ -215,15 +215,51 @@ def test_train_refuses_to_overwrite_and_resume_needs_a_run(data, tmp_path):
 
 def test_best_checkpoint_follows_t_err_where_validation_has_devkit_segments():
     from clvo.training.run import best_monitor
+
+    assert best_monitor([straight_sequence(50, 1.0)]) == "val/loss"  # 49 m: no 100 m segment, no t_err
+    assert best_monitor([straight_sequence(50, 1.0), straight_sequence(120, 1.0)]) == "val/t_err_pct"
+
+
+def straight_sequence(n: int, step: float):
     from clvo.training.subtrajectories import SequenceData
 
-    def straight(n, step):
-        poses = np.tile(np.eye(4), (n, 1, 1))
-        poses[:, 2, 3] = np.arange(n) * step
-        return SequenceData("s", np.zeros((n, 1, 1, 3), np.uint8), np.zeros((n - 1, 6), np.float32), poses)
+    poses = np.tile(np.eye(4), (n, 1, 1))
+    poses[:, 2, 3] = np.arange(n) * step
+    return SequenceData(f"{n}x{step}", np.zeros((n, 1, 1, 3), np.uint8), np.zeros((n - 1, 6), np.float32), poses)
 
-    assert best_monitor([straight(50, 1.0)]) == "val/loss"  # 49 m: no 100 m segment, no t_err
-    assert best_monitor([straight(50, 1.0), straight(120, 1.0)]) == "val/t_err_pct"
+
+def test_has_segments_agrees_with_the_devkits_segments_around_the_shortest_length():
+    from clvo.evaluation.kitti_devkit import has_segments, segment_errors
+
+    for n, step in [(100, 1.0), (101, 1.0), (102, 1.0), (11, 10.0), (12, 10.0), (1001, 0.1), (1002, 0.1), (1003, 0.1), (2, 150.0), (1, 1.0)]:
+        poses = straight_sequence(n, step).poses
+        assert has_segments(poses) == (len(segment_errors(poses, poses)) > 0), (n, step)
+    assert not has_segments(straight_sequence(101, 1.0).poses) and has_segments(straight_sequence(102, 1.0).poses)  # 100 m is not past 100
+
+
+def test_validation_predicts_only_the_sequences_that_have_devkit_segments(tmp_path, monkeypatch):
+    """Whole-sequence validation metrics skip a sequence too short for a segment (it adds none)
+    without predicting it: the full-size plan's validation tails cost a full-size forward each."""
+    import math
+
+    from clvo.training import module as module_mod
+    from clvo.training.config import load_config
+
+    calls = []
+
+    def zero_motion(model, frames, norm):
+        calls.append(len(frames))
+        return np.zeros((len(frames) - 1, 6))
+
+    monkeypatch.setattr(module_mod, "predict_relative", zero_motion)
+    m = module_mod.VOModule(load_config(None, ["model.name=deepvo", "model.size=tiny", f"out={tmp_path}"]),
+                            normalizer_state={"mean": [0.0, 0.0, 0.0], "std": None},
+                            val_sequences=[straight_sequence(50, 1.0), straight_sequence(130, 1.0)])
+    t_err, _ = m.trajectory_metrics()
+    # standing still: each segment's error is its path, 101 m (the first frame past 100 m) over 100
+    assert calls == [130] and t_err == pytest.approx(101.0, rel=1e-6)
+    m.val_sequences = [straight_sequence(50, 1.0)]
+    assert all(math.isnan(v) for v in m.trajectory_metrics()) and calls == [130]
 
 
 def devkit_t_err(gt_list, est_list):

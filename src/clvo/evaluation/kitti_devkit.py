@@ -52,6 +52,14 @@ def last_frames(dist: np.ndarray, first: np.ndarray, lengths: np.ndarray) -> np.
     return np.where(last < len(dist), last, -1)
 
 
+def has_segments(poses: np.ndarray, lengths=LENGTHS, precision: str = "float32") -> bool:
+    """Whether ground-truth (N, 4, 4) poses hold a devkit segment at all: the path from the first
+    frame, the longest from any, passes the shortest length. It depends on the ground truth alone,
+    so a sequence without one need not be predicted to be scored (it would add no segment)."""
+    dist = trajectory_distances(poses, precision)
+    return bool(last_frames(dist, np.zeros(1, int), np.array([min(lengths)], np.float64))[0, 0] >= 0)
+
+
 def rotation_error(E: np.ndarray, precision: str = "float32") -> np.ndarray:
     """acos(clamp((trace - 1) / 2)) of (M, 4, 4) error poses, with the devkit's float/double mix."""
     ft = _dtype(precision)

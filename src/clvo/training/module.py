@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from ..curriculum import Curriculum, preset
-from ..evaluation.kitti_devkit import mean_errors, segment_errors
+from ..evaluation.kitti_devkit import has_segments, mean_errors, segment_errors
 from ..io.atomic import atomic_torch_save
 from ..losses import bounded_pose_loss_terms
 from ..models import build_model
@@ -178,14 +178,16 @@ class VOModule(L.LightningModule):
         self.pending_restore = False
 
     def trajectory_metrics(self) -> tuple[float, float]:
-        """Pooled devkit t_err (%) and r_err (deg/100 m) of whole validation sequences."""
+        """Pooled devkit t_err (%) and r_err (deg/100 m) of whole validation sequences; those too
+        short for a segment are not predicted (they would add none)."""
         from .subtrajectories import Normalizer
 
-        if not self.val_sequences:
+        scored = [s for s in self.val_sequences if has_segments(s.poses)]
+        if not scored:
             return math.nan, math.nan
         norm = Normalizer.from_state(self.normalizer_state)
         segs = []
-        for s in self.val_sequences:
+        for s in scored:
             est = trajectory_from_relative(predict_relative(self.model, s.frames, norm))
             segs.append(segment_errors(s.poses, est))
         from ..evaluation.kitti_devkit import SegmentErrors

@@ -62,10 +62,9 @@ def best_monitor(val_sequences) -> str:
     """``best.ckpt`` keeps the lowest validation t_err: the curriculum's losses change scale with
     alpha, so they do not compare across stages. Validation sequences shorter than the devkit's
     shortest segment (100 m) have no t_err; then the validation loss decides."""
-    from ..evaluation.kitti_devkit import LENGTHS, trajectory_distances
+    from ..evaluation.kitti_devkit import has_segments
 
-    has_segments = any(trajectory_distances(s.poses, "float64")[-1] > min(LENGTHS) for s in val_sequences)
-    return "val/t_err_pct" if has_segments else "val/loss"
+    return "val/t_err_pct" if any(has_segments(s.poses) for s in val_sequences) else "val/loss"
 
 
 def train(cfg: TrainConfig, resume: bool = False, callbacks: list | None = None) -> Path:
