@@ -2,10 +2,8 @@
 a full disk, a NaN loss, two processes on one run folder; and checkpoints that would run code."""
 
 import os
-import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -16,30 +14,9 @@ import torch
 from clvo.cli.main import main
 from clvo.synth import SynthConfig, generate_dataset
 
+from . import forked
+
 ROOT = Path(__file__).resolve().parents[1]
-
-# torch.save that writes half of a .tmp checkpoint, says so, waits, then writes the rest: a kill
-# while it waits lands in the middle of a checkpoint write.
-SLOW_SAVE = textwrap.dedent("""
-    import io, sys, time, torch
-    real = torch.save
-    def save(obj, f, *a, **k):
-        if not str(f).endswith(".tmp"):
-            return real(obj, f, *a, **k)
-        buf = io.BytesIO()
-        real(obj, buf, *a, **k)
-        data = buf.getvalue()
-        with open(f, "wb") as fh:
-            fh.write(data[: len(data) // 2])
-            fh.flush()
-            print("WRITING", f, flush=True)
-            time.sleep(float(__import__("os").environ.get("CLVO_TEST_SAVE_PAUSE", "0")))
-            fh.write(data[len(data) // 2:])
-    torch.save = save
-    from clvo.cli.main import main
-    sys.exit(main(sys.argv[1:]))
-""")
-
 
 @pytest.fixture(autouse=True)
 def quiet_logging_errors(monkeypatch):
@@ -65,9 +42,9 @@ def overrides(data, out, epochs=7, **extra):
     return [f"{k}={v}" for k, v in base.items()]
 
 
-def start(args, pause=0.0):
-    env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1", CLVO_TEST_SAVE_PAUSE=str(pause))
-    return subprocess.Popen([sys.executable, "-c", SLOW_SAVE, *args], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+def start(args, log: Path, pause=0.0) -> forked.Run:
+    """``clvo args`` in a process of its own whose checkpoint writes pause half done for ``pause`` s."""
+    return forked.start(forked.main_with_slow_saves, args, log, env={"CLVO_TEST_SAVE_PAUSE": str(pause)})
 
 
 def checkpoints_load(run: Path) -> int:
@@ -81,8 +58,8 @@ def checkpoints_load(run: Path) -> int:
 @pytest.mark.slow(80)
 def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
     """36 epochs; each attempt is killed after one to three checkpoint writes, so ten kills fit."""
-    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=12)])
-    out = ref.communicate(timeout=900)[0]
+    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=12)], tmp_path / "ref.log")
+    out = ref.communicate(timeout=900)
     assert ref.returncode == 0, out
     rng = np.random.default_rng(11)
     run = tmp_path / "run"
@@ -90,23 +67,23 @@ def test_ten_kills_at_random_moments_lose_nothing(data, tmp_path):
     while kills < 10:
         resume = (run / "checkpoints" / "last.ckpt").exists()
         during_write = kills in (2, 6)
-        p = start(["train", *(["--resume"] if resume else []), *overrides(data, run, epochs=12)], pause=2.0 if during_write else 0.0)
+        p = start(["train", *(["--resume"] if resume else []), *overrides(data, run, epochs=12)], tmp_path / f"kill{kills}.log",
+                  pause=2.0 if during_write else 0.0)
         # Kill after a random number of checkpoint writes and a random pause: in an epoch, in a
         # validation, or (pause 0) as a write begins; or, twice, while a write is half done.
         wanted, writes = (1 if during_write else int(rng.integers(1, 4))), 0
         while p.poll() is None and writes < wanted:
-            writes += p.stdout.readline().startswith("WRITING")
+            writes += p.readline().startswith("WRITING")
         if p.poll() is not None:
             pytest.fail(f"the run finished before kill {kills + 1}: lengthen it")
         if not during_write:
             time.sleep(rng.uniform(0.0, 0.5))
-        p.send_signal(signal.SIGKILL)
-        p.communicate()
+        p.kill()
         kills += 1
         mid_write += during_write
         loaded += checkpoints_load(run)
-    p = start(["train", "--resume", *overrides(data, run, epochs=12)])
-    out = p.communicate(timeout=900)[0]
+    p = start(["train", "--resume", *overrides(data, run, epochs=12)], tmp_path / "resumed.log")
+    out = p.communicate(timeout=900)
     assert p.returncode == 0, out
     assert checkpoints_load(run) >= 2 and not list(run.rglob("*.tmp"))
     a = torch.load(tmp_path / "ref" / "checkpoints" / "last.ckpt", weights_only=True)
@@ -123,22 +100,21 @@ def test_a_kill_after_the_next_stage_saved_its_best_still_restores_the_stage_tha
     last.ckpt is half written, the run resumes from epoch 1's, so it must restore stage 0's best
     again, not the stage-1 weights saved in between (a single stage-best file used to hold those).
     Once finished, no stage-best file is left."""
-    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=2)])
-    out = ref.communicate(timeout=600)[0]
+    ref = start(["train", *overrides(data, tmp_path / "ref", epochs=2)], tmp_path / "ref.log")
+    out = ref.communicate(timeout=600)
     assert ref.returncode == 0, out
     run = tmp_path / "run"
-    p = start(["train", *overrides(data, run, epochs=2)], pause=1.0)
+    p = start(["train", *overrides(data, run, epochs=2)], tmp_path / "killed.log", pause=1.0)
     lasts = 0
     while p.poll() is None and lasts < 3:
-        line = p.stdout.readline()
+        line = p.readline()
         lasts += line.startswith("WRITING") and "last.ckpt" in line
     assert p.poll() is None, "the run finished before epoch 2's last.ckpt"
-    p.send_signal(signal.SIGKILL)
-    p.communicate()
+    p.kill()
     assert torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)["epoch"] == 1
     torch.save({}, run / "stage_best.pt")  # as a run begun before one file a stage left it
-    p = start(["train", "--resume", *overrides(data, run, epochs=2)])
-    out = p.communicate(timeout=600)[0]
+    p = start(["train", "--resume", *overrides(data, run, epochs=2)], tmp_path / "resumed.log")
+    out = p.communicate(timeout=600)
     assert p.returncode == 0, out
     a = torch.load(tmp_path / "ref" / "checkpoints" / "last.ckpt", weights_only=True)
     b = torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)
@@ -192,15 +168,14 @@ def test_a_nan_loss_stops_naming_the_step_and_keeps_the_last_good_checkpoint(dat
 
 
 def test_a_second_run_on_the_same_folder_is_refused(data, tmp_path):
-    first = start(["train", *overrides(data, tmp_path / "r")], pause=20.0)  # holds its first write (before last.ckpt exists)
-    while first.poll() is None and not first.stdout.readline().startswith("WRITING"):
+    first = start(["train", *overrides(data, tmp_path / "r")], tmp_path / "first.log", pause=20.0)  # holds its first write (before last.ckpt exists)
+    while first.poll() is None and not first.readline().startswith("WRITING"):
         pass
-    second = subprocess.run([sys.executable, "-m", "clvo.cli.main", "train", *overrides(data, tmp_path / "r")], cwd=ROOT, capture_output=True,
-                            text=True, timeout=600)
-    first.send_signal(signal.SIGKILL)
-    first.communicate()
-    assert second.returncode == 2 and "another process" in second.stderr and "is training into this folder" in second.stderr
-    assert "Traceback" not in second.stderr
+    second = forked.start(main, ["train", *overrides(data, tmp_path / "r")], tmp_path / "second.log")
+    out = second.communicate(timeout=600)
+    first.kill()
+    assert second.returncode == 2 and "another process" in out and "is training into this folder" in out
+    assert "Traceback" not in out
 
 
 class RunsCode:

@@ -16,6 +16,8 @@ import torch
 
 from clvo.synth import SynthConfig, generate_dataset
 
+from . import forked
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -37,10 +39,11 @@ def overrides(data, out, **extra):
     return [f"{k}={v}" for k, v in base.items()]
 
 
-def clvo(*args, **kw):
-    env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
-    return subprocess.Popen([sys.executable, "-m", "clvo.cli.main", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            **kw)
+def clvo(args, log: Path, new_session: bool = False) -> forked.Run:
+    """``clvo args`` in a process of its own (forked from one that has imported clvo and Lightning)."""
+    from clvo.cli.main import main
+
+    return forked.start(main, args, log, new_session=new_session)
 
 
 def final_state(out: Path) -> dict:
@@ -55,24 +58,24 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
     # Two DataLoader workers: the epoch must reach them through the sampler, not a stale dataset.
     ov = {"curriculum.max_epochs": 2, "lr_decay": 0.8, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5,
           "data.num_workers": 2}
-    a = clvo("train", *overrides(data, tmp_path / "a", **ov))
-    out_a = a.communicate(timeout=600)[0]
+    a = clvo(["train", *overrides(data, tmp_path / "a", **ov)], tmp_path / "a.log")
+    out_a = a.communicate(timeout=600)
     assert a.returncode == 0, out_a
-    b = clvo("train", *overrides(data, tmp_path / "b", **ov), start_new_session=True)
+    b = clvo(["train", *overrides(data, tmp_path / "b", **ov)], tmp_path / "b.log", new_session=True)
     last = tmp_path / "b" / "checkpoints" / "last.ckpt"
     t0 = time.time()
     while not last.exists() and b.poll() is None and time.time() - t0 < 600:
         time.sleep(0.02)
     # the whole process group, as a machine going down would: a DataLoader worker forked in the
     # instant of a kill of its parent alone takes the orphaned state for its own (torch's watchdog
-    # compares with the parent it found at start) and lives on, holding the output pipe open
+    # compares with the parent it found at start) and lives on
     os.killpg(b.pid, signal.SIGKILL)
     b.communicate(timeout=60)
     killed_epoch = final_state(tmp_path / "b")["epoch"]
     assert killed_epoch < 5, "the kill came too late to interrupt training"
     assert not list((tmp_path / "b" / "checkpoints").glob("*.tmp"))
-    r = clvo("train", "--resume", *overrides(data, tmp_path / "b", **ov))
-    out_r = r.communicate(timeout=600)[0]
+    r = clvo(["train", "--resume", *overrides(data, tmp_path / "b", **ov)], tmp_path / "resumed.log")
+    out_r = r.communicate(timeout=600)
     assert r.returncode == 0, out_r
     summary = lambda out: [line for line in out.splitlines() if line.startswith(("stage ", "best "))]
     assert [line.split(", alpha")[0] for line in summary(out_a)[:3]] == ["stage 1: epochs 0-1", "stage 2: epochs 2-3", "stage 3: epochs 4-5"]
