@@ -14,7 +14,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import print_table  # noqa: E402
+from _timing import matmul_peak_gflops, print_table  # noqa: E402
 
 from clvo.losses import bounded_pose_loss  # noqa: E402
 from clvo.models import build_model, model_config  # noqa: E402
@@ -26,6 +26,7 @@ from clvo.training.subtrajectories import Augment, SubTrajectories, crop_collate
 
 
 def main():
+    print(f"float32 matmul peak: {matmul_peak_gflops():.0f} GFLOP/s, {torch.get_num_threads()} threads")
     tmp = Path(tempfile.mkdtemp())
     generate_dataset(tmp / "root", SynthConfig(sequences=["00", "01"], frames=200, height=128, width=384), progress=False)
     H, W = 64, 192
@@ -79,32 +80,38 @@ def main():
     print_table("Training step (forward, backward, Adam), batches of 4 sub-trajectories of 5-10 poses", ["model", "samples/s", "frames/s"], train_rows)
     print_table(f"Frozen-prior tiny CL-VO (the demo and real plans' rows), seconds an epoch of {len(ds)} augmented sub-trajectories, "
                 "the cascade's features cached once per distinct pair (frozen_cache_mb) or computed every step",
-                ["epoch", "computed every step", "cached", "ratio", "pairs kept"], frozen_epochs(seqs, norm, len(ds)))
+                ["epoch", "computed every step", "cached", "cached, prefilled", "ratio cached", "ratio prefilled", "pairs kept"],
+                frozen_epochs(seqs, norm, len(ds)))
     print(f"\npeak resident memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 
 def frozen_epochs(seqs, norm, n: int, epochs: int = 4) -> list[list[str]]:
     """Seconds per epoch of frozen CL-VO training, each epoch other sub-trajectories of the same frames
-    (strides 1-2, mirrored half the time, as the demo config), without and with the feature cache."""
+    (strides 1-2, mirrored half the time, as the demo config): without the feature cache, with it,
+    and with it prefilled with the epoch's pairs before the steps (as training does), the prefill
+    counted in the epoch."""
     from clvo.models.feature_cache import PairFeatureCache
 
-    times = {}
-    for cached in (False, True):
+    times, modes = {}, ("every step", "cached", "prefilled")
+    for mode in modes:
         torch.manual_seed(0)
         model = build_model(model_config("clvo", "tiny", freeze_flow=True))
-        model.feature_cache = PairFeatureCache(2048) if cached else None
+        model.feature_cache = None if mode == "every step" else PairFeatureCache(2048)
         opt = torch.optim.Adam([q for q in model.parameters() if q.requires_grad], lr=1e-3)
         for e in range(epochs):
             ds = SubTrajectories(seqs, norm, per_sequence=n // len(seqs), min_len=5, max_len=10, seed=e, augment=Augment((1, 2), mirror=0.5))
             t0 = time.perf_counter()
-            for k in range(0, len(ds) - 7, 8):
-                x, y = crop_collate([ds[j] for j in range(k, k + 8)])
+            batches = [crop_collate([ds[j] for j in range(k, k + 8)]) for k in range(0, len(ds) - 7, 8)]
+            if mode == "prefilled":
+                with torch.no_grad():
+                    model.feature_cache.prefill(model.pair_features, (x for x, _ in batches))
+            for x, y in batches:
                 opt.zero_grad()
                 bounded_pose_loss(model(x), y, 0.5, 2).backward()
                 opt.step()
-            times[cached, e] = time.perf_counter() - t0, len(model.feature_cache) if cached else 0
-    return [[str(e + 1), f"{times[False, e][0]:.1f}", f"{times[True, e][0]:.1f}", f"{times[False, e][0] / times[True, e][0]:.2f}", str(times[True, e][1])]
-            for e in range(epochs)]
+            times[mode, e] = time.perf_counter() - t0, len(model.feature_cache) if model.feature_cache is not None else 0
+    return [[str(e + 1), *(f"{times[m, e][0]:.1f}" for m in modes), f"{times[modes[0], e][0] / times[modes[1], e][0]:.2f}",
+             f"{times[modes[0], e][0] / times[modes[2], e][0]:.2f}", str(times[modes[2], e][1])] for e in range(epochs)]
 
 
 if __name__ == "__main__":

@@ -14,6 +14,11 @@ from .flownet import DIV_FLOW, FlowNetC, FlowNetS, StageInput, upsample4
 from .pose_regressor import PoseRegressor
 
 
+def consecutive_pairs(images: torch.Tensor) -> torch.Tensor:
+    """(B, T+1, 3, H, W) -> the T consecutive pairs of each clip, channels stacked: (B*T, 6, H, W)."""
+    return torch.cat([images[:, :-1], images[:, 1:]], 2).flatten(0, 1)
+
+
 class _SequenceVO(nn.Module):
     """Pairs -> features -> LSTM; subclasses define ``pair_features``."""
 
@@ -48,8 +53,7 @@ class _SequenceVO(nn.Module):
     def forward(self, images: torch.Tensor, state=None, return_state: bool = False):
         self._check(images)
         B, T1 = images.shape[:2]
-        pairs = torch.cat([images[:, :-1], images[:, 1:]], 2).flatten(0, 1)
-        feats = self.pair_features(pairs) if self.feature_cache is None else self.feature_cache(self.pair_features, pairs)
+        feats = self.pair_features(consecutive_pairs(images)) if self.feature_cache is None else self.feature_cache(self.pair_features, images)
         feats = feats.reshape(B, T1 - 1, -1)
         poses, state = self.regressor(feats, state)
         return (poses, state) if return_state else poses

@@ -37,6 +37,7 @@ class VOModule(L.LightningModule):
         self.monitor = "val/loss"  # what best.ckpt is chosen on (select_monitor)
         self.pending_restore = False  # a stage ended: start the next one at the next epoch's start
         self.restore_weights = False  # ... from the stage-best weights (a stage that ended in its ramp has none)
+        self._prefill_over = False  # an epoch brought too few new pairs to prefill the feature cache with
 
     # -- the loop ---------------------------------------------------------------------------
     def global_batch(self) -> tuple[int, float]:
@@ -74,6 +75,7 @@ class VOModule(L.LightningModule):
         if self.pending_restore:
             self.start_stage()
         loader = self.trainer.train_dataloader
+        self.prefill_features(loader)
         if self.cfg.audit:
             import json
 
@@ -82,6 +84,29 @@ class VOModule(L.LightningModule):
             path = Path(self.cfg.out) / "audit" / f"rank{rank}_epoch{self.current_epoch}.json"
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(mine))
+
+    def prefill_features(self, loader) -> None:
+        """A frozen cascade's features of the epoch's pairs, computed before its steps in full chunks
+        (``PairFeatureCache.prefill``): the batches this process will train on, drawn and cropped as
+        the loader will (its sampler reads the epoch in progress), under the precision the steps
+        use. The features are those the steps would compute, so training is the same to the bit;
+        once an epoch brings fewer new pairs than a chunk, or the cache is full, it stops."""
+        cache = self.model.feature_cache
+        if cache is None or self._prefill_over or cache.full():
+            return
+        keys, size = list(iter(loader.sampler)), loader.batch_size
+
+        def batches():
+            for b in range(0, len(keys), size):
+                part = keys[b : b + size]
+                if loader.drop_last and len(part) < size:
+                    break
+                images = loader.collate_fn([loader.dataset[k] for k in part])[0]
+                yield images.to(self.device)
+
+        with torch.no_grad(), self.trainer.precision_plugin.forward_context():
+            new = cache.prefill(self.model.pair_features, batches())
+        self._prefill_over = new < cache.chunk
 
     def on_train_end(self):
         if self.cfg.audit:
