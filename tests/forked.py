@@ -3,7 +3,9 @@ clvo once (multiprocessing's fork server). Started as ``python -m clvo.cli.main`
 kills' dozen runs spent about 5 s of its few importing them. A forked run is a process of its own,
 with its own output file, and a SIGKILL ends it as it ends any process."""
 
+import atexit
 import multiprocessing
+import multiprocessing.util  # registers its exit handler, which waits for live children, before ours
 import os
 import sys
 import time
@@ -11,6 +13,16 @@ from pathlib import Path
 
 PRELOAD = ["torch", "lightning.pytorch", "clvo.cli.main", "clvo.training.run"]
 _context = None
+_started: list = []
+
+
+@atexit.register
+def _kill_the_living():
+    """A test that failed between a start and its kill leaves a run going; multiprocessing would wait
+    for it at exit (its own exit handler, registered before this one, runs after it)."""
+    for run in _started:
+        if run.process.is_alive():
+            run.process.kill()
 
 
 def _fork_server():
@@ -57,6 +69,7 @@ class Run:
         self.pid = self.process.pid
         self._reader = open(log)
         self._pending = ""
+        _started.append(self)
 
     @property
     def returncode(self):
@@ -65,13 +78,17 @@ class Run:
     def poll(self):
         return self.process.exitcode
 
-    def readline(self) -> str:
+    def readline(self, timeout: float = 600) -> str:
+        deadline = time.monotonic() + timeout
         while True:
             ended = self.poll() is not None
             self._pending += self._reader.readline()
             if self._pending.endswith("\n") or ended:
                 line, self._pending = self._pending, ""
                 return line
+            if time.monotonic() > deadline:
+                self.kill()
+                raise TimeoutError(f"{self.log}: no line for {timeout} s; the run was killed")
             time.sleep(0.01)
 
     def kill(self):
