@@ -16,7 +16,6 @@ from clvo.synth import SynthConfig, generate_dataset
 
 from . import forked
 
-ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(autouse=True)
 def quiet_logging_errors(monkeypatch):

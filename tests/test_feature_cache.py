@@ -85,7 +85,7 @@ def test_a_changed_pixel_is_a_new_pair_and_the_cap_holds(frozen):
         tiny = PairFeatureCache(0.001)  # 1 kB: less than one tiny CL-VO feature (3 kB)
         torch.testing.assert_close(tiny(frozen.pair_features, images), frozen.pair_features(pairs_of(images)), atol=1e-4, rtol=1e-4)
         assert tiny.prefill(frozen.pair_features, [images]) == 2  # computed, and not kept
-    assert len(tiny) == 0 and tiny.bytes == 0 and tiny.full()
+    assert len(tiny) == 0 and tiny.bytes == 0 and tiny.refused
 
 
 def test_only_a_frozen_cascade_or_encoder_is_cached(tmp_path):

@@ -29,7 +29,8 @@ class PairFeatureCache:
 
     def __init__(self, max_mb: float, chunk: int = 16):
         self.max_bytes, self.chunk = int(max_mb * 2**20), chunk
-        self.bytes, self.hits, self.misses, self.refused = 0, 0, 0, False
+        self.bytes, self.hits, self.misses = 0, 0, 0
+        self.refused = False  # a feature was not kept for want of room (later, smaller ones may be)
         self._store: dict[bytes, torch.Tensor] = {}
 
     def __len__(self) -> int:
@@ -55,10 +56,6 @@ class PairFeatureCache:
         """``fn`` on up to ``chunk`` pairs, padded to exactly ``chunk`` with copies of the last."""
         return fn(torch.cat([rows, rows[-1:].expand(self.chunk - len(rows), *rows.shape[1:])])).detach()[: len(rows)]
 
-    def full(self) -> bool:
-        """Whether a feature has been refused for want of room (later ones may still fit)."""
-        return self.refused
-
     def prefill(self, fn, clips) -> int:
         """Compute and keep the pairs of ``clips`` (an iterable of (B, T+1, 3, H, W)) not kept yet, in
         full chunks but the last: a training epoch's pairs met before its steps, which then find every
@@ -81,7 +78,7 @@ class PairFeatureCache:
                     new += 1
                     if len(pending) == self.chunk:
                         flush()
-            if self.full():
+            if self.refused:
                 break
         if pending:
             flush()

@@ -91,21 +91,15 @@ class VOModule(L.LightningModule):
         the loader will (its sampler reads the epoch in progress), under the precision the steps
         use. The features are those the steps would compute, so training is the same to the bit;
         once an epoch brings fewer new pairs than a chunk, or the cache is full, it stops."""
+        from torch.utils.data import BatchSampler
+
         cache = self.model.feature_cache
-        if cache is None or self._prefill_over or cache.full():
+        if cache is None or self._prefill_over or cache.refused:
             return
-        keys, size = list(iter(loader.sampler)), loader.batch_size
-
-        def batches():
-            for b in range(0, len(keys), size):
-                part = keys[b : b + size]
-                if loader.drop_last and len(part) < size:
-                    break
-                images = loader.collate_fn([loader.dataset[k] for k in part])[0]
-                yield images.to(self.device)
-
+        batches = BatchSampler(loader.sampler, loader.batch_size, loader.drop_last)
+        clips = (loader.collate_fn([loader.dataset[k] for k in keys])[0].to(self.device) for keys in batches)
         with torch.no_grad(), self.trainer.precision_plugin.forward_context():
-            new = cache.prefill(self.model.pair_features, batches())
+            new = cache.prefill(self.model.pair_features, clips)
         self._prefill_over = new < cache.chunk
 
     def on_train_end(self):
