@@ -89,6 +89,29 @@ def test_kill_then_resume_equals_an_uninterrupted_run(data, tmp_path):
         assert torch.equal(v, sb["state_dict"][k]), k
 
 
+def test_dataloader_workers_start_once_and_train_the_weights_of_none(data, tmp_path, monkeypatch):
+    """Two workers train the weights no workers train (augmented draws reach them through the
+    sampler) and start once per loader, not once per epoch: a worker that imports torch anew (a
+    spawn or forkserver start method) would otherwise pay that import every epoch."""
+    from torch.utils.data import dataloader
+
+    from clvo.training.config import load_config
+    from clvo.training.run import train
+
+    started = []
+    init = dataloader._MultiProcessingDataLoaderIter.__init__
+    monkeypatch.setattr(dataloader._MultiProcessingDataLoaderIter, "__init__", lambda self, *a, **k: started.append(1) or init(self, *a, **k))
+    ov = {"curriculum.max_epochs": 2, "data.augment.strides": "[1,2]", "data.augment.mirror": 0.5}
+    weights = []
+    for w in (0, 2):
+        out = train(load_config(None, overrides(data, tmp_path / f"w{w}", **ov, **{"data.num_workers": w})))
+        weights.append(final_state(out)["state_dict"])
+    assert final_state(out)["epoch"] == 5
+    assert len(started) == 2  # the training and the validation loader, over six epochs and three stages
+    for k, v in weights[0].items():
+        assert torch.equal(v, weights[1][k]), k
+
+
 def _digest(model) -> str:
     import hashlib
 

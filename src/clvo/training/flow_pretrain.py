@@ -161,7 +161,8 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS | F
     L.seed_everything(cfg.seed, workers=True, verbose=False)
     steps_per_epoch = min(cfg.val_every, stage.steps)
     draws = _Draws(FlowPairs(train, cfg.augment), steps_per_epoch * cfg.batch_size, cfg.seed * 7919 + len(stage.name))
-    loader = DataLoader(draws, batch_size=cfg.batch_size, sampler=EpochSampler(len(draws)), num_workers=cfg.num_workers)
+    loader = DataLoader(draws, batch_size=cfg.batch_size, sampler=EpochSampler(len(draws)), num_workers=cfg.num_workers,
+                        persistent_workers=cfg.num_workers > 0)
     module = FlowStageModule(net, stage)
     last = d / "checkpoints" / "last.ckpt"
     trainer = L.Trainer(

@@ -52,8 +52,10 @@ def build(cfg: TrainConfig):
 
         copy_flownets_into_deepvo(module.model, cfg.flownet_s)
     loaders = (
-        DataLoader(train_ds, batch_size=d.batch_size, sampler=EpochSampler(len(train_ds)), num_workers=d.num_workers, collate_fn=crop_collate),
-        DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate),
+        DataLoader(train_ds, batch_size=d.batch_size, sampler=EpochSampler(len(train_ds)), num_workers=d.num_workers, collate_fn=crop_collate,
+                   persistent_workers=d.num_workers > 0),
+        DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate,
+                   persistent_workers=d.num_workers > 0),
     )
     return module, loaders
 
