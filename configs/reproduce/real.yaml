@@ -12,8 +12,9 @@ description: >
   learned from renders), RPE; the training frames' mean motion (a straight line) as the floor
   every row must beat, and VISO2-M-like on the same frames. The shipped model
   (weights/clvo_tiny_synth.ckpt: the CL-VO row's training on 58 streets of the same draw, 00-57, validation
-  58-59, with its cascade the flow prior fine-tuned with starts from rest, configs/flownet2_tiny_rand_slow.yaml;
-  weights in float16; weights/clvo_tiny_synth.md) runs as it is and after
+  58-59, plus 31 renders of windows of KITTI's own motion, frame stride 1 only, with its cascade the flow
+  prior fine-tuned with starts from rest, configs/flownet2_tiny_rand_slow.yaml; weights in float16;
+  weights/clvo_tiny_synth.md and weights/make_clvo_tiny_synth.sh) runs as it is and after
   clvo adapt on each clip's own frames (no poses; the camera 1.65 m above the road, as KITTI's),
   three adaptation seeds.
 data:
@@ -115,3 +116,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model + clvo adapt]
     note: "Mean ATE after adaptation 1.803 against 1.675 m with the cascade as trained in the same run (2026-12-22, one seed; the earlier rule); README, 'Your own camera'."
+  - what: the shipped model's training data, 2026-12-24 (the 58 streets plus 31 randomized renders of 250-frame windows of KITTI 00 02 03 05 07 08 09 10's ground-truth motion, frame stride 1 only; best.ckpt)
+    chosen: the streets and windows, stride 1
+    among: [the 58 streets alone (the model of 2026-12-21), the streets and windows with strides 1-2]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py --set '' seed=1 seed=2)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt]
+    note: "Before adaptation 2.696 against 2.842 m (mean |log path ratio| 0.171 against 0.212); after clvo adapt, three seeds, 1.438 against 1.753 m. The windows never cover 06 or 01 nor the validation replays' frames. Strides 1-2 (the round before, one adaptation seed) were 2.532 m before and 1.681 against 1.675 after: not shipped. The rules, set before each candidate trained (weights/clvo_tiny_synth.md)."
