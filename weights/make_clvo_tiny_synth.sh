@@ -13,21 +13,18 @@ $CLVO synth --preset randomized --seed 1000 --sequences 00-59 --out runs/synth-r
 # 31 windows of 250 frames of KITTI's own motion, each rebased to the identity, named 60-90 in this
 # order; never 06 or 01 (the real test clips), and from the validation replays' sequences (00 02 03
 # 05 07 09 10, whose first 160 poses are replayed by benchmarks/shipped_validation.py) only after frame 200
-mkdir -p runs/synth-replay-src
 .venv/bin/python - "$POSES" <<'EOF'
 import sys
 import numpy as np
+from clvo.io import read_kitti_poses, write_kitti_poses
 windows = {"00": [200, 1000, 1800, 2600, 3400, 4200], "02": [200, 1000, 1800, 2600, 3400, 4200], "03": [200, 500],
            "05": [200, 1000, 1800, 2500], "07": [200, 600, 850], "08": [800, 1600, 2400, 3200], "09": [200, 700, 1200],
            "10": [200, 700, 950]}
 name = 60
 for seq, starts in windows.items():
-    P = np.loadtxt(f"{sys.argv[1]}/{seq}.txt").reshape(-1, 3, 4)
-    T = np.tile(np.eye(4), (len(P), 1, 1))
-    T[:, :3] = P
+    T = read_kitti_poses(f"{sys.argv[1]}/{seq}.txt").poses
     for a in starts:
-        W = np.linalg.inv(T[a]) @ T[a : a + 250]
-        np.savetxt(f"runs/synth-replay-src/{name}.txt", W[:, :3].reshape(-1, 12), fmt="%.9e")
+        write_kitti_poses(f"runs/synth-replay-src/{name}.txt", np.linalg.inv(T[a]) @ T[a : a + 250], fmt="%.9e")
         name += 1
 EOF
 for n in $(seq 60 90); do
