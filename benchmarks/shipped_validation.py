@@ -2,10 +2,13 @@
 rendered validation replays of ``adapt_validation.py`` (the first 160 poses of KITTI 00, 02, 03,
 04, 05, 07, 09 and 10 under randomized looks; never 06 and 01, whose real frames are the test).
 Each candidate's mean ATE after Sim(3), its median, its mean |log path-length ratio| (the metric
-scale) and each replay's ratio, beside the shipped model in the same run. Ground truth only scores.
+scale) and each replay's ratio, beside the shipped model in the same run. Then the same on four
+rendered streets of fast bends (``clvo synth --preset randomized --motion car-bends --seed 5000``,
+160 frames: motorway ramps and country roads, where the camera yaws quickly at speed, which KITTI's
+town replays lack). Ground truth only scores.
 
 Run: .venv/bin/python benchmarks/shipped_validation.py CKPT [CKPT ...] (the shipped model is added first;
-about 15 s a checkpoint here once the replays are rendered, which takes about 30 s)
+about 20 s a checkpoint here once the replays are rendered, which takes about 40 s)
 """
 
 import argparse
@@ -31,6 +34,17 @@ def scores(checkpoint: str, recs: dict) -> list[dict]:
     return out
 
 
+def render_bends(out: Path, frames: int = 160) -> list[str]:
+    """Render the four validation streets of fast bends if they are not there yet; their names."""
+    from clvo.cli.main import main
+
+    names = ["00", "01", "02", "03"]
+    if not all((out / "poses" / f"{n}.txt").exists() for n in names):
+        assert main(["synth", "--preset", "randomized", "--seed", "5000", "--sequences", "00-03", "--frames", str(frames),
+                     "--motion", "car-bends", "--out", str(out), "--no-progress", "--overwrite"]) == 0
+    return names
+
+
 def label(checkpoint: str) -> str:
     """A checkpoint's name in the table: its path under runs/ (run/checkpoints/best.ckpt), else its file name."""
     path = Path(checkpoint).resolve()
@@ -41,21 +55,25 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("checkpoints", nargs="*", help="candidate clvo checkpoints")
     ap.add_argument("--data", default=str(ROOT / "runs" / "adapt-val"), help="where the replays are rendered (once)")
+    ap.add_argument("--bends", default=str(ROOT / "runs" / "bends-val"), help="where the streets of fast bends are rendered (once)")
     args = ap.parse_args()
     if not SHARED.is_dir():
         sys.exit(f"{SHARED} is missing: the replays follow KITTI's ground-truth poses from ../shared/data")
     from clvo.recordings.readers import read_kitti
 
     data = Path(args.data)
-    recs = {n: read_kitti(data / n, n, "auto") for n in render(data, 160)}
-    rows = []
-    for ck in [str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), *args.checkpoints]:
-        m = summary(scores(ck, recs))
-        rows.append([label(ck), f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['largest']:.3f}", f"{m['log_ratio']:.3f}",
-                     " ".join(f"{r:.2f}" for r in m["ratios"])])
-        print(" | ".join(rows[-1]), flush=True)
-    print_table(f"candidates on the validation replays {' '.join(recs)} (160 frames, before adaptation)",
-                ["checkpoint", "mean ATE Sim(3) m", "median", "largest", "mean |log path ratio|", "path ratios"], rows)
+    sets = {"the validation replays": {n: read_kitti(data / n, n, "auto") for n in render(data, 160)}}
+    bends = Path(args.bends)
+    sets["the streets of fast bends"] = {n: read_kitti(bends, n, "auto") for n in render_bends(bends)}
+    for title, recs in sets.items():
+        rows = []
+        for ck in [str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), *args.checkpoints]:
+            m = summary(scores(ck, recs))
+            rows.append([label(ck), f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['largest']:.3f}", f"{m['log_ratio']:.3f}",
+                         " ".join(f"{r:.2f}" for r in m["ratios"])])
+            print(" | ".join(rows[-1]), flush=True)
+        print_table(f"candidates on {title} {' '.join(recs)} (160 frames, before adaptation)",
+                    ["checkpoint", "mean ATE Sim(3) m", "median", "largest", "mean |log path ratio|", "path ratios"], rows)
 
 
 if __name__ == "__main__":

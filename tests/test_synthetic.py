@@ -209,6 +209,33 @@ def test_car_motion_model():
     assert 0.01 < np.std(euler[:, 1]) < 0.5 and 0.01 < np.std(euler[:, 2]) < 0.5  # pitch and roll jolts
 
 
+def test_car_bends_yaw_fast_at_speed_where_town_turns_are_slow():
+    """``--motion car-bends`` exists for a camera yawing quickly at speed (a motorway ramp): the town
+    car takes every turn sharper than 1.5 degrees a frame below 0.65 m a frame (4-6 m/s), the bends
+    take most of theirs faster, without stopping and without a lateral acceleration over 5 m/s^2."""
+
+    def steps(bends: bool):
+        speed, yaw = [], []
+        for seed in range(6):
+            p = car_path(400, seed=seed, max_speed=20.0, bends=bends)
+            rel = np.linalg.inv(p.poses[:-1]) @ p.poses[1:]
+            speed.append(np.linalg.norm(rel[:, :3, 3], axis=1))
+            yaw.append(np.abs(Rotation.from_matrix(rel[:, :3, :3]).as_rotvec()[:, 1]))
+        return np.concatenate(speed), np.concatenate(yaw)
+
+    town_speed, town_yaw = steps(False)
+    sharp = town_yaw > np.radians(1.5)
+    assert sharp.sum() > 50 and np.percentile(town_speed[sharp], 90) < 0.65
+    speed, yaw = steps(True)
+    sharp = yaw > np.radians(1.5)
+    assert sharp.sum() > 50 and np.median(speed[sharp]) > 0.9
+    under_way = np.linalg.norm(np.diff(car_path(400, seed=7, bends=True).poses[:, :3, 3], axis=0), axis=1)[40:]
+    assert under_way.min() > 0.2  # no junction stops once under way
+    lateral = (speed * 10) * (yaw * 10)  # v * yaw rate, m/s^2
+    assert np.percentile(lateral, 99.5) < 5.5
+    assert np.array_equal(car_path(50, seed=1).poses, car_path(50, seed=1, bends=False).poses)
+
+
 def test_walk_motion_model():
     p = walk_path(900, seed=4)
     assert np.allclose(np.diff(p.stamps), 1 / 30)

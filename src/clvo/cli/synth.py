@@ -58,7 +58,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, help="frames per sequence (overrides the preset)")
     p.add_argument("--size", help="HEIGHTxWIDTH, multiples of 64 (e.g. 192x640)")
     p.add_argument("--round-size", action="store_true", help="round --size to multiples of 64")
-    p.add_argument("--motion", help="car, walk, car-jitter, walk-jitter (random 6-DoF steps for flow training) or replay:PATH (a KITTI pose file to follow)")
+    p.add_argument("--motion", help="car, car-bends (country roads and motorway ramps, bends at speed), walk, car-jitter, walk-jitter "
+                   "(random 6-DoF steps for flow training) or replay:PATH (a KITTI pose file to follow)")
     p.add_argument("--stereo", action="store_true", help="also render the right camera (image_3), 0.54 m to the right")
     p.add_argument("--depth", action="store_true", help="write depth/NNNNNN.png (uint16, millimetres)")
     p.add_argument("--flow", action="store_true", help="write flow/NNNNNN.png: forward optical flow to the next frame")

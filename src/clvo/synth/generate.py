@@ -35,7 +35,7 @@ class SynthConfig:
     frames: list[int] | int = 250
     height: int = 128
     width: int = 384
-    motion: str = "car"  # car | walk | car-jitter | walk-jitter | replay:PATH
+    motion: str = "car"  # car | car-bends | walk | car-jitter | walk-jitter | replay:PATH
     stereo: bool = False
     depth: bool = False
     flow: bool = False
@@ -107,9 +107,9 @@ def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN
     given (car and replayed paths)."""
     seed = sequence_seed(config.seed, index)
     height = {} if look.height_m is None else {"camera_height": look.height_m}
-    if config.motion == "car":
+    if config.motion in ("car", "car-bends"):
         speed = {} if look.max_speed_ms is None else {"max_speed": look.max_speed_ms}
-        return car_path(n_frames, seed=seed, **height, **speed)
+        return car_path(n_frames, seed=seed, bends=config.motion == "car-bends", **height, **speed)
     if config.motion == "walk":
         return walk_path(n_frames, seed=seed)
     if config.motion in ("car-jitter", "walk-jitter"):
@@ -117,7 +117,7 @@ def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN
     if config.motion.startswith("replay:"):
         poses = read_replay_poses(config.motion.split(":", 1)[1])
         return replay_path(poses[:n_frames] if n_frames else poses, **height)
-    raise ValueError(f"motion must be car, walk, car-jitter, walk-jitter or replay:PATH, got {config.motion!r}")
+    raise ValueError(f"motion must be car, car-bends, walk, car-jitter, walk-jitter or replay:PATH, got {config.motion!r}")
 
 
 def mount(pitch_deg: float) -> np.ndarray:

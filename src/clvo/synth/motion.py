@@ -54,6 +54,24 @@ def _curvature_profile(rng, total_length: float, ds: float, turn_radius: tuple[f
     return np.concatenate(kappa), np.concatenate(is_turn)
 
 
+def _bend_profile(rng, total_length: float, ds: float, radius: tuple[float, float], lateral_accel: tuple[float, float]):
+    """Curvature along arc length of a country road or a motorway junction: straights, then bends
+    of 20-200 degrees at radii drawn log-uniformly from ``radius``; and each bend's speed limit
+    sqrt(a R) at a lateral acceleration ``a`` drawn from ``lateral_accel`` (drivers take a 20 m
+    ramp at 7-10 m/s, a 150 m bend at 15-25)."""
+    kappa, v_limit, covered = [], [], 0.0
+    while covered < total_length:
+        L = rng.uniform(20.0, 150.0)
+        kappa.append(np.zeros(int(L / ds)))
+        v_limit.append(np.full(len(kappa[-1]), np.inf))
+        R = float(np.exp(rng.uniform(*np.log(radius))))
+        arc = np.arange(0, np.radians(rng.uniform(20.0, 200.0)) * R, ds)
+        kappa.append(np.full(len(arc), rng.choice([-1.0, 1.0]) / R))
+        v_limit.append(np.full(len(arc), np.sqrt(rng.uniform(*lateral_accel) * R)))
+        covered += L + len(arc) * ds
+    return np.concatenate(kappa), np.concatenate(v_limit)
+
+
 def _integrate_plane_path(kappa: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
     """Heading and (x, z) positions from curvature, starting at the origin looking along +z."""
     heading = np.concatenate([[0.0], np.cumsum(kappa[:-1] * ds)])
@@ -101,21 +119,30 @@ def _centreline(xz: np.ndarray, heading: np.ndarray, ground_y: np.ndarray, s: np
     return centre, tangent
 
 
-def car_path(n_frames: int, seed: int = 0, fps: float = 10.0, max_speed: float = 15.0, camera_height: float = CAR_CAMERA_HEIGHT) -> CameraPath:
+def car_path(n_frames: int, seed: int = 0, fps: float = 10.0, max_speed: float = 15.0, camera_height: float = CAR_CAMERA_HEIGHT,
+             bends: bool = False) -> CameraPath:
     """A car driving at 0-15 m/s: smooth acceleration, stops at junctions, gentle curves and
     90-degree turns, the camera ``camera_height`` above a flat road, with pitch and roll jolts of a
-    few tenths of a degree and a few millimetres of bounce."""
+    few tenths of a degree and a few millimetres of bounce. With ``bends`` (``--motion
+    car-bends``), country roads and motorway ramps instead: no junctions, bends taken as fast as
+    their radius allows, so that a camera yaws quickly at speed (in town a sharp turn is always slow)."""
     rng = np.random.default_rng(seed)
     ds = 0.05
     length = n_frames / fps * max_speed + 100
-    kappa, is_turn = _curvature_profile(rng, length, ds, (10.0, 20.0), (60.0, 250.0), 1 / 400)
+    if bends:
+        kappa, v_limit = _bend_profile(rng, length, ds, (15.0, 250.0), (2.0, 5.0))
+    else:
+        kappa, is_turn = _curvature_profile(rng, length, ds, (10.0, 20.0), (60.0, 250.0), 1 / 400)
     heading, xz = _integrate_plane_path(kappa, ds)
     s = np.arange(len(kappa)) * ds
     cruise = np.repeat(rng.uniform(0.55, 1.0, len(s) // 2000 + 1) * max_speed, 2000)[: len(s)]
-    v_max = np.where(is_turn, np.minimum(cruise, rng.uniform(4.0, 6.0)), cruise)
-    # Stop before some of the turns (junctions), and leave from rest at frame 0.
-    turn_starts = np.flatnonzero(np.diff(is_turn.astype(int)) == 1)
-    stops = {int(i): float(rng.uniform(1.0, 4.0)) for i in turn_starts if rng.random() < 0.4}
+    if bends:
+        v_max, stops = np.minimum(cruise, v_limit), {}
+    else:
+        v_max = np.where(is_turn, np.minimum(cruise, rng.uniform(4.0, 6.0)), cruise)
+        # Stop before some of the turns (junctions), and leave from rest at frame 0.
+        turn_starts = np.flatnonzero(np.diff(is_turn.astype(int)) == 1)
+        stops = {int(i): float(rng.uniform(1.0, 4.0)) for i in turn_starts if rng.random() < 0.4}
     v_max[list(stops)] = 0.0
     v_max[0] = 0.0
     v = _speed_profile(v_max, ds, accel=1.5, decel=2.5)
