@@ -123,3 +123,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model, shipped model + clvo adapt]
     note: "Before adaptation 2.696 against 2.842 m (mean |log path ratio| 0.171 against 0.212); after clvo adapt, three seeds, 1.438 against 1.753 m. The windows never cover 06 or 01 nor the validation replays' frames. Strides 1-2 (the round before, one adaptation seed) were 2.532 m before and 1.681 against 1.675 after: not shipped. The rules, set before each candidate trained (weights/clvo_tiny_synth.md)."
+  - what: the shipped model kept (the third round of 2026-12-24, bends at speed)
+    chosen: the model of 2026-12-24
+    among: ["its training plus 20 randomized streets of clvo synth --motion car-bends (bends taken at speed)"]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses and four streets of bends under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py --set '' seed=1 seed=2)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt]
+    note: "Before adaptation 2.394 against the recipe's 2.788 m over three training seeds (mean |log path ratio| 0.161 against 0.170; on the bends 0.156 against 0.205), after clvo adapt, three seeds, 1.468 against 1.438 m: the rule asked for all three. The candidate's motion followed a look at clip 01's ground truth (a ramp taken at 1 m a frame, yawing 2.5 degrees a frame); it never ran on a real frame (weights/clvo_tiny_synth.md)."
