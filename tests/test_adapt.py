@@ -159,6 +159,9 @@ def test_clvo_adapt_writes_a_checkpoint_infer_reads_and_reports_ground_truth(tin
     assert main(["infer", "--checkpoint", str(out / "adapted.ckpt"), "--from", "kitti", str(src), "--out", str(tmp_path / "t.txt")]) == 0
     after = np.loadtxt(out / "after.txt")
     np.testing.assert_allclose(np.loadtxt(tmp_path / "t.txt"), after, atol=1e-4)  # infer runs the adapted weights
+    # before.txt and after.txt come from the cascade's features of the adaptation's one pass: as infer's frames, chunked
+    assert main(["infer", "--checkpoint", str(tiny_checkpoint), "--from", "kitti", str(src), "--out", str(tmp_path / "b.txt")]) == 0
+    np.testing.assert_allclose(np.loadtxt(tmp_path / "b.txt"), np.loadtxt(out / "before.txt"), atol=1e-4)
     again = ["adapt", "--checkpoint", str(tiny_checkpoint), "--from", "kitti", str(src), "--out", str(out), "--steps", "1", "--no-progress"]
     capsys.readouterr()
     assert main(again) == 2 and "--overwrite" in capsys.readouterr().err  # an earlier adaptation is not replaced silently

@@ -213,6 +213,19 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
             "road_pitch_deg": float(np.degrees(losses.pitch.item())), "road_roll_deg": float(np.degrees(losses.roll.item()))}
 
 
+@torch.no_grad()
+def head_relative(model, features: torch.Tensor) -> np.ndarray:
+    """(N-1, 6) relative poses of the LSTM and regressor on the cascade's features (N-1, F) of a
+    whole clip: what :func:`clvo.training.predict.predict_relative` gives on its frames, without
+    running the cascade again (adaptation leaves the cascade's features as they were)."""
+    head = model.regressor
+    was_training = head.training
+    head.eval()
+    rel = head(features[None].to(next(head.parameters()).device))[0][0]
+    head.train(was_training)
+    return rel.cpu().double().numpy()
+
+
 def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     """``checkpoint`` loaded on ``device`` and the Recording ``rec``'s frames as the adaptation reads
     them (undistorted and cropped as it says, then fitted to the model's input as its training
@@ -254,13 +267,15 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, de
     d = load_frames(checkpoint, rec, cfg, device)
     model, norm, K, frames = d["model"], d["normalizer"], d["K"], d["frames"]
     t0 = time.time()
-    before = predict_relative(model, frames, norm)
+    before = predict_relative(model, frames, norm) if cfg.cascade_steps else None  # the cascade changes below
     cascade = adapt_cascade(model, frames, norm, cfg, progress=progress)
     c = correspondences(model, frames, norm, K, cfg, d["fine"])
+    if before is None:
+        before = head_relative(model, c.features)
     log = adapt(model, c, K, cfg, progress=progress)
     if cascade:
         log["cascade"] = cascade
-    after = predict_relative(model, frames, norm)
+    after = head_relative(model, c.features)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
                device=str(next(model.parameters()).device),
                intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])])
