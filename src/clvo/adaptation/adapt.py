@@ -34,6 +34,7 @@ from ..geometry import pose_to_matrix
 from .cascade import adapt_cascade
 from .config import AdaptConfig
 from .geometry import cauchy, road_normal, road_px, sampson_px
+from .road_alignment import apply_homography, road_homography
 
 
 @dataclass
@@ -48,6 +49,7 @@ class Correspondences:
     r2: torch.Tensor
     rw: torch.Tensor
     consistent: float  # share of pixels whose flow passed the forward-backward check
+    road_aligned: float | None = None  # share of pairs whose road homography the road's pixels refined (road_align)
 
     def to(self, device) -> "Correspondences":
         """The same on ``device`` (the model's: the losses run where the pose head does)."""
@@ -100,6 +102,8 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
     the model's size, and the correspondences the losses score, in pixels of that size (``K`` its
     intrinsics): from the cascade's flow, or (``cfg.flow == "dis"``) from DIS on ``fine``, the
     same frames in grey at a multiple of that size."""
+    import cv2
+
     if not hasattr(model, "flow_and_features"):
         raise ValueError("clvo adapt needs a CL-VO checkpoint: it fine-tunes the pose head on CL-VO's cascade features (DeepVO has none)")
     if cfg.flow not in ("cascade", "dis"):
@@ -112,7 +116,8 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
     gen = torch.Generator().manual_seed(cfg.seed)
     factor = 1.0 if cfg.flow == "cascade" else fine.shape[2] / W
     cy = float(K[1, 2])
-    feats, p1s, p2s, ws, r1s, r2s, rws, ok_share = [], [], [], [], [], [], [], []
+    grey = fine if cfg.flow == "dis" else np.stack([cv2.cvtColor(f, cv2.COLOR_RGB2GRAY) for f in frames])
+    feats, p1s, p2s, ws, r1s, r2s, rws, ok_share, aligned = [], [], [], [], [], [], [], [], []
     for s in range(0, len(frames) - 1, chunk):
         x = normalizer(frames[s : s + chunk + 1]).to(device)
         fw, f = model.flow_and_features(torch.cat([x[:-1], x[1:]], 1))
@@ -122,22 +127,32 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
             fw, bw = fw.cpu(), bw.cpu()
         else:
             fw, bw = dis_flows(fine[s : s + chunk + 1])
-        target, ok = consistent(fw, bw, cfg)
+        target_px, ok = consistent(fw, bw, cfg)
         h, w = fw.shape[2:]
         v, u = torch.meshgrid(torch.arange(h, dtype=torch.float32), torch.arange(w, dtype=torch.float32), indexing="ij")
+        pixels = torch.stack([u, v], -1).reshape(-1, 2)
         # pixel centres of the finer frames in pixels of the model's size (resizing maps corner to corner)
-        grid = (torch.stack([u, v], -1).reshape(-1, 2) + 0.5) / factor - 0.5
-        target = (target + 0.5) / factor - 0.5
+        grid = (pixels + 0.5) / factor - 0.5
+        target = (target_px + 0.5) / factor - 0.5
         road = (grid[:, 1] >= cy + cfg.road_top * (H - 1 - cy)) & ((grid[:, 0] - (W - 1) / 2).abs() <= cfg.road_width * W / 2)
         for k in range(len(fw)):
             ok_share.append(float(ok[k].float().mean()))
             pts = torch.cat([grid, target[k]], 1)
             e, wt = _sample(pts, ok[k], cfg.points, gen)
-            r, rw = _sample(pts, ok[k] & road, cfg.road_points, gen)
+            road_pts = pts
+            if cfg.road_align and cfg.camera_height is not None:
+                m = (ok[k] & road).numpy()
+                Hr = road_homography(grey[s + k], grey[s + k + 1], pixels.numpy()[m], target_px[k].numpy()[m], road.numpy().reshape(h, w))
+                aligned.append(Hr is not None)
+                if Hr is not None:
+                    moved = torch.from_numpy(apply_homography(Hr, pixels.numpy())).float()
+                    road_pts = torch.cat([grid, (moved + 0.5) / factor - 0.5], 1)
+            r, rw = _sample(road_pts, ok[k] & road, cfg.road_points, gen)
             p1s.append(e[:, :2]), p2s.append(e[:, 2:]), ws.append(wt)
             r1s.append(r[:, :2]), r2s.append(r[:, 2:]), rws.append(rw)
     st = torch.stack
-    return Correspondences(torch.cat(feats), st(p1s), st(p2s), st(ws), st(r1s), st(r2s), st(rws), float(np.mean(ok_share)))
+    return Correspondences(torch.cat(feats), st(p1s), st(p2s), st(ws), st(r1s), st(r2s), st(rws), float(np.mean(ok_share)),
+                           float(np.mean(aligned)) if aligned else None)
 
 
 class PoseLosses(torch.nn.Module):
@@ -209,7 +224,9 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
         opt.step()
     head.train(was_training)
     after = whole()
-    return {"config": asdict(cfg), "pairs": n, "steps": steps, "flow_consistent_share": round(c.consistent, 4), "loss_before": before, "loss_after": after,
+    aligned = {} if c.road_aligned is None else {"road_aligned_share": round(c.road_aligned, 4)}
+    return {"config": asdict(cfg), "pairs": n, "steps": steps, "flow_consistent_share": round(c.consistent, 4), **aligned,
+            "loss_before": before, "loss_after": after,
             "road_pitch_deg": float(np.degrees(losses.pitch.item())), "road_roll_deg": float(np.degrees(losses.roll.item()))}
 
 
