@@ -5,9 +5,11 @@ its own draw (``clvo synth --preset randomized --seed 20NN``, 128x384: the shipp
 training size), the camera height the render drew as the known height. One adaptation seed a
 setting; the settings change the adaptation loop's knobs from the earlier default (300 steps at a
 learning rate of 1e-4) one at a time, then together; '' is today's default. Ground truth is read
-only to score. The correspondences are the default's for every setting (so a setting of the flow or
-its forward-backward check changes nothing) except one that adapts the cascade first
-(``cascade_steps``), which gets its own copy of the model and its correspondences from it; the
+only to score. The correspondences are the default's for every setting that does not change how
+they are made; one that does (``CORRESPONDENCE_FIELDS``: the flow, its forward-backward check, the
+road region, ``road_align``; until 2026-12-24 these too got the default's and changed nothing)
+gets its own, sampled as the default's, and one that adapts the cascade first
+(``cascade_steps``) gets its own copy of the model and its correspondences from it; the
 last column is then the cascade's census loss after its adaptation. README's cascade table:
 ``--set '' cascade_steps=200,smooth_weight=0 cascade_steps=200,smooth_weight=0.05`` (35 min here).
 
@@ -17,6 +19,7 @@ Run: .venv/bin/python benchmarks/adapt_validation.py [--checkpoint weights/clvo_
 
 import argparse
 import copy
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -31,6 +34,8 @@ OLD = "steps=300,lr=1e-4"
 SETTINGS = ("", OLD, "steps=150,lr=1e-4", "steps=600,lr=1e-4", "steps=745,lr=1e-4", "steps=1200,lr=1e-4", "steps=300,lr=3e-5", "steps=300",
             f"{OLD},anchor=1e-3", f"{OLD},anchor=1e-1", f"{OLD},road_weight=0.3", f"{OLD},road_weight=3", "steps=600,lr=1e-4,anchor=1e-3",
             "steps=600")
+# the settings that change the correspondences themselves (a seed changes only the adaptation's order: as the default's)
+CORRESPONDENCE_FIELDS = ("flow", "fine_scale", "fb_relative", "fb_absolute", "points", "road_points", "road_top", "road_width", "road_align")
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
@@ -96,6 +101,8 @@ def main() -> None:
             cfg = config_from_overrides([kv for kv in s.split(",") if kv], camera_height=height)
             model.regressor.load_state_dict(start)
             m, cs = model, c
+            if any(getattr(cfg, f) != getattr(base, f) for f in CORRESPONDENCE_FIELDS):  # its own correspondences (sampled as seed 0's)
+                cs = correspondences(model, frames, norm, K, dataclasses.replace(cfg, seed=base.seed), d["fine"][:n_frames])
             if cfg.cascade_steps:  # the cascade adapts first: its own copy, and the pose head's features and flow from it
                 m = copy.deepcopy(model)
                 cascade[s].append(adapt_cascade(m, frames, norm, cfg, progress=False)["loss_after"])
