@@ -34,7 +34,7 @@ from ..geometry import pose_to_matrix
 from .cascade import adapt_cascade
 from .config import AdaptConfig
 from .geometry import cauchy, road_normal, road_px, sampson_px
-from .road_alignment import apply_homography, road_homography
+from .road_alignment import apply_homography, road_homography, travel_pitch
 
 
 @dataclass
@@ -188,7 +188,14 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
     head = model.regressor
     c = c.to(next(head.parameters()).device)
     start = [p.detach().clone() for p in head.parameters()]
-    losses = PoseLosses(K, cfg).to(c.features.device)
+    losses = PoseLosses(K, cfg)
+    tilt = {}
+    if cfg.road_tilt == "travel" and cfg.camera_height is not None:
+        pitch = travel_pitch(c.p1.cpu().numpy(), c.p2.cpu().numpy(), c.w.cpu().numpy(), K)
+        tilt = {"travel_pitch_deg": None if pitch is None else round(float(np.degrees(pitch)), 3)}
+        if pitch is not None:
+            losses.pitch.data.fill_(pitch)
+    losses = losses.to(c.features.device)
     n = len(c.features)
     with torch.no_grad():
         rel0 = head(c.features[None])[0][0]
@@ -225,7 +232,7 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
     head.train(was_training)
     after = whole()
     aligned = {} if c.road_aligned is None else {"road_aligned_share": round(c.road_aligned, 4)}
-    return {"config": asdict(cfg), "pairs": n, "steps": steps, "flow_consistent_share": round(c.consistent, 4), **aligned,
+    return {"config": asdict(cfg), "pairs": n, "steps": steps, "flow_consistent_share": round(c.consistent, 4), **aligned, **tilt,
             "loss_before": before, "loss_after": after,
             "road_pitch_deg": float(np.degrees(losses.pitch.item())), "road_roll_deg": float(np.degrees(losses.roll.item()))}
 

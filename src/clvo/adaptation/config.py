@@ -26,6 +26,7 @@ class AdaptConfig:
     road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
     road_width: float = 0.6  # ... and this central share of the columns
     fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
+    road_tilt: str = "level"  # the camera's pitch over the road: level, or (travel) the elevation of its direction of travel (road_alignment)
     road_align: bool = False  # the road term's correspondences from one homography a pair aligned on the road's pixels (road_alignment)
     fb_relative: float = 0.01  # forward-backward check (evaluation.flow.forward_backward_ok): relative and absolute (px^2) terms
     fb_absolute: float = 0.5
@@ -46,6 +47,10 @@ class AdaptConfig:
         if self.cascade_lr <= 0 or self.cascade_anchor < 0 or self.smooth_weight < 0 or self.photo_weight < 0:
             raise ValueError(f"cascade_lr must be > 0, cascade_anchor, smooth_weight and photo_weight >= 0, got {self.cascade_lr}, "
                              f"{self.cascade_anchor}, {self.smooth_weight} and {self.photo_weight}")
+        if self.road_tilt not in ("level", "travel"):
+            raise ValueError(f"road_tilt must be level or travel, got {self.road_tilt!r}")
+        if self.road_tilt == "travel" and self.fit_tilt:
+            raise ValueError("road_tilt=travel sets the road's pitch; fit_tilt fits it: choose one")
         if self.steps < 0 or self.passes <= 0:
             raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
 
