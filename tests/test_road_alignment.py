@@ -85,3 +85,34 @@ def test_road_align_reads_the_road_of_a_render_at_its_true_motion_where_dis_read
         assert (c.road_aligned is None) != align and (not align or c.road_aligned > 0.9)
         ratio[align] = _road_ratio(c, tmp_path / "r" / "sequences" / "00" / "flow", range(n - 1))
     assert abs(ratio[True] - 1) < 0.04 and abs(ratio[True] - 1) < 0.5 * abs(ratio[False] - 1), ratio
+
+
+@pytest.mark.parametrize("pitch_deg", [-2.0, 0.0, 1.5])
+def test_travel_pitch_is_the_cameras_pitch_over_the_road_it_drives_along(pitch_deg):
+    """A camera pitched down by ``pitch_deg`` (positive looks down), driving straight along a road
+    with points on it and beside it: the elevation of travel in the camera gives the pitch back;
+    pairs that stand still are left out."""
+    from clvo.adaptation.config import AdaptConfig
+    from clvo.adaptation.road_alignment import travel_pitch
+
+    rng = np.random.default_rng(0)
+    K = np.array([[120.0, 0.0, 95.5], [0.0, 120.0, 31.5], [0.0, 0.0, 1.0]])
+    p = np.radians(pitch_deg)
+    mount = np.array([[1, 0, 0], [0, np.cos(p), np.sin(p)], [0, -np.sin(p), np.cos(p)]])  # columns: the camera's axes in the car's (y down)
+    world = np.concatenate([np.stack([rng.uniform(-6, 6, 400), np.full(400, 1.65), rng.uniform(3, 25, 400)], 1),  # road
+                            np.stack([rng.choice([-8, 8], 400), rng.uniform(-4, 1.6, 400), rng.uniform(3, 25, 400)], 1)])  # facades
+    p1s, p2s = [], []
+    for step in (1.2, 1.2, 0.0, 1.2, 1.2, 1.2, 1.2, 1.2, 1.2):
+        X1 = world @ mount  # the car at the origin: camera coordinates (rows of mount^T applied)
+        X2 = (world - [0.0, 0.0, step]) @ mount
+        keep = (X1[:, 2] > 1) & (X2[:, 2] > 1)
+        proj = lambda X: (X @ K.T)[:, :2] / X[:, 2:]
+        p1s.append(proj(X1[keep])[:500] + rng.normal(0, 0.02, (500, 2)))
+        p2s.append(proj(X2[keep])[:500] + rng.normal(0, 0.02, (500, 2)))
+    got = travel_pitch(np.stack(p1s), np.stack(p2s), np.ones((9, 500)), K)
+    assert np.degrees(got) == pytest.approx(pitch_deg, abs=0.25)
+    assert travel_pitch(np.stack(p1s[2:3]), np.stack(p2s[2:3]), np.ones((1, 500)), K) is None  # a stop has no direction
+    with pytest.raises(ValueError, match="road_tilt"):
+        AdaptConfig(road_tilt="sideways")
+    with pytest.raises(ValueError, match="fit_tilt"):
+        AdaptConfig(road_tilt="travel", fit_tilt=True)
