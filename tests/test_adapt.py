@@ -168,6 +168,11 @@ def test_clvo_adapt_writes_a_checkpoint_infer_reads_and_reports_ground_truth(tin
     assert json.loads((out / "adapt.json").read_text())["steps"] == 3
     assert main([*again, "--overwrite"]) == 0 and json.loads((out / "adapt.json").read_text())["steps"] == 1
     assert not np.allclose(np.loadtxt(out / "before.txt"), after, atol=1e-6)
+    log = json.loads((out / "adapt.json").read_text())
+    assert log["config"]["road_tilt"] == "travel" and log["config"]["road_align"] and "travel_pitch_deg" in log and "road_aligned_share" in log
+    assert main([*again, "--overwrite", "--level", "--no-road-align"]) == 0
+    log = json.loads((out / "adapt.json").read_text())
+    assert log["config"]["road_tilt"] == "level" and not log["config"]["road_align"] and "travel_pitch_deg" not in log
 
 
 def test_clvo_adapt_bad_input(tiny_checkpoint, tmp_path, capsys):

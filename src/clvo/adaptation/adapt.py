@@ -17,6 +17,11 @@ frames unlike its training renders), a level camera over a fitted tilt (which dr
 and biases the scale), and the budget (``config``: a number of passes over the clip, so that a
 clip of 160 frames gets more steps than one of 51; ``benchmarks/adapt_validation.py``).
 
+Two candidates for the road term, off by default (README, "Your own camera"): ``road_align`` takes
+the road's correspondences from one homography a pair aligned on the road's pixels, which DIS's
+flow reads short, and ``road_tilt="travel"`` the road's pitch under the camera from the direction
+of travel (``road_alignment``).
+
 With ``cascade_steps`` the cascade first adapts its own flow to the clip (``cascade``: the census
 loss, no labels), and the features and correspondences come from the adapted cascade. Off by
 default: on the validation replays it made the flow more consistent but the poses after the head's

@@ -28,7 +28,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--cascade-steps", type=int, default=AdaptConfig.cascade_steps,
                    help="first adapt the cascade's flow for this many steps with the census and photometric losses (0: the cascade stays as trained)")
     p.add_argument("--cascade-lr", type=float, default=AdaptConfig.cascade_lr, help="Adam's learning rate for the cascade")
-    p.add_argument("--fit-tilt", action="store_true", help="fit the road's pitch and roll under the camera (default: the camera is level)")
+    p.add_argument("--fit-tilt", action="store_true",
+                   help="fit the road's pitch and roll under the camera (default: the pitch from the direction of travel, no roll)")
+    p.add_argument("--level", action="store_true", help="take the camera as level over the road (no pitch from the direction of travel)")
+    p.add_argument("--no-road-align", action="store_true",
+                   help="read the road's motion off the flow, not off one homography a pair aligned on the road's pixels")
     p.add_argument("--lr", type=float, default=AdaptConfig.lr, help="Adam's learning rate for the LSTM and regressor")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled correspondences and stretches")
     p.add_argument("--device", default="auto", help="torch device of the model: auto (CUDA where present), cpu, cuda, cuda:N, mps")
@@ -56,7 +60,8 @@ def run(args) -> int:
     if args.cascade_steps < 0:
         raise ValueError(f"--cascade-steps must be 0 or more, got {args.cascade_steps}")
     cfg = AdaptConfig(steps=args.steps or 0, passes=args.passes, lr=args.lr, camera_height=camera_height(args.camera_height), seed=args.seed,
-                      flow=args.flow, fit_tilt=args.fit_tilt, cascade_steps=args.cascade_steps, cascade_lr=args.cascade_lr)
+                      flow=args.flow, fit_tilt=args.fit_tilt, road_tilt="level" if args.fit_tilt or args.level else "travel",
+                      road_align=not args.no_road_align, cascade_steps=args.cascade_steps, cascade_lr=args.cascade_lr)
     device = resolve_device(args.device)  # before any frame is read
     out = Path(args.out)
     if out.is_file():
