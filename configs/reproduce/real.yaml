@@ -130,3 +130,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model, shipped model + clvo adapt]
     note: "Before adaptation 2.394 against the recipe's 2.788 m over three training seeds (mean |log path ratio| 0.161 against 0.170; on the bends 0.156 against 0.205), after clvo adapt, three seeds, 1.468 against 1.438 m: the rule asked for all three. The candidate's motion followed a look at clip 01's ground truth (a ramp taken at 1 m a frame, yawing 2.5 degrees a frame); it never ran on a real frame (weights/clvo_tiny_synth.md)."
+  - what: clvo adapt's road term (2026-12-24; the road's motion from one homography a pair aligned on the road's pixels, road_align, and the road's pitch under the camera from the direction of travel, road_tilt=travel)
+    chosen: road_align and road_tilt=travel
+    among: ["DIS's road flow with the camera taken level (the earlier default)", road_align alone, road_tilt=travel alone]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py, three adaptation seeds)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + clvo adapt]
+    note: "Mean ATE after adaptation 1.283 against 1.438 m, mean |log path ratio| 0.041 against 0.122; road_align alone 1.495 m, 0.142; road_tilt=travel alone 1.343 m, 0.131: the rule, set before each ran (README, 'Your own camera')."
