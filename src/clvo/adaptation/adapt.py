@@ -7,20 +7,19 @@ forward-backward consistent (occlusions, the image border, moving objects that b
 out, as unsupervised flow methods do. The LSTM and regressor are then trained to predict relative
 poses that explain the remaining flow: the Sampson error of every correspondence (rotation and
 direction, see ``geometry``) and, given the camera's height above the road, the road homography's
-error below the horizon (the metric scale); the camera is taken as level over the road unless
-``fit_tilt``. A weight pull to the checkpoint (L2-SP) keeps what the model learned elsewhere;
+error below the horizon (the metric scale), the road's pitch under the camera that of its direction
+of travel (or level, or fitted with ``fit_tilt``). A weight pull to the checkpoint (L2-SP) keeps what the model learned elsewhere;
 without a road term the checkpoint's speed is kept instead.
 
 Chosen on rendered validation replays of KITTI's poses under randomized looks, never on the real
 test clips: DIS over the cascade's flow (which under-reads the road's motion by up to a third on
-frames unlike its training renders), a level camera over a fitted tilt (which drifts to degrees
-and biases the scale), and the budget (``config``: a number of passes over the clip, so that a
-clip of 160 frames gets more steps than one of 51; ``benchmarks/adapt_validation.py``).
-
-Two candidates for the road term, off by default (README, "Your own camera"): ``road_align`` takes
-the road's correspondences from one homography a pair aligned on the road's pixels, which DIS's
-flow reads short, and ``road_tilt="travel"`` the road's pitch under the camera from the direction
-of travel (``road_alignment``).
+frames unlike its training renders), the budget (``config``: a number of passes over the clip, so
+that a clip of 160 frames gets more steps than one of 51; ``benchmarks/adapt_validation.py``), and
+the road term's two readings of the road (``road_alignment``, since 2026-12-24): its motion from
+one homography a pair aligned on its pixels (``road_align``; DIS's flow reads it about 8 % short)
+and its pitch under the camera from the direction of travel (``road_tilt="travel"``; a fitted
+tilt, ``fit_tilt``, drifts to degrees and biases the scale; a level camera leaves a mount pitch's
+bias).
 
 With ``cascade_steps`` the cascade first adapts its own flow to the clip (``cascade``: the census
 loss, no labels), and the features and correspondences come from the adapted cascade. Off by

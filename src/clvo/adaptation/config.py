@@ -25,7 +25,7 @@ class AdaptConfig:
     robust_px: float = 1.0  # scale of the Cauchy cost
     road_top: float = 0.35  # the road region: from this share of the way down from the principal point to the bottom
     road_width: float = 0.6  # ... and this central share of the columns
-    fit_tilt: bool = False  # fit the road's pitch and roll under the camera (else the camera is taken as level)
+    fit_tilt: bool = False  # fit the road's pitch and roll under the camera during the adaptation (needs road_tilt=level)
     road_tilt: str = "travel"  # the camera's pitch over the road: the elevation of its direction of travel (road_alignment), or level
     road_align: bool = True  # the road term's correspondences from one homography a pair aligned on the road's pixels (road_alignment)
     fb_relative: float = 0.01  # forward-backward check (evaluation.flow.forward_backward_ok): relative and absolute (px^2) terms
