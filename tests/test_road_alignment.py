@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 import torch
 
-from clvo.adaptation.road_alignment import apply_homography, road_homography
+from clvo.adaptation.road_alignment import road_homography
+
+
+def apply_homography(H: np.ndarray, points: np.ndarray) -> np.ndarray:
+    import cv2
+
+    return cv2.perspectiveTransform(points[:, None].astype(np.float64), H)[:, 0]
 
 
 def _texture(h: int, w: int, seed: int = 0) -> np.ndarray:

@@ -38,7 +38,7 @@ from ..geometry import pose_to_matrix
 from .cascade import adapt_cascade
 from .config import AdaptConfig
 from .geometry import cauchy, road_normal, road_px, sampson_px
-from .road_alignment import apply_homography, road_homography, travel_pitch
+from .road_alignment import road_homography, travel_pitch
 
 
 @dataclass
@@ -120,7 +120,8 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
     gen = torch.Generator().manual_seed(cfg.seed)
     factor = 1.0 if cfg.flow == "cascade" else fine.shape[2] / W
     cy = float(K[1, 2])
-    grey = fine if cfg.flow == "dis" else np.stack([cv2.cvtColor(f, cv2.COLOR_RGB2GRAY) for f in frames])
+    align = cfg.road_align and cfg.camera_height is not None
+    grey = None if not align else fine if cfg.flow == "dis" else np.stack([cv2.cvtColor(f, cv2.COLOR_RGB2GRAY) for f in frames])
     feats, p1s, p2s, ws, r1s, r2s, rws, ok_share, aligned = [], [], [], [], [], [], [], [], []
     for s in range(0, len(frames) - 1, chunk):
         x = normalizer(frames[s : s + chunk + 1]).to(device)
@@ -139,17 +140,18 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
         grid = (pixels + 0.5) / factor - 0.5
         target = (target_px + 0.5) / factor - 0.5
         road = (grid[:, 1] >= cy + cfg.road_top * (H - 1 - cy)) & ((grid[:, 0] - (W - 1) / 2).abs() <= cfg.road_width * W / 2)
+        pixels_np, road_img = pixels.numpy(), road.numpy().reshape(h, w)
         for k in range(len(fw)):
             ok_share.append(float(ok[k].float().mean()))
             pts = torch.cat([grid, target[k]], 1)
             e, wt = _sample(pts, ok[k], cfg.points, gen)
             road_pts = pts
-            if cfg.road_align and cfg.camera_height is not None:
+            if align:
                 m = (ok[k] & road).numpy()
-                Hr = road_homography(grey[s + k], grey[s + k + 1], pixels.numpy()[m], target_px[k].numpy()[m], road.numpy().reshape(h, w))
+                Hr = road_homography(grey[s + k], grey[s + k + 1], pixels_np[m], target_px[k].numpy()[m], road_img)
                 aligned.append(Hr is not None)
                 if Hr is not None:
-                    moved = torch.from_numpy(apply_homography(Hr, pixels.numpy())).float()
+                    moved = torch.from_numpy(cv2.perspectiveTransform(pixels_np[:, None].astype(np.float64), Hr)[:, 0]).float()
                     road_pts = torch.cat([grid, (moved + 0.5) / factor - 0.5], 1)
             r, rw = _sample(road_pts, ok[k] & road, cfg.road_points, gen)
             p1s.append(e[:, :2]), p2s.append(e[:, 2:]), ws.append(wt)
@@ -160,13 +162,14 @@ def correspondences(model, frames: np.ndarray, normalizer, K: np.ndarray, cfg: A
 
 
 class PoseLosses(torch.nn.Module):
-    """The adaptation objective of a stretch of pairs; holds the road's tilt as parameters."""
+    """The adaptation objective of a stretch of pairs; holds the road's tilt as parameters (the
+    pitch starting at ``pitch`` radians)."""
 
-    def __init__(self, K: np.ndarray, cfg: AdaptConfig):
+    def __init__(self, K: np.ndarray, cfg: AdaptConfig, pitch: float = 0.0):
         super().__init__()
         self.register_buffer("K", torch.as_tensor(K, dtype=torch.float32))
         self.cfg = cfg
-        self.pitch = torch.nn.Parameter(torch.zeros(()), requires_grad=cfg.fit_tilt)
+        self.pitch = torch.nn.Parameter(torch.tensor(float(pitch)), requires_grad=cfg.fit_tilt)
         self.roll = torch.nn.Parameter(torch.zeros(()), requires_grad=cfg.fit_tilt)
 
     def forward(self, rel: torch.Tensor, c: Correspondences, idx: slice) -> dict[str, torch.Tensor]:
@@ -192,14 +195,11 @@ def adapt(model, c: Correspondences, K: np.ndarray, cfg: AdaptConfig, progress: 
     head = model.regressor
     c = c.to(next(head.parameters()).device)
     start = [p.detach().clone() for p in head.parameters()]
-    losses = PoseLosses(K, cfg)
-    tilt = {}
+    pitch, tilt = None, {}
     if cfg.road_tilt == "travel" and cfg.camera_height is not None:
         pitch = travel_pitch(c.p1.cpu().numpy(), c.p2.cpu().numpy(), c.w.cpu().numpy(), K)
         tilt = {"travel_pitch_deg": None if pitch is None else round(float(np.degrees(pitch)), 3)}
-        if pitch is not None:
-            losses.pitch.data.fill_(pitch)
-    losses = losses.to(c.features.device)
+    losses = PoseLosses(K, cfg, pitch or 0.0).to(c.features.device)
     n = len(c.features)
     with torch.no_grad():
         rel0 = head(c.features[None])[0][0]

@@ -43,12 +43,6 @@ def road_homography(a: np.ndarray, b: np.ndarray, p1: np.ndarray, p2: np.ndarray
     return H if np.all(np.isfinite(H)) else None
 
 
-def apply_homography(H: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(M, 2) points taken by the homography ``H``."""
-    x = np.concatenate([points, np.ones((len(points), 1))], 1) @ H.T
-    return x[:, :2] / x[:, 2:]
-
-
 def travel_pitch(p1: np.ndarray, p2: np.ndarray, w: np.ndarray, K: np.ndarray, min_flow_px: float = 0.5) -> float | None:
     """The camera's pitch over the road (radians, positive looks down, as
     :func:`clvo.adaptation.geometry.road_normal` takes it): minus the median elevation of the
