@@ -17,7 +17,7 @@ from .. import __version__
 from ..io import read_kitti_poses, write_kitti_poses, write_kitti_times
 from ..recordings.interpolate import interpolate_poses
 from ..recordings.recording import IMAGE_SUFFIXES
-from .camera import Camera, kitti_camera
+from .camera import KITTI_K, KITTI_SIZE, Camera, kitti_camera
 from .look import PLAIN, Look, draw_look, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, steepest_grade, walk_path
 from .photometric import Photometric, vignette
@@ -46,6 +46,7 @@ class SynthConfig:
     grey: bool | None = None  # None: the look's own (plain: colour; randomized: half the sequences grey)
     motion_blur: float | None = None  # shutter fraction; None: the look's own (plain: none)
     textures: str | None = None  # a folder of photos to cut the surfaces' textures from
+    fov: float | None = None  # horizontal field of view in degrees; None: the look's own focal length
     seed: int = 0
 
     def frame_counts(self) -> list[int]:
@@ -93,13 +94,19 @@ def sequence_seed(seed: int, index: int) -> int:
 
 def sequence_look(config: SynthConfig, index: int) -> Look:
     """The look of sequence ``index``: plain, or drawn from the sequence's seed; the config's
-    vignetting, grey and motion blur, where given, override it."""
+    vignetting, grey, motion blur and field of view, where given, override it."""
     look = PLAIN
     if config.look == "randomized":
         look = draw_look(np.random.default_rng([sequence_seed(config.seed, index), 3]))
     elif config.look != "plain":
         raise ValueError(f"look must be plain or randomized, got {config.look!r}")
-    return with_overrides(look, vignetting=config.vignetting, grey=config.grey, motion_blur=config.motion_blur)
+    focal_scale = None if config.fov is None else fov_focal_scale(config.fov)
+    return with_overrides(look, vignetting=config.vignetting, grey=config.grey, motion_blur=config.motion_blur, focal_scale=focal_scale)
+
+
+def fov_focal_scale(fov_deg: float) -> float:
+    """The ``Look.focal_scale`` of a camera ``fov_deg`` degrees across (KITTI's: 81.6)."""
+    return KITTI_SIZE[1] / (2 * KITTI_K[0, 0] * np.tan(np.radians(fov_deg) / 2))
 
 
 def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN) -> CameraPath:
@@ -276,6 +283,8 @@ def check_config(config: SynthConfig) -> None:
         raise ValueError(f"--frames must be at least 2 (a sequence needs two frames for one relative pose), got {bad[0]}")
     if config.vignetting is not None and not 0.0 <= config.vignetting <= 1.0:
         raise ValueError(f"--vignetting is the darkening at the corners, between 0 (none) and 1, got {config.vignetting}")
+    if config.fov is not None and not 20.0 <= config.fov <= 150.0:
+        raise ValueError(f"--fov is the horizontal field of view in degrees, between 20 and 150 for a pinhole render, got {config.fov}")
     if config.motion_blur is not None and not 0.0 <= config.motion_blur <= 1.0:
         raise ValueError(f"--motion-blur is the fraction of the frame interval the shutter is open, between 0 and 1, got {config.motion_blur}")
     if replay:
