@@ -40,9 +40,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 
 
-def render(out: Path, frames: int, extra: tuple[str, ...] = ()) -> list[str]:
-    """Render the replays that are not there yet (``extra``: more ``clvo synth`` options); the names of
-    those whose poses exist."""
+def render(out: Path, frames: int, extra: tuple[str, ...] = (), seeds: str = "20") -> list[str]:
+    """Render the replays that are not there yet (``extra``: more ``clvo synth`` options; replay NN's
+    look drawn from seed ``seeds``NN); the names of those whose poses exist."""
     from clvo.cli.main import main
 
     done = []
@@ -51,7 +51,7 @@ def render(out: Path, frames: int, extra: tuple[str, ...] = ()) -> list[str]:
         if not poses.exists():
             continue
         if not (out / n / "poses" / f"{n}.txt").exists():
-            assert main(["synth", "--preset", "randomized", "--seed", f"20{n}", "--sequences", n, "--frames", str(frames), "--size", "128x384",
+            assert main(["synth", "--preset", "randomized", "--seed", f"{seeds}{n}", "--sequences", n, "--frames", str(frames), "--size", "128x384",
                          "--motion", f"replay:{poses}", "--out", str(out / n), "--no-progress", "--overwrite", *extra]) == 0
         done.append(n)
     return done
