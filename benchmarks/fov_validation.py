@@ -37,13 +37,13 @@ def trained_range() -> tuple[float, float]:
 
 
 def candidate(checkpoint: str, out: Path, name: str, way, fov_range) -> str:
-    """``checkpoint`` with its config's frame options set the candidate's way (a file under ``out``)."""
+    """``checkpoint`` with its config's frame options set the candidate's way (a file under ``out``;
+    ``none``: every camera as it is, whatever the checkpoint says)."""
     import torch
 
-    if way is None:
-        return checkpoint
     ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
-    ck["clvo"]["config"]["data"].update(fov=list(fov_range), fov_to=way[0], fov_pad=way[1])
+    data = ck["clvo"]["config"]["data"]
+    data.update(fov=None) if way is None else data.update(fov=list(fov_range), fov_to=way[0], fov_pad=way[1])
     path = out / "candidates" / (name.replace(", ", "-") + ".ckpt")
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(ck, path)
@@ -64,7 +64,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--checkpoint", default=str(ROOT / "weights" / "clvo_tiny_synth.ckpt"))
     ap.add_argument("--data", default=str(ROOT / "runs" / "fov-val"), help="where the renders go (once)")
-    ap.add_argument("--fovs", nargs="+", default=["60", "110"], help="degrees across of the renders' cameras")
+    ap.add_argument("--fovs", nargs="*", default=["60", "110"], help="degrees across of the renders' cameras")
     ap.add_argument("--seeds", default="20", help="replay NN's look from seed SEEDS+NN (20: adapt_validation.py's; 21: round 2's)")
     ap.add_argument("--range", nargs=2, type=float, help="the trained range (default: the randomized look's, 69.3 94.3)")
     ap.add_argument("--only", nargs="+", choices=list(CANDIDATES), default=list(CANDIDATES))

@@ -50,3 +50,12 @@ $CLVO train --config configs/clvo_demo.yaml model.freeze_flow=true data.root=run
     flownet2_css=weights/clvo_tiny_synth.ckpt out=runs/ship-mix1
 .venv/bin/python -c "from clvo.training.checkpoint import export_checkpoint as e; \
 e('runs/ship-mix1/checkpoints/best.ckpt', 'weights/clvo_tiny_synth.ckpt')"
+# the field of view its renders spanned at its input, which clvo infer, eval and adapt bring a wider
+# camera to (the weights unchanged; weights/clvo_tiny_synth.md, "Cameras outside the field of view")
+.venv/bin/python - <<'EOF'
+import torch
+from clvo.io.atomic import atomic_torch_save
+ck = torch.load("weights/clvo_tiny_synth.ckpt", map_location="cpu", weights_only=False)
+ck["clvo"]["config"]["data"].update(fov=[69.3, 94.4], fov_to="middle", fov_pad="none")
+atomic_torch_save(ck, "weights/clvo_tiny_synth.ckpt")
+EOF

@@ -273,9 +273,9 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     frames, fine = [], []
     for name, img in rec.frames.frames():
         img = pipe(name, img)
-        frames.append(model_input(img, spec))
+        frames.append(model_input(img, spec, pipe.camera.K))
         if cfg.flow == "dis":
-            img = spec.fitted(img)
+            img = spec.fitted(img, pipe.camera.K)
             g = np.ascontiguousarray(img) if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
             fine.append(cv2.resize(g, (W * cfg.fine_scale, H * cfg.fine_scale), interpolation=cv2.INTER_AREA))
     frames = np.stack(frames)

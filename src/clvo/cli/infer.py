@@ -56,10 +56,21 @@ def load_model(args):
 
 def frames_from(args, spec):
     """Yields (time stamp, (H, W, 3) uint8 RGB) one frame at a time, undistorted and cropped as the
-    recording says, made as the checkpoint's ``FrameSpec`` says."""
+    recording says, made as the checkpoint's ``FrameSpec`` says. A folder or video whose intrinsics
+    are not given (``--fov``, ``--intrinsics``) is taken as it is, whatever fields of view the model
+    knows (``data.fov``), and a note says so."""
+    import dataclasses
+    import sys
+
     from ..recordings.frames import model_frames
 
     apply_shorthand_sources(args)
+    unknown = (args.recording or [""])[0] in ("folder", "video", "mocap") and not args.fov and not args.intrinsics
+    if unknown and spec.fov is not None:
+        lo, hi = spec.fov
+        print(f"note: no --fov or --intrinsics, so the frames are used as they come; this model trained on cameras {lo:g}-{hi:g} "
+              "degrees across, and with --fov it cuts a wider camera's centre to that range", file=sys.stderr)
+        spec = dataclasses.replace(spec, fov=None)
     yield from model_frames(read_source(args, fov_default=60.0), spec)
 
 

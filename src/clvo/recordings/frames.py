@@ -1,9 +1,11 @@
 """The one way frames reach a model: a recording's images decoded by ``recording.read_image``,
 undistorted and cropped as the recording says (``convert.FramePipeline``), then made what the
-models see (``model_input``: the whole image, or its centred window of the model's aspect, area-
-resampled to the model's input size, as three RGB channels or grey in all three). Training's frame cache, ``clvo infer``, ``eval``, ``adapt``, ``flow-eval`` and
-the test predictions of ``clvo reproduce`` all read through here, so a model meets at inference
-the tensors it was trained on; :class:`FrameSpec` is how a checkpoint's config says which."""
+models see (``model_input``: the whole image, or its centred window of the model's aspect, a
+wider camera's centre where the model knows the fields of view it trained on, area-resampled to
+the model's input size, as three RGB channels or grey in all three). Training's frame cache,
+``clvo infer``, ``eval``, ``adapt``, ``flow-eval`` and the test predictions of ``clvo reproduce``
+all read through here, so a model meets at inference the tensors it was trained on;
+:class:`FrameSpec` is how a checkpoint's config says which."""
 
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -11,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 FITS = ("resize", "crop")
+FOV_TARGETS = ("bound", "middle")
+FOV_PADS = ("reflect", "constant", "none")
 
 
 @dataclass(frozen=True)
@@ -18,47 +22,94 @@ class FrameSpec:
     """How a model's frames are made: its input size, how an image of another shape is fitted to it
     (``data.fit``: ``resize`` the whole image, stretching it where the aspects differ, or ``crop``
     its centred window of the input's aspect and resize that, so that pixels stay square across
-    KITTI's 1241x376, 1242x375 and 1226x370) and whether colour is dropped (``data.grey``: grey in
-    all three channels, as KITTI's ``image_0`` cameras record). Every run saves it in its config
-    (``model.height``, ``model.width``, ``data.fit``, ``data.grey``) and so in its checkpoints."""
+    KITTI's 1241x376, 1242x375 and 1226x370), whether colour is dropped (``data.grey``: grey in all
+    three channels, as KITTI's ``image_0`` cameras record) and the fields of view the model knows
+    (``data.fov``: the range, in degrees across at its input, that its training cameras spanned; a
+    camera outside it is brought to the range's middle, ``data.fov_to=middle``, or its nearest end,
+    ``bound``, by cutting out the centre of a wider camera's window or by shrinking a narrower one's
+    inside a border, ``data.fov_pad``: ``none`` leaves a narrower camera as it is, ``reflect`` or
+    ``constant`` (black) borders it; ``data.fov`` None: every camera as it is. The defaults are what
+    the shipped model's validation chose, weights/clvo_tiny_synth.md). Every run saves it in its
+    config (``model.height``, ``model.width``, ``data.*``) and so in its checkpoints."""
 
     height: int
     width: int
     grey: bool = False
     fit: str = "resize"
+    fov: tuple[float, float] | None = None
+    fov_to: str = "middle"
+    fov_pad: str = "none"
 
     def __post_init__(self):
         if self.fit not in FITS:
             raise ValueError(f"data.fit must be one of {', '.join(FITS)}, got {self.fit!r}")
+        if self.fov is not None and not (len(self.fov) == 2 and 0 < self.fov[0] <= self.fov[1] < 180):
+            raise ValueError(f"data.fov is [narrowest, widest] degrees across, within (0, 180), got {self.fov!r}")
+        if self.fov_to not in FOV_TARGETS:
+            raise ValueError(f"data.fov_to must be one of {', '.join(FOV_TARGETS)}, got {self.fov_to!r}")
+        if self.fov_pad not in FOV_PADS:
+            raise ValueError(f"data.fov_pad must be one of {', '.join(FOV_PADS)}, got {self.fov_pad!r}")
 
     @classmethod
     def of(cls, cfg: dict) -> "FrameSpec":
-        """From a training config as a checkpoint holds it; one written before ``data.grey`` or
-        ``data.fit`` existed trained on colour, resized."""
+        """From a training config as a checkpoint holds it; one written before ``data.grey``,
+        ``data.fit`` or ``data.fov`` existed trained on colour, resized, every camera as it came."""
         data = cfg.get("data", {})
-        return cls(int(cfg["model"]["height"]), int(cfg["model"]["width"]), bool(data.get("grey", False)), str(data.get("fit", "resize")))
+        fov = data.get("fov")
+        return cls(int(cfg["model"]["height"]), int(cfg["model"]["width"]), bool(data.get("grey", False)),
+                   str(data.get("fit", "resize")), None if fov is None else (float(fov[0]), float(fov[1])),
+                   str(data.get("fov_to", "middle")), str(data.get("fov_pad", "none")))
 
-    def window(self, size: tuple[int, int]) -> tuple[int, int, tuple[int, int]]:
+    def window(self, size: tuple[int, int], K: np.ndarray | None = None) -> tuple[int, int, tuple[int, int]]:
         """(top, left, (h, w)) of the part of a ``size`` (H, W) image that becomes the input: all of
-        it for ``resize``; for ``crop`` the largest centred window whose aspect is the input's."""
+        it for ``resize``; for ``crop`` the largest centred window whose aspect is the input's. Given
+        the image's intrinsics ``K``, a window whose field of view lies outside ``data.fov`` is scaled
+        about its centre to the range (a narrower camera's then reaches beyond the image: negative
+        ``top`` and ``left``)."""
         h, w = size
-        if self.fit == "resize":
-            return 0, 0, (h, w)
-        if w * self.height > h * self.width:
+        top, left = 0, 0
+        if self.fit == "crop" and w * self.height > h * self.width:
             cw = min(w, round(h * self.width / self.height))
-            return 0, (w - cw) // 2, (h, cw)
-        ch = min(h, round(w * self.height / self.width))
-        return (h - ch) // 2, 0, (ch, w)
+            left, w = (w - cw) // 2, cw
+        elif self.fit == "crop":
+            ch = min(h, round(w * self.height / self.width))
+            top, h = (h - ch) // 2, ch
+        z = 1.0 if K is None else self.fov_zoom(w / K[0, 0])
+        if z == 1.0:
+            return top, left, (h, w)
+        zh, zw = round(h * z), round(w * z)
+        return top + (h - zh) // 2, left + (w - zw) // 2, (zh, zw)
+
+    def fov_zoom(self, width_over_focal: float) -> float:
+        """How much wider (> 1) or narrower a window ``width_over_focal`` focal lengths across (twice
+        the tangent of half its field of view) must become to lie within ``data.fov``; 1 inside it."""
+        if self.fov is None:
+            return 1.0
+        lo, hi = (float(np.tan(np.radians(f) / 2)) for f in self.fov)
+        half = width_over_focal / 2
+        if lo <= half <= hi or (half < lo and self.fov_pad == "none"):
+            return 1.0
+        target = np.sqrt(lo * hi) if self.fov_to == "middle" else (lo if half < lo else hi)
+        return float(target / half)
 
     def camera(self, cam):
         """The ``recording.Camera`` of the input made from images of ``cam``: the intrinsics follow
         the window and the resize."""
-        top, left, size = self.window(cam.size)
+        top, left, size = self.window(cam.size, cam.K)
         return cam.cropped(top, left, size).resized((self.height, self.width))
 
-    def fitted(self, img: np.ndarray) -> np.ndarray:
-        """``img`` cut to :meth:`window` (a view; the whole image for ``resize``)."""
-        top, left, (h, w) = self.window(img.shape[:2])
+    def fitted(self, img: np.ndarray, K: np.ndarray | None = None) -> np.ndarray:
+        """``img`` cut to :meth:`window` (a view; the whole image for ``resize``); a window that
+        reaches beyond the image gets the border ``data.fov_pad`` says."""
+        top, left, (h, w) = self.window(img.shape[:2], K)
+        H, W = img.shape[:2]
+        pad = (max(0, -top), max(0, top + h - H), max(0, -left), max(0, left + w - W))
+        if any(pad):
+            import cv2
+
+            border = cv2.BORDER_REFLECT_101 if self.fov_pad == "reflect" else cv2.BORDER_CONSTANT
+            img = cv2.copyMakeBorder(img, *pad, border, value=0)
+            top, left = top + pad[0], left + pad[2]
         return img[top : top + h, left : left + w]
 
 
@@ -72,12 +123,12 @@ def rgb(img: np.ndarray, grey: bool = False) -> np.ndarray:
     return cv2.cvtColor(img, cv2.COLOR_GRAY2RGB) if img.ndim == 2 else img[..., ::-1]
 
 
-def model_input(img: np.ndarray, spec: FrameSpec) -> np.ndarray:
+def model_input(img: np.ndarray, spec: FrameSpec, K: np.ndarray | None = None) -> np.ndarray:
     """A decoded BGR (or grey) image as the models see it: (H, W, 3) uint8 RGB, fitted as ``spec``
-    says and area-resampled."""
+    says (the field of view too, where the image's intrinsics ``K`` are given) and area-resampled."""
     import cv2
 
-    img = np.ascontiguousarray(spec.fitted(img))
+    img = np.ascontiguousarray(spec.fitted(img, K))
     if img.shape[:2] != (spec.height, spec.width):
         img = cv2.resize(img, (spec.width, spec.height), interpolation=cv2.INTER_AREA)
     return rgb(img, spec.grey)
@@ -96,4 +147,4 @@ def model_frames(rec, spec: FrameSpec) -> Iterator[tuple[float, np.ndarray]]:
 
     pipe = FramePipeline(rec.camera, rec.crop)
     for stamp, (name, img) in zip(rec.stamps, rec.frames.frames()):
-        yield float(stamp), model_input(pipe(name, img), spec)
+        yield float(stamp), model_input(pipe(name, img), spec, pipe.camera.K)

@@ -33,6 +33,9 @@ class DataConfig:
     camera: str = "auto"
     grey: bool = False  # frames grey in all three channels (recordings.frames.FrameSpec), here and at inference
     fit: str = "resize"  # resize: the whole image, stretched to the input; crop: its centred window of the input's aspect, resized
+    fov: list[float] | None = None  # [narrowest, widest] degrees across at the input; a camera outside it is brought to it (FrameSpec)
+    fov_to: str = "middle"  # middle: the range's middle; bound: its nearest end
+    fov_pad: str = "none"  # a narrower camera: none (left as it is), or shrunk inside a border: reflect, constant (black)
     per_sequence: int = 10
     min_len: int = 5
     max_len: int = 10
@@ -156,8 +159,10 @@ def _load_config(path, overrides) -> TrainConfig:
 
 
 def frame_spec(cfg: "TrainConfig") -> FrameSpec:
-    """How the run's frames are made (``model.height``, ``model.width``, ``data.grey``, ``data.fit``)."""
-    return FrameSpec(cfg.model.height, cfg.model.width, cfg.data.grey, cfg.data.fit)
+    """How the run's frames are made (``model.height``, ``model.width``, ``data.grey``, ``data.fit``,
+    ``data.fov``)."""
+    fov = None if cfg.data.fov is None else tuple(float(f) for f in cfg.data.fov)
+    return FrameSpec(cfg.model.height, cfg.model.width, cfg.data.grey, cfg.data.fit, fov, cfg.data.fov_to, cfg.data.fov_pad)
 
 
 def from_dotlist(dotlist: list[str]):

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..recordings.frames import FrameSpec
-from ..recordings.readers.kitti import find_sequence
+from ..recordings.readers.kitti import find_sequence, sequence_camera
 from .frame_cache import cached_frames, channel_stats
 from .subtrajectories import Normalizer, SequenceData, relative_targets
 
@@ -12,7 +12,7 @@ def load_sequences(root: str, names: list[str], spec: FrameSpec, camera: str, ca
     out = []
     for name in names:
         files = find_sequence(root, name, camera)
-        frames = cached_frames(files.images, spec, cache_dir, name, progress)
+        frames = cached_frames(files.images, spec, cache_dir, name, progress, sequence_camera(files) if spec.fov else None)
         out.append(SequenceData(name, frames, relative_targets(files.poses), files.poses))
     return out
 
@@ -24,25 +24,20 @@ def frame_record(root: str, names: list[str], spec: FrameSpec, camera: str) -> d
     the focal lengths (fx, fy) and principal point (cx, cy) in input pixels where ``calib.txt``
     gives them. The model reads pixels only; this is what a reader needs to compare runs across
     cameras."""
-    from ..io import read_kitti_calib
-    from ..recordings.readers.kitti import PROJECTION
-    from ..recordings.recording import Camera, read_image
+    from ..recordings.recording import read_image
 
     out = {}
     for name in names:
         files = find_sequence(root, name, camera, need_poses=False)
         h, w = read_image(files.images[0]).shape[:2]
-        top, left, (ch, cw) = spec.window((h, w))
+        cam = sequence_camera(files)
+        top, left, (ch, cw) = spec.window((h, w), None if cam is None else cam.K)
         entry = {"source": [h, w], "input": [spec.height, spec.width], "fit": spec.fit, "window": [top, left, ch, cw],
                  "scale": [spec.height / ch, spec.width / cw], "focal_px_at_input": None, "principal_px_at_input": None}
-        calib = files.images[0].parent.parent / "calib.txt"
-        key = PROJECTION.get(files.images[0].parent.name, "P0")
-        if calib.is_file():
-            P = read_kitti_calib(calib).get(key)
-            if P is not None:
-                K = spec.camera(Camera(np.asarray(P[:3, :3], float), (h, w))).K
-                entry["focal_px_at_input"] = [float(K[0, 0]), float(K[1, 1])]
-                entry["principal_px_at_input"] = [float(K[0, 2]), float(K[1, 2])]
+        if cam is not None:
+            K = spec.camera(cam).K
+            entry["focal_px_at_input"] = [float(K[0, 0]), float(K[1, 1])]
+            entry["principal_px_at_input"] = [float(K[0, 2]), float(K[1, 2])]
         out[name] = entry
     return out
 

@@ -17,21 +17,28 @@ from ..recordings.frames import FrameSpec, model_input
 FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every other reader of frames decodes them
 
 
-def spec_tags(spec: FrameSpec) -> list[str]:
-    """What sets the frames apart beyond their size: grey, and a crop (a resize, the default, has no tag)."""
-    return [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
+def spec_tags(spec: FrameSpec, camera=None) -> list[str]:
+    """What sets the frames apart beyond their size: grey, a crop (a resize, the default, has no
+    tag), and the window of a ``camera`` (``recording.Camera``) brought into ``data.fov``."""
+    tags = [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
+    if camera is not None and (win := spec.window(camera.size, camera.K)) != spec.window(camera.size):
+        top, left, (h, w) = win
+        tags.append(f"fov{top}_{left}_{h}x{w}{spec.fov_pad}")
+    return tags
 
 
-def cache_key(files: list[Path], spec: FrameSpec) -> str:
-    h = hashlib.sha1(f"{spec.height}x{spec.width}{''.join('|' + t for t in spec_tags(spec))}|v{FRAME_PATH_VERSION}".encode())
+def cache_key(files: list[Path], spec: FrameSpec, camera=None) -> str:
+    h = hashlib.sha1(f"{spec.height}x{spec.width}{''.join('|' + t for t in spec_tags(spec, camera))}|v{FRAME_PATH_VERSION}".encode())
     for f in files:
         st = f.stat()
         h.update(f"{f.resolve()}|{st.st_size}|{st.st_mtime_ns}".encode())
     return h.hexdigest()[:16]
 
 
-def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, name: str, progress: bool = True) -> np.ndarray:
-    """(N, H, W, 3) uint8 memory map of the frames made as ``spec`` says, built on first use."""
+def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, name: str, progress: bool = True, camera=None) -> np.ndarray:
+    """(N, H, W, 3) uint8 memory map of the frames made as ``spec`` says, built on first use; with
+    the images' ``camera`` (``recording.Camera``), a field of view outside ``data.fov`` is brought
+    into it."""
     from tqdm import tqdm
 
     from ..recordings.recording import read_image
@@ -39,8 +46,8 @@ def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, nam
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
     height, width = spec.height, spec.width
-    tag = "".join("_" + t for t in spec_tags(spec))
-    path = cache_dir / f"{name}_{height}x{width}{tag}_{cache_key(files, spec)}.npy"
+    tag = "".join("_" + t for t in spec_tags(spec, camera))
+    path = cache_dir / f"{name}_{height}x{width}{tag}_{cache_key(files, spec, camera)}.npy"
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}.npy")
         arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.uint8, shape=(len(files), height, width, 3))
@@ -55,7 +62,7 @@ def cached_frames(files: list[Path], spec: FrameSpec, cache_dir: str | Path, nam
 
                     raise FormatError(f, None, f"is {img.shape[1]}x{img.shape[0]}, but {files[0].name} is {size[1]}x{size[0]} "
                                       "(the images of one sequence must share a size)")
-                arr[i] = model_input(img, spec)
+                arr[i] = model_input(img, spec, None if camera is None else camera.K)
             arr.flush()
             del arr
             os.replace(tmp, path)

@@ -50,7 +50,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     training frames unless ``cache_dir`` says."""
     from ..io import write_kitti_poses
     from ..recordings.frames import FrameSpec
-    from ..recordings.readers.kitti import find_sequence
+    from ..recordings.readers.kitti import find_sequence, sequence_camera
     from .checkpoint import load_trained
     from .frame_cache import cached_frames
 
@@ -67,6 +67,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     files = {}
     for name in names:
         seq = find_sequence(root, name, camera, need_poses=False)
-        frames = cached_frames(seq.images, spec, cache_dir or cfg["data"]["cache_dir"], name, progress)
+        camera = sequence_camera(seq) if spec.fov else None
+        frames = cached_frames(seq.images, spec, cache_dir or cfg["data"]["cache_dir"], name, progress, camera)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict(frames)))
     return files

@@ -49,6 +49,17 @@ def find_sequence(root: str | Path, name: str, camera: str = "auto", need_poses:
     return SequenceFiles(name, images, poses, poses_path)
 
 
+def sequence_camera(files: SequenceFiles) -> Camera | None:
+    """The intrinsics of a sequence's images from the ``calib.txt`` beside their folder (its line
+    for that camera), at the first image's size; None where there is no such file or line."""
+    folder = files.images[0].parent
+    calib_path = folder.parent / "calib.txt"
+    if not calib_path.is_file():
+        return None
+    P = read_kitti_calib(calib_path).get(PROJECTION.get(folder.name, "P0"))
+    return None if P is None else Camera(np.asarray(P[:3, :3], float), read_image(files.images[0]).shape[:2])
+
+
 def read_kitti(root, sequence: str, camera: str = "auto", need_poses: bool = False) -> Recording:
     """One sequence; stamps from ``times.txt`` (10 Hz where it is absent), the right camera where
     its folder holds as many images."""
