@@ -123,3 +123,28 @@ def test_training_and_infer_cut_a_wide_camera_alike(tmp_path, capsys):
 @pytest.fixture(autouse=True)
 def _cwd(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing here may write into the clone
+
+
+def test_fov_range_spreads_the_randomized_cameras_and_keeps_every_other_draw():
+    from clvo.synth.generate import sequence_look
+
+    base = SynthConfig(look="randomized", seed=1000)
+    wide = dataclasses.replace(base, fov_range=(55.0, 110.0))
+    spans = []
+    for i in range(40):
+        a, b = sequence_look(base, i), sequence_look(wide, i)
+        assert dataclasses.replace(b, focal_scale=a.focal_scale) == a
+        spans.append((kitti_fov(a.focal_scale), kitti_fov(b.focal_scale)))
+    old, new = np.array(spans).T
+    assert 69.3 <= old.min() and old.max() <= 94.4
+    assert 55.0 <= new.min() and new.max() <= 110.0 and new.max() - new.min() > 35  # the wider span, and used
+    assert np.all(np.diff(new[np.argsort(old)]) > 0)  # each camera keeps its place: a wider one stays wider
+
+
+def test_fov_range_needs_the_randomized_look():
+    with pytest.raises(ValueError, match="--fov-range"):
+        check_config(SynthConfig(fov_range=(55.0, 110.0)))
+
+
+def kitti_fov(focal_scale: float) -> float:
+    return float(np.degrees(2 * np.arctan(1241 / (2 * 718.856 * focal_scale))))

@@ -74,6 +74,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="shutter open for this fraction of the frame interval (0 = none; renders twice per frame)")
     p.add_argument("--fov", type=float, metavar="DEG", help="horizontal field of view of every sequence's camera "
                    "(default: the preset's look; KITTI's, 81.6 degrees across, under the plain look)")
+    p.add_argument("--fov-range", type=float, nargs=2, metavar=("NARROWEST", "WIDEST"),
+                   help="randomized look: its cameras span this many degrees across (default: 69.3-94.4, focal 0.8-1.25 x KITTI's)")
     p.add_argument("--textures", metavar="DIR", help="cut the surfaces' textures from the photos in DIR (.png, .jpg)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the worlds, paths and noise (the same seed renders the same bytes)")
     p.add_argument("--workers", type=int, default=1, help="processes rendering in parallel")
@@ -103,7 +105,8 @@ def run(args) -> int:
         changes["look"] = args.look
     changes.update(stereo=args.stereo, depth=args.depth, flow=args.flow or PRESETS[args.preset].flow, flow_format=args.flow_format,
                    photometric=not args.no_photometric, vignetting=args.vignetting, grey=args.grey, motion_blur=args.motion_blur,
-                   textures=args.textures, fov=args.fov, seed=args.seed)
+                   textures=args.textures, fov=args.fov,
+                   fov_range=tuple(args.fov_range) if args.fov_range else None, seed=args.seed)
     cfg = preset_config(args.preset, parse_sequences(args.sequences) if args.sequences else None, frames, **changes)
     manifest = generate_dataset(args.out, cfg, workers=args.workers, overwrite=args.overwrite, progress=not args.no_progress)
     for name, seq in manifest["sequences"].items():

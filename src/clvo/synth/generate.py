@@ -18,7 +18,7 @@ from ..io import read_kitti_poses, write_kitti_poses, write_kitti_times
 from ..recordings.interpolate import interpolate_poses
 from ..recordings.recording import IMAGE_SUFFIXES
 from .camera import KITTI_K, KITTI_SIZE, Camera, kitti_camera
-from .look import PLAIN, Look, draw_look, with_overrides
+from .look import PLAIN, Look, draw_look, spread_focal, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, steepest_grade, walk_path
 from .photometric import Photometric, vignette
 from .render import NEAR, Renderer
@@ -47,6 +47,7 @@ class SynthConfig:
     motion_blur: float | None = None  # shutter fraction; None: the look's own (plain: none)
     textures: str | None = None  # a folder of photos to cut the surfaces' textures from
     fov: float | None = None  # horizontal field of view in degrees; None: the look's own focal length
+    fov_range: tuple[float, float] | None = None  # randomized look: the cameras' span in degrees across, instead of 69.3-94.4
     seed: int = 0
 
     def frame_counts(self) -> list[int]:
@@ -98,6 +99,8 @@ def sequence_look(config: SynthConfig, index: int) -> Look:
     look = PLAIN
     if config.look == "randomized":
         look = draw_look(np.random.default_rng([sequence_seed(config.seed, index), 3]))
+        if config.fov_range is not None:
+            look = spread_focal(look, (fov_focal_scale(config.fov_range[1]), fov_focal_scale(config.fov_range[0])))
     elif config.look != "plain":
         raise ValueError(f"look must be plain or randomized, got {config.look!r}")
     focal_scale = None if config.fov is None else fov_focal_scale(config.fov)
@@ -283,6 +286,10 @@ def check_config(config: SynthConfig) -> None:
         raise ValueError(f"--frames must be at least 2 (a sequence needs two frames for one relative pose), got {bad[0]}")
     if config.vignetting is not None and not 0.0 <= config.vignetting <= 1.0:
         raise ValueError(f"--vignetting is the darkening at the corners, between 0 (none) and 1, got {config.vignetting}")
+    if config.fov_range is not None and not 20.0 <= config.fov_range[0] < config.fov_range[1] <= 150.0:
+        raise ValueError(f"--fov-range is the narrowest and widest camera in degrees across, between 20 and 150, got {config.fov_range}")
+    if config.fov_range is not None and config.look != "randomized":
+        raise ValueError("--fov-range spreads the randomized look's cameras: it needs --look randomized (or --preset randomized)")
     if config.fov is not None and not 20.0 <= config.fov <= 150.0:
         raise ValueError(f"--fov is the horizontal field of view in degrees, between 20 and 150 for a pinhole render, got {config.fov}")
     if config.motion_blur is not None and not 0.0 <= config.motion_blur <= 1.0:

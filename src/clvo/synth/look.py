@@ -59,6 +59,16 @@ class Look:
     motion_blur: float = 0.0  # shutter open for this fraction of the frame interval
 
 PLAIN = Look()
+FOCAL_RANGE = (0.8, 1.25)  # the randomized look's focal lengths / KITTI's: 94.4-69.3 degrees across
+
+
+def spread_focal(look: Look, focal_range: tuple[float, float]) -> Look:
+    """``look`` with its focal length moved from the randomized look's range onto ``focal_range``
+    (the same place in log focal length), every other draw as it was."""
+    lo, hi = np.log(FOCAL_RANGE)
+    t = (np.log(look.focal_scale) - lo) / (hi - lo)
+    a, b = np.log(focal_range)
+    return replace(look, focal_scale=float(np.exp(a + t * (b - a))))
 
 
 def draw_look(rng: np.random.Generator, grey: float = 0.5, motion_blur: float = 0.4) -> Look:
@@ -90,7 +100,7 @@ def draw_look(rng: np.random.Generator, grey: float = 0.5, motion_blur: float = 
         setback_m=float(rng.choice([0.0, rng.uniform(0.0, 6.0), rng.uniform(6.0, 25.0)])),
         parked=float(rng.uniform(0.0, 0.7)),
         max_speed_ms=float(rng.choice([rng.uniform(8.0, 15.0), rng.uniform(15.0, 28.0)])),
-        focal_scale=float(np.exp(rng.uniform(np.log(0.8), np.log(1.25)))),
+        focal_scale=float(np.exp(rng.uniform(np.log(FOCAL_RANGE[0]), np.log(FOCAL_RANGE[1])))),
         aspect=float(rng.uniform(0.95, 1.15)),
         height_m=float(rng.uniform(1.45, 1.85)),
         pitch_deg=float(rng.uniform(-2.5, 2.5)),

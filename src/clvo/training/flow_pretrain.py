@@ -27,6 +27,7 @@ from .flow_config import FlowPretrainConfig, FlowStage, save_flow_config
 from .flow_pairs import FlowPairs, FlowPairSet, concat_pairs, load_flow_pairs
 from .run import AtomicCheckpointIO
 from .sampling import EpochSampler
+from .workers import WorkerInit
 
 NETWORKS = {"css": "FlowNet2-CSS", "s": "FlowNet2-S"}  # cfg.network -> the name NVIDIA's checkpoint files carry
 CHECKPOINTS = {k: f"{name}_checkpoint.pth.tar" for k, name in NETWORKS.items()}
@@ -162,7 +163,7 @@ def _train_stage(cfg: FlowPretrainConfig, stage: FlowStage, net: FlowNet2CSS | F
     steps_per_epoch = min(cfg.val_every, stage.steps)
     draws = _Draws(FlowPairs(train, cfg.augment), steps_per_epoch * cfg.batch_size, cfg.seed * 7919 + len(stage.name))
     loader = DataLoader(draws, batch_size=cfg.batch_size, sampler=EpochSampler(len(draws)), num_workers=cfg.num_workers,
-                        persistent_workers=cfg.num_workers > 0)
+                        persistent_workers=cfg.num_workers > 0, worker_init_fn=WorkerInit())
     module = FlowStageModule(net, stage)
     last = d / "checkpoints" / "last.ckpt"
     trainer = L.Trainer(

@@ -21,6 +21,7 @@ from .logs import keep_earlier_log
 from .module import VOModule
 from .sampling import EpochSampler
 from .subtrajectories import SubTrajectories, Windows, crop_collate
+from .workers import WorkerInit
 
 
 class AtomicCheckpointIO(TorchCheckpointIO):
@@ -53,9 +54,9 @@ def build(cfg: TrainConfig):
         copy_flownets_into_deepvo(module.model, cfg.flownet_s)
     loaders = (
         DataLoader(train_ds, batch_size=d.batch_size, sampler=EpochSampler(len(train_ds)), num_workers=d.num_workers, collate_fn=crop_collate,
-                   persistent_workers=d.num_workers > 0),
+                   persistent_workers=d.num_workers > 0, worker_init_fn=WorkerInit()),
         DataLoader(val_ds, batch_size=d.batch_size, shuffle=False, num_workers=d.num_workers, collate_fn=crop_collate,
-                   persistent_workers=d.num_workers > 0),
+                   persistent_workers=d.num_workers > 0, worker_init_fn=WorkerInit()),
     )
     return module, loaders
 
