@@ -22,7 +22,7 @@ from _timing import print_table  # noqa: E402
 from adapt_validation import ROOT, SHARED, render, summary  # noqa: E402
 from shipped_validation import scores  # noqa: E402
 
-CANDIDATES = {"none": None, "bound, reflect": ("bound", "reflect"), "bound, constant": ("bound", "constant"),
+CANDIDATES = {"its own": "own", "none": None, "bound, reflect": ("bound", "reflect"), "bound, constant": ("bound", "constant"),
               "middle, reflect": ("middle", "reflect"), "middle, constant": ("middle", "constant"),
               "bound, none": ("bound", "none"), "middle, none": ("middle", "none")}
 
@@ -38,9 +38,11 @@ def trained_range() -> tuple[float, float]:
 
 def candidate(checkpoint: str, out: Path, name: str, way, fov_range) -> str:
     """``checkpoint`` with its config's frame options set the candidate's way (a file under ``out``;
-    ``none``: every camera as it is, whatever the checkpoint says)."""
+    ``none``: every camera as it is, whatever the checkpoint says; ``its own``: as its config says)."""
     import torch
 
+    if way == "own":
+        return checkpoint
     ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
     data = ck["clvo"]["config"]["data"]
     data.update(fov=None) if way is None else data.update(fov=list(fov_range), fov_to=way[0], fov_pad=way[1])
@@ -67,7 +69,7 @@ def main() -> None:
     ap.add_argument("--fovs", nargs="*", default=["60", "110"], help="degrees across of the renders' cameras")
     ap.add_argument("--seeds", default="20", help="replay NN's look from seed SEEDS+NN (20: adapt_validation.py's; 21: round 2's)")
     ap.add_argument("--range", nargs=2, type=float, help="the trained range (default: the randomized look's, 69.3 94.3)")
-    ap.add_argument("--only", nargs="+", choices=list(CANDIDATES), default=list(CANDIDATES))
+    ap.add_argument("--only", nargs="+", choices=list(CANDIDATES), default=[c for c in CANDIDATES if c != "its own"])
     ap.add_argument("--heldout", action="store_true", help="also the streets of seed 7100 at 55 and 120 degrees")
     args = ap.parse_args()
     if not SHARED.is_dir():
