@@ -45,7 +45,10 @@ def candidate(checkpoint: str, out: Path, name: str, way, fov_range) -> str:
         return checkpoint
     ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
     data = ck["clvo"]["config"]["data"]
-    data.update(fov=None) if way is None else data.update(fov=list(fov_range), fov_to=way[0], fov_pad=way[1])
+    if way is None:
+        data.update(fov=None)
+    else:
+        data.update(fov=list(fov_range), fov_to=way[0], fov_pad=way[1])
     path = out / "candidates" / (name.replace(", ", "-") + ".ckpt")
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(ck, path)
@@ -68,7 +71,7 @@ def main() -> None:
     ap.add_argument("--data", default=str(ROOT / "runs" / "fov-val"), help="where the renders go (once)")
     ap.add_argument("--fovs", nargs="*", default=["60", "110"], help="degrees across of the renders' cameras")
     ap.add_argument("--seeds", default="20", help="replay NN's look from seed SEEDS+NN (20: adapt_validation.py's; 21: round 2's)")
-    ap.add_argument("--range", nargs=2, type=float, help="the trained range (default: the randomized look's, 69.3 94.3)")
+    ap.add_argument("--range", nargs=2, type=float, help="the trained range (default: the randomized look's, 69.3 94.4)")
     ap.add_argument("--only", nargs="+", choices=list(CANDIDATES), default=[c for c in CANDIDATES if c != "its own"])
     ap.add_argument("--heldout", action="store_true", help="also the streets of seed 7100 at 55 and 120 degrees")
     args = ap.parse_args()

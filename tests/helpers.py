@@ -51,7 +51,7 @@ def tiny_budget(cache, *overrides: str) -> str:
 """
 
 
-def tiny_checkpoint(path, *, cache_dir, seed: int = 0, grey: bool = False, fit: str = "resize"):
+def tiny_checkpoint(path, *, cache_dir, seed: int = 0, grey: bool = False, fit: str = "resize", fov: list | None = None):
     """A tiny CL-VO checkpoint as ``clvo train`` writes its slim form (untrained weights: for tests
     of the commands that read checkpoints, not of a model). ``cache_dir`` is the frame cache its
     config names: a test's own folder, so that nothing is left in the clone."""
@@ -65,7 +65,7 @@ def tiny_checkpoint(path, *, cache_dir, seed: int = 0, grey: bool = False, fit: 
 
     torch.manual_seed(seed)
     model = build_model(model_config("clvo", "tiny", freeze_flow=True))
-    config = {"model": dataclasses.asdict(model.config), "data": {"cache_dir": str(cache_dir), "grey": grey, "fit": fit}}
+    config = {"model": dataclasses.asdict(model.config), "data": {"cache_dir": str(cache_dir), "grey": grey, "fit": fit, "fov": fov}}
     ck = {"clvo": {"config": config, "normalizer": Normalizer(np.full(3, 0.45, np.float32)).state()}}
     torch.save(slim(ck, model.state_dict()), path)
     return path

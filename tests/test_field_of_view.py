@@ -120,6 +120,31 @@ def test_training_and_infer_cut_a_wide_camera_alike(tmp_path, capsys):
     assert np.array_equal(np.stack([f for _, f in frames_from(told, spec)]), train)
 
 
+def test_a_camera_inside_the_range_keeps_its_cache_file():
+    from clvo.training.frame_cache import spec_tags
+
+    for fov, cut in ((81.6, False), (94.0, False), (60.0, False), (110.0, True)):
+        cam = Camera.from_fov((128, 384), fov)
+        tags = spec_tags(FrameSpec(64, 192, fov=RANGE), cam)
+        assert (tags != spec_tags(FrameSpec(64, 192))) == cut, fov
+
+
+def test_eval_predicts_every_sequence_with_and_without_the_field_of_view(tmp_path):
+    """``clvo eval``'s predictions (``predict_sequences``) over two sequences of a wide camera: the
+    frames cut where the checkpoint knows its range, as they come where it does not."""
+    from clvo.training.predict import predict_sequences
+
+    from .helpers import tiny_checkpoint
+
+    generate_dataset(tmp_path / "r", SynthConfig(sequences=["00", "01"], frames=4, height=128, width=384, fov=115.0, seed=2), progress=False)
+    for fov in (None, list(RANGE)):
+        cache = tmp_path / f"cache-{fov is not None}"
+        ck = tiny_checkpoint(tmp_path / f"m-{fov is not None}.ckpt", cache_dir=cache, fov=fov)
+        files = predict_sequences(ck, str(tmp_path / "r"), ["00", "01"], tmp_path / f"out-{fov is not None}", device="cpu")
+        assert sorted(files) == ["00", "01"] and all(f.exists() for f in files.values())
+        assert sorted("_fov" in p.name for p in cache.glob("*.npy")) == [fov is not None] * 2
+
+
 @pytest.fixture(autouse=True)
 def _cwd(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing here may write into the clone

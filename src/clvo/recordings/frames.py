@@ -56,9 +56,9 @@ class FrameSpec:
         ``data.fit`` or ``data.fov`` existed trained on colour, resized, every camera as it came."""
         data = cfg.get("data", {})
         fov = data.get("fov")
-        return cls(int(cfg["model"]["height"]), int(cfg["model"]["width"]), bool(data.get("grey", False)),
-                   str(data.get("fit", "resize")), None if fov is None else (float(fov[0]), float(fov[1])),
-                   str(data.get("fov_to", "middle")), str(data.get("fov_pad", "none")))
+        return cls(int(cfg["model"]["height"]), int(cfg["model"]["width"]), grey=bool(data.get("grey", False)),
+                   fit=str(data.get("fit", "resize")), fov=None if fov is None else (float(fov[0]), float(fov[1])),
+                   fov_to=str(data.get("fov_to", "middle")), fov_pad=str(data.get("fov_pad", "none")))
 
     def window(self, size: tuple[int, int], K: np.ndarray | None = None) -> tuple[int, int, tuple[int, int]]:
         """(top, left, (h, w)) of the part of a ``size`` (H, W) image that becomes the input: all of
@@ -134,11 +134,12 @@ def model_input(img: np.ndarray, spec: FrameSpec, K: np.ndarray | None = None) -
     return rgb(img, spec.grey)
 
 
-def load_frame(path, spec: FrameSpec) -> np.ndarray:
-    """One image file as the models see it."""
+def load_frame(path, spec: FrameSpec, K: np.ndarray | None = None) -> np.ndarray:
+    """One image file as the models see it (its field of view brought into ``data.fov`` where its
+    intrinsics ``K`` are given)."""
     from .recording import read_image
 
-    return model_input(read_image(path), spec)
+    return model_input(read_image(path), spec, K)
 
 
 def model_frames(rec, spec: FrameSpec) -> Iterator[tuple[float, np.ndarray]]:

@@ -339,6 +339,12 @@ def prepare_output(out: Path, overwrite: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
+def config_record(config: SynthConfig) -> dict:
+    """``config`` as the manifest keeps it; the cameras' fields of view only where given, so that a
+    render without them writes the manifest it wrote before they existed."""
+    return {k: v for k, v in asdict(config).items() if not (k in ("fov", "fov_range") and v is None)}
+
+
 def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, overwrite: bool = False, progress: bool = True, chunk: int = 25) -> dict:
     """Render every sequence of ``config`` into ``out``; returns the manifest."""
     from tqdm import tqdm
@@ -347,7 +353,7 @@ def generate_dataset(out: str | Path, config: SynthConfig, workers: int = 1, ove
     check_config(config)
     prepare_output(out, overwrite)
     counts = config.frame_counts()
-    manifest = {"generator": "clvo synth", "version": __version__, "seed": config.seed, "config": asdict(config), "sequences": {}}
+    manifest = {"generator": "clvo synth", "version": __version__, "seed": config.seed, "config": config_record(config), "sequences": {}}
     tasks = []
     _SEQUENCES.clear()
     for i, (name, n) in enumerate(zip(config.sequences, counts)):

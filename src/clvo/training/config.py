@@ -162,7 +162,8 @@ def frame_spec(cfg: "TrainConfig") -> FrameSpec:
     """How the run's frames are made (``model.height``, ``model.width``, ``data.grey``, ``data.fit``,
     ``data.fov``)."""
     fov = None if cfg.data.fov is None else tuple(float(f) for f in cfg.data.fov)
-    return FrameSpec(cfg.model.height, cfg.model.width, cfg.data.grey, cfg.data.fit, fov, cfg.data.fov_to, cfg.data.fov_pad)
+    return FrameSpec(cfg.model.height, cfg.model.width, grey=cfg.data.grey, fit=cfg.data.fit, fov=fov, fov_to=cfg.data.fov_to,
+                     fov_pad=cfg.data.fov_pad)
 
 
 def from_dotlist(dotlist: list[str]):

@@ -12,9 +12,23 @@ def load_sequences(root: str, names: list[str], spec: FrameSpec, camera: str, ca
     out = []
     for name in names:
         files = find_sequence(root, name, camera)
-        frames = cached_frames(files.images, spec, cache_dir, name, progress, sequence_camera(files) if spec.fov else None)
+        frames = cached_frames(files.images, spec, cache_dir, name, progress, field_of_view_camera(files, spec))
         out.append(SequenceData(name, frames, relative_targets(files.poses), files.poses))
     return out
+
+
+def field_of_view_camera(files, spec: FrameSpec):
+    """The intrinsics a ``data.fov`` spec cuts a sequence's frames by (``calib.txt``'s), None without
+    ``data.fov``; a warning names a sequence that has none, whose frames are then used as they come."""
+    if spec.fov is None:
+        return None
+    cam = sequence_camera(files)
+    if cam is None:
+        import warnings
+
+        warnings.warn(f"{files.images[0].parent}: no calib.txt line for these images, so data.fov cannot cut them: used as they come",
+                      stacklevel=2)
+    return cam
 
 
 def frame_record(root: str, names: list[str], spec: FrameSpec, camera: str) -> dict:

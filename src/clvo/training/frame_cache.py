@@ -23,7 +23,7 @@ def spec_tags(spec: FrameSpec, camera=None) -> list[str]:
     tags = [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
     if camera is not None and (win := spec.window(camera.size, camera.K)) != spec.window(camera.size):
         top, left, (h, w) = win
-        tags.append(f"fov{top}_{left}_{h}x{w}{spec.fov_pad}")
+        tags.append(f"fov{top}_{left}_{h}x{w}_{spec.fov_pad}")
     return tags
 
 

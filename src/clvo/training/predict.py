@@ -50,8 +50,9 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     training frames unless ``cache_dir`` says."""
     from ..io import write_kitti_poses
     from ..recordings.frames import FrameSpec
-    from ..recordings.readers.kitti import find_sequence, sequence_camera
+    from ..recordings.readers.kitti import find_sequence
     from .checkpoint import load_trained
+    from .data import field_of_view_camera
     from .frame_cache import cached_frames
 
     if runtime not in ("torch", "onnx"):
@@ -67,7 +68,7 @@ def predict_sequences(checkpoint: Path, root: str, names: list[str], out: Path, 
     files = {}
     for name in names:
         seq = find_sequence(root, name, camera, need_poses=False)
-        camera = sequence_camera(seq) if spec.fov else None
-        frames = cached_frames(seq.images, spec, cache_dir or cfg["data"]["cache_dir"], name, progress, camera)
+        intrinsics = field_of_view_camera(seq, spec)
+        frames = cached_frames(seq.images, spec, cache_dir or cfg["data"]["cache_dir"], name, progress, intrinsics)
         files[name] = write_kitti_poses(Path(out) / f"{name}.txt", trajectory_from_relative(predict(frames)))
     return files
