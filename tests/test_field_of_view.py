@@ -118,6 +118,18 @@ def test_training_and_infer_cut_a_wide_camera_alike(tmp_path, capsys):
     assert "no --fov or --intrinsics" in capsys.readouterr().err
     told = build_parser().parse_args(["infer", "--checkpoint", "unused", "--images", str(seq / "image_2"), "--fov", "115", "--out", "unused"])
     assert np.array_equal(np.stack([f for _, f in frames_from(told, spec)]), train)
+    assert "115.0 degrees across, wider than the 69.3-94.4 this model trained on: its centre is cut out to 81.6" in capsys.readouterr().err
+
+
+def test_the_note_says_what_happens_to_each_camera():
+    from clvo.recordings.frames import fov_note
+
+    spec = FrameSpec(64, 192, fov=RANGE)
+    assert fov_note(spec, Camera.from_fov((128, 384), 80.0)) is None
+    assert fov_note(FrameSpec(64, 192), Camera.from_fov((128, 384), 120.0)) is None  # no range known
+    assert "narrower" in fov_note(spec, Camera.from_fov((128, 384), 60.0)) and "as it comes" in fov_note(spec, Camera.from_fov((128, 384), 60.0))
+    bordered = fov_note(dataclasses.replace(spec, fov_to="bound", fov_pad="reflect"), Camera.from_fov((128, 384), 60.0))
+    assert "reflect border to 69.3" in bordered
 
 
 def test_a_camera_inside_the_range_keeps_its_cache_file():

@@ -262,7 +262,7 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     import cv2
 
     from ..recordings.convert import FramePipeline
-    from ..recordings.frames import FrameSpec, model_input
+    from ..recordings.frames import FrameSpec, fov_note, model_input
     from ..training.checkpoint import load_trained
 
     model, norm, train_cfg = load_trained(checkpoint, device)
@@ -281,7 +281,8 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     frames = np.stack(frames)
     if len(frames) < 3:
         raise ValueError(f"{rec.source}: {len(frames)} frames; adaptation needs at least 3")
-    return {"model": model, "normalizer": norm, "K": K, "frames": frames, "fine": np.stack(fine) if fine else None}
+    return {"model": model, "normalizer": norm, "K": K, "frames": frames, "fine": np.stack(fine) if fine else None,
+            "fov_note": fov_note(spec, pipe.camera)}
 
 
 def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, device: str = "cpu") -> dict:
@@ -306,5 +307,5 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, de
     after = head_relative(model, c.features)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
                device=str(next(model.parameters()).device),
-               intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])])
+               intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])], field_of_view=d["fov_note"])
     return {"model": model, "normalizer": norm, "before": before, "after": after, "log": log}

@@ -45,6 +45,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     import json
+    import sys
     from pathlib import Path
 
     from ..adaptation.adapt import adapt_recording
@@ -71,6 +72,8 @@ def run(args) -> int:
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
     res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=device)
     log = res["log"]
+    if log.get("field_of_view"):
+        print(f"note: {log['field_of_view']}", file=sys.stderr)
     before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
     out.mkdir(parents=True, exist_ok=True)
     write_kitti_poses(out / "before.txt", before)

@@ -62,7 +62,8 @@ def frames_from(args, spec):
     import dataclasses
     import sys
 
-    from ..recordings.frames import model_frames
+    from ..recordings.convert import FramePipeline
+    from ..recordings.frames import fov_note, model_frames
 
     apply_shorthand_sources(args)
     unknown = (args.recording or [""])[0] in ("folder", "video", "mocap") and not args.fov and not args.intrinsics
@@ -71,7 +72,10 @@ def frames_from(args, spec):
         print(f"note: no --fov or --intrinsics, so the frames are used as they come; this model trained on cameras {lo:g}-{hi:g} "
               "degrees across, and with --fov it cuts a wider camera's centre to that range", file=sys.stderr)
         spec = dataclasses.replace(spec, fov=None)
-    yield from model_frames(read_source(args, fov_default=60.0), spec)
+    rec = read_source(args, fov_default=60.0)
+    if note := fov_note(spec, FramePipeline(rec.camera, rec.crop).camera):
+        print(f"note: {note}", file=sys.stderr)
+    yield from model_frames(rec, spec)
 
 
 def run(args) -> int:

@@ -113,6 +113,24 @@ class FrameSpec:
         return img[top : top + h, left : left + w]
 
 
+def fov_note(spec: FrameSpec, cam) -> str | None:
+    """What ``spec`` does with the field of view of camera ``cam`` (``recording.Camera``), said for a
+    user; None where the model knows no range or the camera lies inside it."""
+    if spec.fov is None:
+        return None
+    lo, hi = spec.fov
+    deg = float(np.degrees(2 * np.arctan(spec.window(cam.size)[2][1] / (2 * cam.K[0, 0]))))
+    if lo <= deg <= hi:
+        return None
+    after = float(np.degrees(2 * np.arctan(spec.width / (2 * spec.camera(cam).K[0, 0]))))
+    known = f"the camera is {deg:.1f} degrees across, {'wider' if deg > hi else 'narrower'} than the {lo:g}-{hi:g} this model trained on"
+    if deg > hi:
+        return f"{known}: its centre is cut out to {after:.1f} degrees"
+    if spec.fov_pad == "none":
+        return f"{known}: used as it comes, its steps tend to read short (clvo adapt learns the camera's scale)"
+    return f"{known}: shrunk inside a {spec.fov_pad} border to {after:.1f} degrees"
+
+
 def rgb(img: np.ndarray, grey: bool = False) -> np.ndarray:
     """A decoded BGR or grey image as three RGB channels (grey repeated); ``grey`` turns a colour
     image grey first (OpenCV's BT.601 weights)."""
