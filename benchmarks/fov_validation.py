@@ -20,7 +20,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import print_table  # noqa: E402
 from adapt_validation import ROOT, SHARED, render, summary  # noqa: E402
-from shipped_validation import scores  # noqa: E402
+from shipped_validation import render_streets, scores  # noqa: E402
 
 CANDIDATES = {"its own": "own", "none": None, "bound, reflect": ("bound", "reflect"), "bound, constant": ("bound", "constant"),
               "middle, reflect": ("middle", "reflect"), "middle, constant": ("middle", "constant"),
@@ -28,12 +28,12 @@ CANDIDATES = {"its own": "own", "none": None, "bound, reflect": ("bound", "refle
 
 
 def trained_range() -> tuple[float, float]:
-    """Degrees across of the randomized look's narrowest and widest camera (``synth.look``: focal
-    length 1.25 and 0.8 x KITTI's), at the model's input (the renders are its 3:1 aspect)."""
-    from clvo.synth.camera import KITTI_K, KITTI_SIZE
+    """Degrees across of the randomized look's narrowest and widest camera (``synth.look.FOCAL_RANGE``),
+    at the model's input (the renders are its 3:1 aspect)."""
+    from clvo.synth.generate import focal_scale_fov
+    from clvo.synth.look import FOCAL_RANGE
 
-    fov = lambda s: float(np.degrees(2 * np.arctan(KITTI_SIZE[1] / (2 * KITTI_K[0, 0] * s))))
-    return round(fov(1.25), 1), round(fov(0.8), 1)
+    return round(focal_scale_fov(FOCAL_RANGE[1]), 1), round(focal_scale_fov(FOCAL_RANGE[0]), 1)
 
 
 def candidate(checkpoint: str, out: Path, name: str, way, fov_range) -> str:
@@ -53,16 +53,6 @@ def candidate(checkpoint: str, out: Path, name: str, way, fov_range) -> str:
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(ck, path)
     return str(path)
-
-
-def render_streets(out: Path, fov: str) -> list[str]:
-    from clvo.cli.main import main
-
-    names = ["00", "01", "02", "03"]
-    if not all((out / "poses" / f"{n}.txt").exists() for n in names):
-        assert main(["synth", "--preset", "randomized", "--seed", "7100", "--sequences", "00-03", "--frames", "160", "--fov", fov,
-                     "--out", str(out), "--no-progress", "--overwrite"]) == 0
-    return names
 
 
 def main() -> None:
@@ -88,7 +78,7 @@ def main() -> None:
     if args.heldout:
         for fov in ("55", "120"):
             root = out / f"streets-{fov}"
-            sets[f"streets at {fov}"] = {n: read_kitti(root, n, "auto") for n in render_streets(root, fov)}
+            sets[f"streets at {fov}"] = {n: read_kitti(root, n, "auto") for n in render_streets(root, 7100, "--fov", fov)}
     rows = []
     for name in args.only:
         ck = candidate(args.checkpoint, out, name, CANDIDATES[name], fov_range)

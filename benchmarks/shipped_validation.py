@@ -34,14 +34,15 @@ def scores(checkpoint: str, recs: dict) -> list[dict]:
     return out
 
 
-def render_bends(out: Path, frames: int = 160) -> list[str]:
-    """Render the four validation streets of fast bends if they are not there yet; their names."""
+def render_streets(out: Path, seed: int, *extra: str, frames: int = 160) -> list[str]:
+    """Render four randomized streets 00-03 of ``seed`` (``extra``: more ``clvo synth`` options) if
+    they are not there yet; their names."""
     from clvo.cli.main import main
 
     names = ["00", "01", "02", "03"]
     if not all((out / "poses" / f"{n}.txt").exists() for n in names):
-        assert main(["synth", "--preset", "randomized", "--seed", "5000", "--sequences", "00-03", "--frames", str(frames),
-                     "--motion", "car-bends", "--out", str(out), "--no-progress", "--overwrite"]) == 0
+        assert main(["synth", "--preset", "randomized", "--seed", str(seed), "--sequences", "00-03", "--frames", str(frames), *extra,
+                     "--out", str(out), "--no-progress", "--overwrite"]) == 0
     return names
 
 
@@ -64,7 +65,7 @@ def main() -> None:
     data = Path(args.data)
     sets = {"the validation replays": {n: read_kitti(data / n, n, "auto") for n in render(data, 160)}}
     bends = Path(args.bends)
-    sets["the streets of fast bends"] = {n: read_kitti(bends, n, "auto") for n in render_bends(bends)}
+    sets["the streets of fast bends"] = {n: read_kitti(bends, n, "auto") for n in render_streets(bends, 5000, "--motion", "car-bends")}
     for title, recs in sets.items():
         rows = []
         for ck in [str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), *args.checkpoints]:

@@ -112,6 +112,11 @@ def fov_focal_scale(fov_deg: float) -> float:
     return KITTI_SIZE[1] / (2 * KITTI_K[0, 0] * np.tan(np.radians(fov_deg) / 2))
 
 
+def focal_scale_fov(focal_scale: float) -> float:
+    """Degrees across of a camera of ``Look.focal_scale`` (the inverse of :func:`fov_focal_scale`)."""
+    return float(np.degrees(2 * np.arctan(KITTI_SIZE[1] / (2 * KITTI_K[0, 0] * focal_scale))))
+
+
 def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN) -> CameraPath:
     """The camera path of sequence ``index``, the camera ``look.height_m`` above the road where
     given (car and replayed paths)."""
