@@ -24,15 +24,23 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--unlabeled", action="store_true",
                    help="real frames without flow ground truth: score consecutive frames of the sequences' images by photometric and "
                    "census error after warping and by forward-backward consistency (--size needed without a checkpoint)")
+    p.add_argument("--camera-height", type=float, metavar="M",
+                   help="with --unlabeled: also score the flow on the lane ahead against the flow the ground-truth motion gives a flat "
+                   "road M metres below the camera (KITTI's: 1.65), its pitch from the motion; needs poses/NN.txt and calib.txt")
     return p
 
 
 def format_unlabeled_table(results: dict, seconds: dict) -> str:
-    lines = ["| method | photometric error | census error | forward-backward consistent | ms / pair |", "|---|---|---|---|---|"]
+    road = any("road_epe" in m for m in results.values())
+    head = ["method", "photometric error", "census error", "forward-backward consistent"]
+    head += ["road EPE (px)", "road flow ratio"] if road else []
+    lines = ["| " + " | ".join(head + ["ms / pair"]) + " |", "|" + "---|" * (len(head) + 1)]
     for name, m in results.items():
         ms = f"{1000 * seconds[name]:.1f}" if name in seconds else "-"
         fb = f"{100 * m['fb_consistent']:.1f} %" if m["fb_consistent"] is not None else "-"
-        lines.append(f"| {name} | {m['photometric']:.4f} | {m['census']:.4f} | {fb} | {ms} |")
+        cells = [name, f"{m['photometric']:.4f}", f"{m['census']:.4f}", fb]
+        cells += [f"{m['road_epe']:.3f}", f"{m['road_ratio']:.3f}"] if road else []
+        lines.append("| " + " | ".join(cells + [ms]) + " |")
     return "\n".join(lines)
 
 
@@ -55,6 +63,31 @@ def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, ma
     return np.stack(pairs)
 
 
+def road_targets(root: str, sequences: list[str], height: int, width: int, max_pairs: int, camera_height: float):
+    """The road's flow under each pair's ground-truth motion and the lane ahead, (N, H, W, 2) and
+    (N, H, W), in :func:`unlabeled_pairs`' order (its frames resized whole, the intrinsics following)."""
+    import numpy as np
+
+    from ..evaluation.road_flow import road_pairs
+    from ..io import FormatError
+    from ..recordings.frames import FrameSpec
+    from ..recordings.readers.kitti import find_sequence, sequence_camera
+
+    flows, masks = [], []
+    for name in sequences:
+        files = find_sequence(root, name, "auto", need_poses=True)
+        cam = sequence_camera(files)
+        if cam is None:
+            raise FormatError(files.images[0].parent.parent / "calib.txt", None, "is missing or has no line for this camera: "
+                              "--camera-height needs the intrinsics")
+        f, m = road_pairs(FrameSpec(height, width).camera(cam).K, files.poses, list(range(len(files.images) - 1)), (height, width),
+                          camera_height)
+        flows.append(f)
+        masks.append(m)
+    flows, masks = np.concatenate(flows), np.concatenate(masks)
+    return (flows[:max_pairs], masks[:max_pairs]) if max_pairs else (flows, masks)
+
+
 def run_unlabeled(args, model, size, seqs) -> int:
     import json
     from pathlib import Path
@@ -63,13 +96,22 @@ def run_unlabeled(args, model, size, seqs) -> int:
 
     if size is None:
         raise ValueError("--unlabeled needs --size HEIGHTxWIDTH (or a --checkpoint, whose training size is used)")
+    if args.camera_height is not None and not args.camera_height > 0:
+        raise ValueError(f"--camera-height is the camera's height over the road in metres (> 0), got {args.camera_height}")
     images = unlabeled_pairs(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs)
-    results, seconds = evaluate_unlabeled(model, images)
+    road = None if args.camera_height is None else road_targets(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs,
+                                                                 args.camera_height)
+    if road is not None and not road[1].any():
+        print("note: no pair moves 0.1 m or more (or no step gives the camera's pitch): the road columns are empty")
+    results, seconds = evaluate_unlabeled(model, images, road)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     table = format_unlabeled_table(results, seconds)
     meta = {"checkpoint": args.checkpoint, "data": args.data, "sequences": seqs, "size": [int(size[0]), int(size[1])], "pairs": len(images),
             "labels": "none: photometric error is mean |I1 - I2 warped| of grey in [0, 1]; census error the share of differing 7x7 census bits"}
+    if road is not None:
+        meta.update(camera_height_m=args.camera_height, road="the lane ahead (5-20 m, 1.5 m either side) against the flow the "
+                    "ground-truth motion gives a flat road; road flow ratio: the median along-flow ratio (1 = right, zero flow 0)")
     (out / "flow_metrics.json").write_text(json.dumps(dict(meta, methods=results, seconds_per_pair=seconds), indent=2) + "\n")
     (out / "flow_metrics.md").write_text(table + "\n")
     print(f"{len(images)} pairs of real frames at {size[0]}x{size[1]} (no flow labels)")
@@ -110,6 +152,8 @@ def run(args) -> int:
     if args.size:
         size = parse_size(args.size, option="--size")
     seqs = parse_sequences(args.sequences)
+    if args.camera_height is not None and not args.unlabeled:
+        raise ValueError("--camera-height scores flow on frames without flow labels: give it with --unlabeled")
     if args.unlabeled:
         return run_unlabeled(args, model, size, seqs)
     if size is None:

@@ -59,11 +59,13 @@ def evaluate_flow(model, pairs: FlowPairSet, classical: bool = True) -> tuple[di
     return results, seconds, flows
 
 
-def evaluate_unlabeled(model, images: np.ndarray) -> tuple[dict, dict]:
+def evaluate_unlabeled(model, images: np.ndarray, road: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[dict, dict]:
     """({method: label-free errors}, {method: seconds per pair}) of consecutive-frame pairs
     (N, 2, H, W, 3) uint8 RGB without flow ground truth (real frames): photometric and census
     error after warping and the forward-backward consistent share, for zero flow, every stage and
-    the classical methods."""
+    the classical methods; with ``road``, the road's flow under the true motion and its mask (N, H,
+    W, 2) and (N, H, W) (:func:`clvo.evaluation.road_flow.road_pairs`), also ``road_epe``,
+    ``road_ratio`` and ``road_pixels`` (:func:`clvo.evaluation.road_flow.road_flow_scores`)."""
     import cv2
 
     from ..evaluation.flow import unlabeled_errors_of_pairs
@@ -84,4 +86,10 @@ def evaluate_unlabeled(model, images: np.ndarray) -> tuple[dict, dict]:
         seconds[name] = (time.perf_counter() - t) / len(images)
         backward[name] = np.stack([fn(b, a) for a, b in images])
     results = {name: unlabeled_errors_of_pairs(grey[:, 0], grey[:, 1], forward[name], backward[name]) for name in forward}
+    if road is not None:
+        from ..evaluation.road_flow import road_flow_scores
+
+        for name, flow in forward.items():
+            r = road_flow_scores(flow, *road)
+            results[name].update(road_epe=r["epe"], road_ratio=r["ratio"], road_pixels=r["pixels"])
     return results, seconds

@@ -1,0 +1,139 @@
+"""Which flow scores without labels agree with the flow's true error: on rendered pairs whose flow
+is known, each method's end-point error beside the label-free scores (photometric and census error
+after warping) and the road score that needs poses instead of labels (``clvo flow-eval --unlabeled
+--camera-height``: the lane ahead against the flow the true motion gives a flat road); then the
+same scores on the shared real KITTI clips, where only the last two can be had.
+
+Rendered sets: README's ``runs/flow-test`` commands (rendered here where missing, about a minute),
+sequences 00-07 of each at 64x192, each sequence's camera height from its manifest. Real: KITTI 06
+and 01 of ../shared/data/kitti_mini at the shipped model's input (KITTI's camera 1.65 m up).
+Methods: the committed prior's three stages, the shipped model's cascade (FlowNet2-CS: the flow its
+pose head reads), OpenCV DIS (medium) and Farneback, zero flow, and on renders the truth.
+
+Run: .venv/bin/python benchmarks/flow_measures.py   (about 3 min here)
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+REAL = ROOT.parent / "shared" / "data" / "kitti_mini"
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import print_table  # noqa: E402
+
+RENDERS = {  # README, "Fine-tuned on the randomized look": the flow-test sets
+    "slow, plain look": ["--preset", "demo", "--seed", "900", "--frames", "40", "--flow"],
+    "slow, randomized look": ["--preset", "randomized", "--seed", "920", "--frames", "40", "--flow"],
+    "fast, plain look": ["--preset", "flow", "--seed", "910", "--frames", "40"],
+    "fast, randomized look": ["--preset", "flow", "--look", "randomized", "--seed", "930", "--frames", "40"],
+}
+FOLDERS = dict(zip(RENDERS, ["slow-plain", "slow-rand", "fast-plain", "fast-rand"]))
+SEQUENCES = [f"{i:02d}" for i in range(8)]
+KITTI_CAMERA_HEIGHT = 1.65
+
+
+def method_flows(images: np.ndarray, prior, shipped, normalizer) -> dict[str, np.ndarray]:
+    """{method: (N, H, W, 2) flow} of pairs (N, 2, H, W, 3) uint8 RGB."""
+    import torch
+
+    from clvo.baselines.optical_flow import CLASSICAL
+    from clvo.training.flow_eval import network_flows
+
+    flows = {f"committed prior, {k}": v for k, v in network_flows(prior, images).items()}
+    with torch.no_grad():
+        x0, x1 = normalizer(images[:, 0]), normalizer(images[:, 1])
+        flows["shipped model's cascade (FlowNet2-CS)"] = shipped.cascade_flow(torch.cat([x0, x1], 1)).permute(0, 2, 3, 1).numpy()
+    for name, fn in CLASSICAL.items():
+        flows[f"OpenCV {name}"] = np.stack([fn(a, b) for a, b in images])
+    flows["zero flow"] = np.zeros(images.shape[:1] + images.shape[2:4] + (2,), np.float32)
+    return flows
+
+
+def label_free(images: np.ndarray, flow: np.ndarray) -> dict:
+    import cv2
+
+    from clvo.evaluation.flow import unlabeled_errors_of_pairs
+
+    grey = np.stack([[cv2.cvtColor(np.ascontiguousarray(f), cv2.COLOR_RGB2GRAY) for f in p] for p in images])
+    return unlabeled_errors_of_pairs(grey[:, 0], grey[:, 1], flow, np.zeros_like(flow))
+
+
+def rendered_rows(name: str, prior, shipped, normalizer) -> list[list[str]]:
+    from clvo.evaluation.flow import flow_errors
+    from clvo.evaluation.road_flow import road_flow_scores, road_pairs
+    from clvo.recordings.frames import FrameSpec
+    from clvo.recordings.readers.kitti import find_sequence, sequence_camera
+    from clvo.training.flow_pairs import load_flow_pairs
+
+    root = ROOT / "runs" / "flow-test" / FOLDERS[name]
+    if not (root / "manifest.json").is_file():
+        subprocess.run([str(ROOT / ".venv" / "bin" / "clvo"), "synth", *RENDERS[name], "--out", str(root), "--no-progress"], check=True)
+    looks = json.loads((root / "manifest.json").read_text())["sequences"]
+    pairs = load_flow_pairs(root, SEQUENCES, 64, 192, None, False, 0)
+    images, truth, valid = np.asarray(pairs.images), np.asarray(pairs.flow), np.asarray(pairs.valid)
+    roads, lanes = [], []
+    for s in SEQUENCES:
+        files = find_sequence(root, s)
+        K = FrameSpec(64, 192).camera(sequence_camera(files)).K
+        r, m = road_pairs(K, files.poses, [k for n, k in pairs.index if n == s], (64, 192),
+                          looks[s].get("look", {}).get("height_m", KITTI_CAMERA_HEIGHT))
+        roads.append(r)
+        lanes.append(m)
+    roads, lanes = np.concatenate(roads), np.concatenate(lanes) & valid
+    flows = {"truth": truth, **method_flows(images, prior, shipped, normalizer)}
+    rows = []
+    for method, flow in flows.items():
+        lf, road, true_lane = label_free(images, flow), road_flow_scores(flow, roads, lanes), road_flow_scores(flow, truth, lanes)
+        rows.append([name, method, f"{flow_errors(flow, truth, valid)['epe']:.3f}", f"{lf['photometric']:.4f}", f"{lf['census']:.4f}",
+                     f"{true_lane['epe']:.3f} / {true_lane['ratio']:.3f}", f"{road['epe']:.3f} / {road['ratio']:.3f}"])
+    return rows
+
+
+def real_rows(prior, shipped, normalizer, config) -> list[list[str]]:
+    from clvo.evaluation.road_flow import pose_pitch, road_flow_scores, road_pairs
+    from clvo.recordings.frames import FrameSpec, load_frame
+    from clvo.recordings.readers.kitti import find_sequence, sequence_camera
+
+    rows = []
+    spec = FrameSpec.of(config)
+    for s in ("06", "01"):
+        files = find_sequence(REAL, s)
+        cam = sequence_camera(files)
+        frames = np.stack([load_frame(p, spec, cam.K) for p in files.images])
+        images = np.stack([frames[:-1], frames[1:]], 1)
+        roads, lanes = road_pairs(spec.camera(cam).K, files.poses, list(range(len(images))), frames.shape[1:3], KITTI_CAMERA_HEIGHT)
+        pitch = np.degrees(pose_pitch(files.poses))
+        for method, flow in method_flows(images, prior, shipped, normalizer).items():
+            lf, road = label_free(images, flow), road_flow_scores(flow, roads, lanes)
+            rows.append([f"KITTI {s} (pitch {pitch:.2f} deg)", method, f"{lf['photometric']:.4f}", f"{lf['census']:.4f}",
+                         f"{road['epe']:.3f}", f"{road['ratio']:.3f}"])
+    return rows
+
+
+def main() -> None:
+    import torch
+
+    from clvo.models.checkpoints import load_flownet2
+    from clvo.training.checkpoint import load_trained
+
+    torch.set_num_threads(2)
+    prior = load_flownet2(str(ROOT / "weights" / "flownet2css_tiny_synth.pth.tar"))
+    shipped, normalizer, config = load_trained(str(ROOT / "weights" / "clvo_tiny_synth.ckpt"))
+    rows = [r for name in RENDERS for r in rendered_rows(name, prior, shipped, normalizer)]
+    print_table("rendered pairs at 64x192 (8 sequences of 40 frames each): the true error beside the scores without labels",
+                ["pairs", "flow", "EPE (px)", "photometric error", "census error", "lane ahead vs truth: EPE / ratio",
+                 "lane ahead vs the road model: EPE / ratio"], rows)
+    if REAL.is_dir():
+        print_table("real KITTI clips (50 pairs each) at the shipped model's input, camera 1.65 m over a flat road",
+                    ["clip", "flow", "photometric error", "census error", "road EPE (px)", "road flow ratio"],
+                    real_rows(prior, shipped, normalizer, config))
+    else:
+        print(f"{REAL} is missing: no real rows (the shared clips live in ../shared/data/kitti_mini)")
+
+
+if __name__ == "__main__":
+    main()
