@@ -8,7 +8,10 @@ Rendered sets: README's ``runs/flow-test`` commands (rendered here where missing
 sequences 00-07 of each at 64x192, each sequence's camera height from its manifest. Real: KITTI 06
 and 01 of ../shared/data/kitti_mini at the shipped model's input (KITTI's camera 1.65 m up).
 Methods: the committed prior's three stages, the shipped model's cascade (FlowNet2-CS: the flow its
-pose head reads), OpenCV DIS (medium) and Farneback, zero flow, and on renders the truth.
+pose head reads), OpenCV DIS (medium) and Farneback, zero flow, and on renders the truth; on the
+real clips also the road correspondences ``clvo adapt`` scales its poses with (its defaults, the
+road aligned on its pixels, and DIS's road flow without the alignment), scored on their points that
+lie on the lane ahead.
 
 Run: .venv/bin/python benchmarks/flow_measures.py   (about 3 min here)
 """
@@ -111,6 +114,42 @@ def real_rows(prior, shipped, normalizer, config) -> list[list[str]]:
             lf, road = label_free(images, flow), road_flow_scores(flow, roads, lanes)
             rows.append([f"KITTI {s} (pitch {pitch:.2f} deg)", method, f"{lf['photometric']:.4f}", f"{lf['census']:.4f}",
                          f"{road['epe']:.3f}", f"{road['ratio']:.3f}"])
+        lane = lanes.any(0)
+        for method, (est, road_points) in adapt_road_rows(files, spec.camera(cam).K, lane):
+            r = road_flow_scores(est[:, None, None], road_points[:, None, None], np.ones((len(est), 1, 1), bool))
+            rows.append([f"KITTI {s} (pitch {pitch:.2f} deg)", f"{method}, {r['pixels']} points", "", "", f"{r['epe']:.3f}",
+                         f"{r['ratio']:.3f}"])
+    return rows
+
+
+def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[str, dict]]:
+    """The road correspondences of ``clvo adapt`` (shipped model, default settings, and without
+    ``road_align``) on one real clip, scored like a flow on the points inside the lane ahead."""
+    from clvo.adaptation.adapt import correspondences, load_frames
+    from clvo.adaptation.config import config_from_overrides
+    from clvo.baselines.road import road_normal
+    from clvo.evaluation.road_flow import camera_motion, pose_pitch
+    from clvo.recordings.readers import read_kitti
+
+    rec = read_kitti(REAL, files.name, "auto")
+    pitch = pose_pitch(files.poses)
+    rows = []
+    for label, overrides in (("clvo adapt's road term (aligned on the road's pixels, its default)", []),
+                             ("clvo adapt's road term without road_align (DIS's road flow)", ["road_align=false"])):
+        cfg = config_from_overrides(overrides)
+        d = load_frames(str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), rec, cfg)
+        c = correspondences(d["model"], d["frames"], d["normalizer"], d["K"], cfg, d["fine"])
+        est, road = [], []
+        for k in range(len(c.r1)):
+            keep = c.rw[k].numpy() > 0
+            p1, p2 = c.r1[k].numpy()[keep].astype(np.float64), c.r2[k].numpy()[keep].astype(np.float64)
+            on_lane = lane[np.clip(np.round(p1[:, 1]).astype(int), 0, lane.shape[0] - 1), np.clip(np.round(p1[:, 0]).astype(int), 0, lane.shape[1] - 1)]
+            R, t = camera_motion(np.linalg.inv(files.poses[k]) @ files.poses[k + 1])
+            Hm = spec_K @ (R + np.outer(t, road_normal(pitch)) / KITTI_CAMERA_HEIGHT) @ np.linalg.inv(spec_K)
+            x = np.c_[p1[on_lane], np.ones(on_lane.sum())] @ Hm.T
+            est.append(p2[on_lane] - p1[on_lane])
+            road.append(x[:, :2] / x[:, 2:] - p1[on_lane])
+        rows.append((label, (np.concatenate(est), np.concatenate(road))))
     return rows
 
 
