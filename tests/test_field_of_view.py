@@ -139,6 +139,10 @@ def test_a_camera_inside_the_range_keeps_its_cache_file():
         cam = Camera.from_fov((128, 384), fov)
         tags = spec_tags(FrameSpec(64, 192, fov=RANGE), cam)
         assert (tags != spec_tags(FrameSpec(64, 192))) == cut, fov
+    wide, narrow = Camera.from_fov((128, 384), 110.0), Camera.from_fov((128, 384), 60.0)
+    reflect = FrameSpec(64, 192, fov=RANGE, fov_pad="reflect")
+    assert spec_tags(reflect, wide) == spec_tags(FrameSpec(64, 192, fov=RANGE), wide)  # a cut pads nothing: no border in its name
+    assert spec_tags(reflect, narrow)[-1].endswith("_reflect")  # a bordered one names its border
 
 
 def test_eval_predicts_every_sequence_with_and_without_the_field_of_view(tmp_path):

@@ -73,9 +73,10 @@ def frames_from(args, spec):
               "degrees across, and with --fov it cuts a wider camera's centre to that range", file=sys.stderr)
         spec = dataclasses.replace(spec, fov=None)
     rec = read_source(args, fov_default=60.0)
-    if note := fov_note(spec, FramePipeline(rec.camera, rec.crop).camera):
+    pipe = FramePipeline(rec.camera, rec.crop)
+    if note := fov_note(spec, pipe.camera):
         print(f"note: {note}", file=sys.stderr)
-    yield from model_frames(rec, spec)
+    yield from model_frames(rec, spec, pipe)
 
 
 def run(args) -> int:

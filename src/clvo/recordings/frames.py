@@ -160,10 +160,11 @@ def load_frame(path, spec: FrameSpec, K: np.ndarray | None = None) -> np.ndarray
     return model_input(read_image(path), spec, K)
 
 
-def model_frames(rec, spec: FrameSpec) -> Iterator[tuple[float, np.ndarray]]:
-    """(time stamp, (H, W, 3) uint8 RGB) of each frame of the Recording ``rec``, one at a time."""
+def model_frames(rec, spec: FrameSpec, pipe=None) -> Iterator[tuple[float, np.ndarray]]:
+    """(time stamp, (H, W, 3) uint8 RGB) of each frame of the Recording ``rec``, one at a time,
+    through ``pipe`` (its ``FramePipeline``, made here when None)."""
     from .convert import FramePipeline
 
-    pipe = FramePipeline(rec.camera, rec.crop)
+    pipe = pipe or FramePipeline(rec.camera, rec.crop)
     for stamp, (name, img) in zip(rec.stamps, rec.frames.frames()):
         yield float(stamp), model_input(pipe(name, img), spec, pipe.camera.K)

@@ -23,7 +23,8 @@ def spec_tags(spec: FrameSpec, camera=None) -> list[str]:
     tags = [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
     if camera is not None and (win := spec.window(camera.size, camera.K)) != spec.window(camera.size):
         top, left, (h, w) = win
-        tags.append(f"fov{top}_{left}_{h}x{w}_{spec.fov_pad}")
+        padded = top < 0 or left < 0 or top + h > camera.size[0] or left + w > camera.size[1]
+        tags.append(f"fov{top}_{left}_{h}x{w}" + (f"_{spec.fov_pad}" if padded else ""))
     return tags
 
 
