@@ -127,8 +127,7 @@ def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[s
     ``road_align``) on one real clip, scored like a flow on the points inside the lane ahead."""
     from clvo.adaptation.adapt import correspondences, load_frames
     from clvo.adaptation.config import config_from_overrides
-    from clvo.baselines.road import road_normal
-    from clvo.evaluation.road_flow import camera_motion, pose_pitch
+    from clvo.evaluation.road_flow import motion_homography, pose_pitch
     from clvo.recordings.readers import read_kitti
 
     rec = read_kitti(REAL, files.name, "auto")
@@ -144,8 +143,7 @@ def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[s
             keep = c.rw[k].numpy() > 0
             p1, p2 = c.r1[k].numpy()[keep].astype(np.float64), c.r2[k].numpy()[keep].astype(np.float64)
             on_lane = lane[np.clip(np.round(p1[:, 1]).astype(int), 0, lane.shape[0] - 1), np.clip(np.round(p1[:, 0]).astype(int), 0, lane.shape[1] - 1)]
-            R, t = camera_motion(np.linalg.inv(files.poses[k]) @ files.poses[k + 1])
-            Hm = spec_K @ (R + np.outer(t, road_normal(pitch)) / KITTI_CAMERA_HEIGHT) @ np.linalg.inv(spec_K)
+            Hm = motion_homography(spec_K, np.linalg.inv(files.poses[k]) @ files.poses[k + 1], KITTI_CAMERA_HEIGHT, pitch)
             x = np.c_[p1[on_lane], np.ones(on_lane.sum())] @ Hm.T
             est.append(p2[on_lane] - p1[on_lane])
             road.append(x[:, :2] / x[:, 2:] - p1[on_lane])

@@ -46,11 +46,17 @@ def lane_ahead(K: np.ndarray, size: tuple[int, int], height: float, pitch: float
     return (down > 1e-9) & (ahead >= near) & (ahead <= far) & (np.abs(across) <= half_width)
 
 
-def road_flow(K: np.ndarray, T_1_2: np.ndarray, size: tuple[int, int], height: float, pitch: float) -> np.ndarray:
-    """(H, W, 2) flow in pixels that the motion ``T_1_2`` gives a road plane ``height`` metres below
-    a camera pitched ``pitch`` radians down over it (meaningful where the road is: :func:`lane_ahead`)."""
+def motion_homography(K: np.ndarray, T_1_2: np.ndarray, height: float, pitch: float) -> np.ndarray:
+    """(3, 3) homography by which the motion ``T_1_2`` moves the pixels of a road plane ``height``
+    metres below a camera pitched ``pitch`` radians down over it."""
     R, t = camera_motion(T_1_2)
-    Hm = K @ (R + np.outer(t, road_normal(pitch)) / height) @ np.linalg.inv(K)
+    return K @ (R + np.outer(t, road_normal(pitch)) / height) @ np.linalg.inv(K)
+
+
+def road_flow(K: np.ndarray, T_1_2: np.ndarray, size: tuple[int, int], height: float, pitch: float) -> np.ndarray:
+    """(H, W, 2) flow in pixels of :func:`motion_homography` (meaningful where the road is:
+    :func:`lane_ahead`)."""
+    Hm = motion_homography(K, T_1_2, height, pitch)
     H, W = size
     v, u = np.mgrid[0:H, 0:W].astype(np.float64)
     x = np.stack([u, v, np.ones_like(u)], -1) @ Hm.T
