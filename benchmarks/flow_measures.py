@@ -11,7 +11,10 @@ Methods: the committed prior's three stages, the shipped model's cascade (FlowNe
 pose head reads), OpenCV DIS (medium) and Farneback, zero flow, and on renders the truth; on the
 real clips also the road correspondences ``clvo adapt`` scales its poses with (its defaults, the
 road aligned on its pixels, and DIS's road flow without the alignment), scored on their points that
-lie on the lane ahead.
+lie on the lane ahead. Last, the shipped model's path-length ratio beside its cascade's road flow
+ratio on the rendered validation replays (``adapt_validation.py``'s, rendered here where missing)
+and on the real clips: their quotient, the pose head's gain, says whether the head reads the speed
+its own flow of the road shows.
 
 Run: .venv/bin/python benchmarks/flow_measures.py   (about 3 min here)
 """
@@ -151,6 +154,31 @@ def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[s
     return rows
 
 
+def head_gain_rows(recs: dict, heights: dict) -> list[list[str]]:
+    """Per recording: the shipped model's path ratio, its cascade's road flow ratio (the first 160
+    frames) and their quotient."""
+    import torch
+
+    from clvo.adaptation.adapt import load_frames
+    from clvo.adaptation.config import config_from_overrides
+    from clvo.cli.adapt import trajectory_scores
+    from clvo.evaluation.road_flow import road_flow_scores, road_pairs
+    from clvo.training.predict import predict_relative, trajectory_from_relative
+
+    rows = []
+    for name, rec in recs.items():
+        d = load_frames(str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), rec, config_from_overrides(["flow=cascade"]))
+        frames, poses = d["frames"][:160], rec.poses[:160]
+        path = trajectory_scores(poses, trajectory_from_relative(predict_relative(d["model"], frames, d["normalizer"])))["path_length_ratio"]
+        with torch.no_grad():
+            x = d["normalizer"](frames)
+            flow = torch.cat([d["model"].cascade_flow(torch.cat([x[i : i + 33][:-1], x[i + 1 : i + 33]], 1)) for i in range(0, len(x) - 1, 32)])
+        roads, lanes = road_pairs(d["K"], poses, list(range(len(frames) - 1)), frames.shape[1:3], heights[name])
+        road = road_flow_scores(flow.permute(0, 2, 3, 1).numpy(), roads, lanes)["ratio"]
+        rows.append([name, f"{path:.3f}", f"{road:.3f}", f"{path / road:.2f}"])
+    return rows
+
+
 def main() -> None:
     import torch
 
@@ -170,6 +198,20 @@ def main() -> None:
                     real_rows(prior, shipped, normalizer, config))
     else:
         print(f"{REAL} is missing: no real rows (the shared clips live in ../shared/data/kitti_mini)")
+    from adapt_validation import render
+
+    from clvo.recordings.readers import read_kitti
+
+    data = ROOT / "runs" / "adapt-val"
+    names = render(data, 160)
+    recs = {f"validation replay {n}": read_kitti(data / n, n, "auto") for n in names}
+    heights = {f"validation replay {n}": json.loads((data / n / "manifest.json").read_text())["sequences"][n]["look"]["height_m"] for n in names}
+    if REAL.is_dir():
+        for n in ("06", "01"):
+            recs[f"real KITTI {n}"] = read_kitti(REAL, n, "auto")
+            heights[f"real KITTI {n}"] = KITTI_CAMERA_HEIGHT
+    print_table("the shipped model's pose head against its own cascade's reading of the road (first 160 frames)",
+                ["recording", "path-length ratio", "cascade's road flow ratio", "head gain"], head_gain_rows(recs, heights))
 
 
 if __name__ == "__main__":
