@@ -88,13 +88,13 @@ def road_pairs(K: np.ndarray, poses: np.ndarray, pairs: list[int], size: tuple[i
     pitch = pose_pitch(poses) if pitch is None else pitch
     lane = lane_ahead(K, size, height, 0.0 if np.isnan(pitch) else pitch)
     H, W = size
+    v, u = np.mgrid[0:H, 0:W]
     flows, masks = np.zeros((len(pairs), H, W, 2)), np.zeros((len(pairs), H, W), bool)
     for i, k in enumerate(pairs):
         T = np.linalg.inv(poses[k]) @ poses[k + 1]
         if np.isnan(pitch) or np.linalg.norm(T[:3, 3]) < min_step:
             continue
         flows[i] = road_flow(K, T, size, height, pitch)
-        v, u = np.mgrid[0:H, 0:W]
         x, y = u + flows[i, ..., 0], v + flows[i, ..., 1]
         masks[i] = lane & (x >= 0) & (x <= W - 1) & (y >= 0) & (y <= H - 1)
     return flows, masks
