@@ -125,9 +125,10 @@ def real_rows(prior, shipped, normalizer, config) -> list[list[str]]:
     return rows
 
 
-def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[str, dict]]:
+def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[str, tuple[np.ndarray, np.ndarray]]]:
     """The road correspondences of ``clvo adapt`` (shipped model, default settings, and without
-    ``road_align``) on one real clip, scored like a flow on the points inside the lane ahead."""
+    ``road_align``) on one real clip: (label, (their flow, the road model's flow)) at their points
+    inside the lane ahead, (M, 2) each."""
     from clvo.adaptation.adapt import correspondences, load_frames
     from clvo.adaptation.config import config_from_overrides
     from clvo.evaluation.road_flow import motion_homography, pose_pitch
