@@ -116,13 +116,15 @@ class FrameSpec:
 def fov_note(spec: FrameSpec, cam) -> str | None:
     """What ``spec`` does with the field of view of camera ``cam`` (``recording.Camera``), said for a
     user; None where the model knows no range or the camera lies inside it."""
+    from .recording import degrees_across
+
     if spec.fov is None:
         return None
     lo, hi = spec.fov
-    deg = float(np.degrees(2 * np.arctan(spec.window(cam.size)[2][1] / (2 * cam.K[0, 0]))))
+    deg = degrees_across(spec.window(cam.size)[2][1], cam.K[0, 0])
     if lo <= deg <= hi:
         return None
-    after = float(np.degrees(2 * np.arctan(spec.width / (2 * spec.camera(cam).K[0, 0]))))
+    after = degrees_across(spec.width, spec.camera(cam).K[0, 0])
     known = f"the camera is {deg:.1f} degrees across, {'wider' if deg > hi else 'narrower'} than the {lo:g}-{hi:g} this model trained on"
     if deg > hi:
         return f"{known}: its centre is cut out to {after:.1f} degrees"

@@ -58,6 +58,12 @@ class Camera:
         return replace(self, K=K, size=size)
 
 
+def degrees_across(width_px: float, focal_px: float) -> float:
+    """The horizontal field of view, in degrees, of an image ``width_px`` wide at focal length
+    ``focal_px`` (the inverse of :meth:`Camera.from_fov`'s focal length)."""
+    return float(np.degrees(2 * np.arctan(width_px / (2 * focal_px))))
+
+
 def intrinsics(fx: float, fy: float, cx: float, cy: float) -> np.ndarray:
     return np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
 

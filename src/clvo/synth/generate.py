@@ -16,7 +16,7 @@ import numpy as np
 from .. import __version__
 from ..io import read_kitti_poses, write_kitti_poses, write_kitti_times
 from ..recordings.interpolate import interpolate_poses
-from ..recordings.recording import IMAGE_SUFFIXES
+from ..recordings.recording import IMAGE_SUFFIXES, degrees_across
 from .camera import KITTI_K, KITTI_SIZE, Camera, kitti_camera
 from .look import PLAIN, Look, draw_look, spread_focal, with_overrides
 from .motion import CameraPath, car_path, jitter_path, replay_path, steepest_grade, walk_path
@@ -114,7 +114,7 @@ def fov_focal_scale(fov_deg: float) -> float:
 
 def focal_scale_fov(focal_scale: float) -> float:
     """Degrees across of a camera of ``Look.focal_scale`` (the inverse of :func:`fov_focal_scale`)."""
-    return float(np.degrees(2 * np.arctan(KITTI_SIZE[1] / (2 * KITTI_K[0, 0] * focal_scale))))
+    return degrees_across(KITTI_SIZE[1], KITTI_K[0, 0] * focal_scale)
 
 
 def make_path(config: SynthConfig, index: int, n_frames: int, look: Look = PLAIN) -> CameraPath:
