@@ -12,7 +12,7 @@ import pytest
 from clvo.cli.main import main
 from clvo.evaluation.result import Result
 from clvo.experiments.plan import load_plan, slug
-from clvo.experiments.report import reading, table_i
+from clvo.experiments.report import plateau_rows, reading, table_i
 from clvo.experiments.results import _stats, validation_curve
 
 from .helpers import tiny_budget
@@ -241,6 +241,28 @@ def test_validation_curve_follows_the_curriculum(reproduced):
     assert [r["stage"] for r in curve] == [0, 1, 2]  # one epoch per stage
     assert [r["alpha"] for r in curve] == [1.0, 0.5, pytest.approx(0.1)]
     assert all(r["t_err_pct"] > 0 for r in curve)
+
+
+def test_results_keep_each_learned_runs_validation_curve(reproduced):
+    """results.json holds the curve Fig. 9 draws (from the run's CSV logs), so a reader can check
+    where a row stopped falling without the run folders; rows that do not learn keep none."""
+    _, out, results = reproduced
+    for name, entry in results["methods"].items():
+        for seed, res in entry["seeds"].items():
+            if entry["kind"] == "learned":
+                assert res["validation"] == validation_curve(out / "runs" / slug(name) / f"seed{seed}")
+            else:
+                assert "validation" not in res
+
+
+def test_plateau_rows_compare_the_best_so_far_twenty_epochs_apart():
+    falling = [{"epoch": e, "t_err_pct": 10.0 - 0.1 * e} for e in range(30)]  # best 9.1 at epoch 9, 20 before the last (29), 7.1 there
+    flat = [{"epoch": e, "t_err_pct": 5.0 if e != 3 else 4.0} for e in range(25)]  # best 4.0 from epoch 3 on
+    short = [{"epoch": e, "t_err_pct": 1.0} for e in range(20)]  # 20 epochs: no window to compare
+    loss_only = [{"epoch": e, "t_err_pct": None, "loss": 1.0} for e in range(40)]
+    results = {"methods": {"A": {"seeds": {"0": {"validation": falling}, "1": {"validation": flat}}},
+                           "B": {"seeds": {"0": {"validation": short}, "1": {"validation": loss_only}}}, "C": {"seeds": {"0": {}}}}}
+    assert plateau_rows(results) == [["A", "30, 25", "9.10 -> 7.10, 4.00 -> 4.00", "22, 0"]]
 
 
 def test_mean_and_spread_are_over_seeds():

@@ -8,7 +8,7 @@ import yaml
 
 from . import figures
 from .plan import Plan
-from .report import HEADLINE, choice_lines, factor_lines, reading, status, table_i, tested_lines, write_report
+from .report import HEADLINE, choice_lines, factor_lines, plateau_rows, reading, status, table_i, tested_lines, write_report
 from .results import collect
 from .runs import plan_runs
 
@@ -158,6 +158,12 @@ def build(plan: Plan, out: Path, root: str, command: str, factor: float, own_wal
         lines, close = factor_lines(results, plan.factors, plan.table)
         blocks += [("h", "Which factor carries the gain"),
                    ("p", f"Pairs of rows that differ in one thing, each row's {HEADLINE[plan.table][1]} over its seeds:"), ("ul", lines), ("p", close)]
+    plateau = plateau_rows(results)
+    if plateau:
+        blocks += [("h", "Where the validation error stopped falling"),
+                   ("p", "Per seed: the epochs each run trained, its lowest validation t_err (%) 20 epochs before its last and at its end, "
+                         "and the share (%) by which those last 20 epochs lowered it (near 0: a plateau):"),
+                   ("table", ["method", "epochs", "best validation t_err, 20 epochs before the end -> at the end", "fall (%)"], plateau)]
     if results.get("choices"):
         blocks += [("h", "Choices made on results"),
                    ("p", "Settings of these rows chosen by comparing results (the plan's choices block), and the data each was chosen on:"),

@@ -210,6 +210,27 @@ def tested_lines(results: dict) -> list[str]:
     return lines
 
 
+def plateau_rows(results: dict, window: int = 20) -> list[list[str]]:
+    """Whether each learned row had stopped falling: per seed, the lowest validation t_err reached
+    ``window`` epochs before the run's last and at its end (the curves ``results.json`` keeps), and
+    the share by which those last epochs lowered it."""
+    rows = []
+    for name, entry in results["methods"].items():
+        per_seed = []
+        for seed, res in entry["seeds"].items():
+            curve = [c for c in res.get("validation") or [] if c.get("t_err_pct") is not None]
+            if len(curve) <= window:
+                continue
+            best = [min(c["t_err_pct"] for c in curve[: i + 1]) for i in range(len(curve))]
+            before, end = best[-1 - window], best[-1]
+            per_seed.append((seed, curve[-1]["epoch"] + 1, before, end, 100 * (before - end) / before))
+        if per_seed:
+            rows.append([name, ", ".join(str(e) for _, e, *_ in per_seed),
+                         ", ".join(f"{b:.2f} -> {e:.2f}" for *_, b, e, _ in per_seed),
+                         ", ".join(f"{f:.0f}" for *_, f in per_seed)])
+    return rows
+
+
 def _html_table(head, rows) -> str:
     th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
     trs = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)

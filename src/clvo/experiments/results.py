@@ -149,7 +149,7 @@ def collect(plan: Plan, out: str | Path, root: str | None = None) -> tuple[dict,
                 fig["ate_errors"] = {n: a["ate_errors"] for n, a in arr.items() if "gt" in a}
                 fig["gps_tracks"] = {n: (a["gps"], a["aligned"]) for n, a in arr.items() if "gps" in a}
             if m.kind == "learned":
-                fig["curves"][r.seed] = validation_curve(r.dir)
+                fig["curves"][r.seed] = res["validation"] = validation_curve(r.dir)
         seeds = list(entry["seeds"].values())
         mean, std = {"sequences": {}, "avg": {}}, {"sequences": {}, "avg": {}}
         for n in plan.data.test:
