@@ -233,6 +233,7 @@ def test_alpha_sweep_rows_train_one_stage_at_their_alpha(reproduced):
     points = sweep_points(load_plan(plan_file), out, results)
     assert sorted(p[0] for p in points) == [0.0, 1.0]
     assert all(p[1] == results["methods"][n]["mean"]["avg"]["t_err_pct"] for p, n in zip(sorted(points), ["alpha=0", "alpha=1"]))
+    assert all(p[3] == results["methods"][n]["std"]["avg"]["t_err_pct"] for p, n in zip(sorted(points), ["alpha=0", "alpha=1"]))
 
 
 def test_validation_curve_follows_the_curriculum(reproduced):

@@ -60,9 +60,9 @@ def header(plan: Plan, results: dict, cfgs: list[dict], command: str, factor: fl
     ]
 
 
-def sweep_points(plan: Plan, out: Path, results: dict) -> list[tuple[float, float, float]]:
-    """(alpha, avg test t_err, avg test r_err) of each finished ``alpha-sweep`` row, its alpha read
-    from the config its first run trained with."""
+def sweep_points(plan: Plan, out: Path, results: dict) -> list[tuple]:
+    """(alpha, avg test t_err, avg test r_err, their sample sd over seeds or None) of each finished
+    ``alpha-sweep`` row, its alpha read from the config its first run trained with."""
     points = []
     for r in plan_runs(plan, out):
         e = results["methods"][r.method.name]
@@ -70,7 +70,8 @@ def sweep_points(plan: Plan, out: Path, results: dict) -> list[tuple[float, floa
         if r.method.group == "alpha-sweep" and e["seeds"] and f.is_file() and r.seed == int(next(iter(e["seeds"]))):
             alphas = yaml.safe_load(f.read_text())["curriculum"]["alphas"]
             if len(alphas) == 1:
-                points.append((float(alphas[0]), e["mean"]["avg"]["t_err_pct"], e["mean"]["avg"]["r_err_deg_per_m"]))
+                mean, sd = e["mean"]["avg"], e["std"]["avg"]
+                points.append((float(alphas[0]), mean["t_err_pct"], mean["r_err_deg_per_m"], sd["t_err_pct"], sd["r_err_deg_per_m"]))
     return points
 
 

@@ -127,20 +127,23 @@ def validation_curves(arrays: dict, labels: dict[str, str], path: Path, col: dic
     return save(fig, path, dpi=90)
 
 
-def alpha_sweep(points: list[tuple[float, float, float]], path: Path) -> Path | None:
+def alpha_sweep(points: list[tuple], path: Path) -> Path | None:
     """Fig. 2: test t_err and r_err after a first stage trained at each alpha, each normalised by
-    its largest value over the sweep (alpha = 0 is the composite loss alone, 1 the relative)."""
+    its largest value over the sweep (alpha = 0 is the composite loss alone, 1 the relative); bars
+    one sample sd over seeds where a row has several."""
     points = sorted(p for p in points if p[1] is not None and p[2] is not None)
     if len(points) < 2:
         return None
     plt = pyplot()
-    a, t, r = (np.array(x, dtype=float) for x in zip(*points))
+    a, t, r, t_sd, r_sd = (np.array([np.nan if v is None else v for v in x], dtype=float)
+                           for x in zip(*(tuple(p) + (None,) * (5 - len(p)) for p in points)))
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    ax.plot(a, t / t.max(), "-o", color="tab:red", label="translation error")
-    ax.plot(a, r / r.max(), "-s", color="tab:blue", label="rotation error")
+    ax.errorbar(a, t / t.max(), yerr=np.nan_to_num(t_sd) / t.max(), fmt="-o", capsize=3, color="tab:red", label="translation error")
+    ax.errorbar(a, r / r.max(), yerr=np.nan_to_num(r_sd) / r.max(), fmt="-s", capsize=3, color="tab:blue", label="rotation error")
     ax.set_xlabel("alpha (first stage)")
     ax.set_ylabel("normalised error")
-    ax.set_ylim(0, 1.05)
+    top = max(float(np.max((t + np.nan_to_num(t_sd)) / t.max())), float(np.max((r + np.nan_to_num(r_sd)) / r.max())))
+    ax.set_ylim(0, 1.05 * top)
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
     ax.set_title("First-stage errors against alpha")
