@@ -3,6 +3,7 @@ few steps): results.json against ``clvo metrics`` on the files it names, repeats
 ``--collect`` with a run deleted, the commands for a cluster, and the report's pieces."""
 
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -654,3 +655,58 @@ def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
                     "factors: [{factor: prior, with: mean motion, without: DeepVO}]\n")
     with pytest.raises(ValueError, match="factor 'prior': needs a name and two different methods of the plan"):
         load_plan(plan)
+
+
+def test_publish_copies_every_file_results_json_names(reproduced, tmp_path, capsys):
+    """--publish: the report, figures, and each trajectory and rendered ground truth it was scored
+    against, byte for byte, every path in the copied results.json relative to it and inside it."""
+    plan, out, results = reproduced
+    dest = tmp_path / "docs" / "tiny"
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--collect", "--publish", str(dest), "--no-progress"]) == 0
+    published, named = json.loads((dest / "results.json").read_text()), 0
+    for name, entry in published["methods"].items():
+        for seed, res in entry["seeds"].items():
+            for seq, s in res["sequences"].items():
+                for key in ("trajectory", "ground_truth"):
+                    if s.get(key):
+                        assert not Path(s[key]).is_absolute() and not s[key].startswith("..")
+                        original = out / results["methods"][name]["seeds"][seed]["sequences"][seq][key]
+                        assert (dest / s[key]).read_bytes() == original.read_bytes()
+                        named += 1
+    assert named >= 8 and sorted(p.name for p in (dest / "ground_truth").iterdir()) == ["03.txt", "04.txt"]
+    assert (dest / "report.md").read_text() == (out / "report.md").read_text() and (dest / "figures" / "fig5_trajectories.png").is_file()
+    capsys.readouterr()
+    assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--only", "viso2-m-like", "--publish", str(dest)]) != 0
+    assert "--publish copies the whole report" in capsys.readouterr().err
+
+
+def test_publish_leaves_data_clvo_did_not_render_where_it_lies(tmp_path):
+    from clvo.experiments.publish import publish
+
+    out, real, synth = tmp_path / "out", tmp_path / "kitti", tmp_path / "synth"
+    for root in (real, synth):
+        (root / "poses").mkdir(parents=True)
+        (root / "poses" / "00.txt").write_text(f"{root.name}\n")
+    (synth / "manifest.json").write_text('{"generator": "clvo synth"}')
+    (out / "runs" / "a" / "test").mkdir(parents=True)
+    (out / "runs" / "a" / "test" / "00.txt").write_text("estimate\n")
+
+    def results(gt):
+        seq = {"trajectory": "runs/a/test/00.txt", "ground_truth": os.path.relpath(gt, out)}
+        return {"methods": {"A": {"seeds": {"0": {"sequences": {"00": seq}}}}}}
+
+    (out / "results.json").write_text(json.dumps(results(real / "poses" / "00.txt")))
+    s = json.loads((publish(out, tmp_path / "pub") / "results.json").read_text())["methods"]["A"]["seeds"]["0"]["sequences"]["00"]
+    assert s["trajectory"] == "runs/a/test/00.txt" and (tmp_path / "pub" / s["ground_truth"]).resolve() == (real / "poses" / "00.txt").resolve()
+    assert not (tmp_path / "pub" / "ground_truth").exists()
+    (out / "results.json").write_text(json.dumps(results(synth / "poses" / "00.txt")))
+    s = json.loads((publish(out, tmp_path / "pub") / "results.json").read_text())["methods"]["A"]["seeds"]["0"]["sequences"]["00"]
+    assert s["ground_truth"] == "ground_truth/00.txt" and (tmp_path / "pub" / "ground_truth" / "00.txt").read_text() == "synth\n"
+    both = results(synth / "poses" / "00.txt")
+    (tmp_path / "synth2" / "poses").mkdir(parents=True)
+    (tmp_path / "synth2" / "manifest.json").write_text('{"generator": "clvo synth"}')
+    (tmp_path / "synth2" / "poses" / "00.txt").write_text("other\n")
+    both["methods"]["B"] = results(tmp_path / "synth2" / "poses" / "00.txt")["methods"]["A"]
+    (out / "results.json").write_text(json.dumps(both))
+    with pytest.raises(ValueError, match="would both be published"):
+        publish(out, tmp_path / "pub")

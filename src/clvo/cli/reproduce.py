@@ -21,6 +21,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="+", metavar="METHOD[/seedK]", help="run only these (method names or folder names); no report")
     p.add_argument("--print-commands", action="store_true", help="print one self-contained command per run and exit")
     p.add_argument("--collect", action="store_true", help="only build the report from the runs that have finished")
+    p.add_argument("--publish", metavar="DIR", help="after the report, copy it with its figures, results.json and every test trajectory into "
+                   "DIR (e.g. docs/results/NAME), and the ground truth where clvo synth rendered it, so results.json's files are "
+                   "paths relative to it")
     p.add_argument("--prepare", action="store_true", help="only render the plan's data (before running --print-commands' lines in parallel)")
     p.add_argument("--runtime", default="torch", choices=["torch", "onnx"],
                    help="what learned and checkpoint rows predict their test sequences on: torch (CUDA where present), or onnx: "
@@ -149,6 +152,8 @@ def run(args) -> int:
 
         if importlib.util.find_spec("onnxruntime") is None:
             raise ModuleNotFoundError("--runtime onnx needs ONNX Runtime: pip install -e '.[onnx]'")
+    if args.publish and (args.only or args.prepare or args.print_commands):
+        raise ValueError("--publish copies the whole report: give it with --collect or a full run, not with --only, --prepare or --print-commands")
     if args.budget <= 0:
         raise ValueError(f"--budget must be a positive factor, got {args.budget}")
     root = args.data or plan.data.root
@@ -206,6 +211,10 @@ def run(args) -> int:
     results, md, html = build(plan, out, root, command, args.budget, time.time() - t0)
     print(summary(results, plan))
     print(f"wrote {out / 'results.json'}, {md} and {html}")
+    if args.publish:
+        from ..experiments.publish import publish
+
+        print(f"published to {publish(out, args.publish)}")
     return 0
 
 
