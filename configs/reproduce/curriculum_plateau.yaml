@@ -1,19 +1,19 @@
-# The curriculum's share of CL-VO's gain (issue 22), trained to a plateau with three seeds: the
-# paper's ablation (its Fig. 9: GA-CL, the relative loss alone, the stages reversed, the bounded
-# loss from the start) on prior-plateau's streets and budget, CL-VO's cascade the committed prior,
-# frozen (its features cached, 12-22 min a run here). GA-CL repeats prior-plateau's row with the same
-# seeds, so the report also says how far the same run moves between two sessions of this machine.
-# Fig. 2's sweep: the first stage alone at alpha 0, 0.25, 0.5, 0.75 and 1, three seeds each. Table I's
-# DeepVO and DeepVO + GA-CL: tiny DeepVO from random weights with the relative loss alone and with GA-CL
-# (the latter repeating prior-plateau's row).
+# Table I, the curriculum ablation (Fig. 9) and Fig. 2's sweep at prior-plateau's budget, three seeds
+# every row (issue 22), on the demo streets. CL-VO's cascade is the committed prior, frozen (its
+# features cached; about 6 min a run here, two at a time): with GA-CL, the relative loss alone, GA-CL's
+# stages reversed and the bounded loss from the start (Fig. 9's rows), and the first stage alone at
+# alpha 0, 0.25, 0.5, 0.75 and 1 (Fig. 2). Tiny DeepVO from random weights with the relative loss and
+# with GA-CL (Table I's DeepVO and DeepVO + GA-CL; about 12 min a run). CL-VO (GA-CL) and DeepVO (GA-CL)
+# repeat prior-plateau's rows with its seeds, which says how far one run moves between sessions.
 #   clvo reproduce --plan configs/reproduce/curriculum_plateau.yaml --prepare, then --print-commands
 name: curriculum-plateau
 description: >
-  CL-VO's curriculum ablation on the demo streets (train 00-03, validation 04-05, test 06-07): tiny
-  CL-VO with its cascade the committed FlowNet2-CSS prior, frozen, trained with GA-CL (alpha 1, 0.5,
-  0.1), with the relative loss alone (alpha 1 in every stage), with GA-CL's stages reversed, and with
-  the bounded loss (w = 2, alpha = 0.5) from the start (three stages each), and Fig. 2's sweep of the
-  first stage's alpha alone (one stage); tiny DeepVO from random weights with the relative loss alone and with GA-CL; stages of up to 30 epochs of 100
+  The curriculum at a plateau on the demo streets (train 00-03, validation 04-05, test 06-07), three
+  seeds every row: tiny CL-VO with its cascade the committed FlowNet2-CSS prior, frozen, trained with
+  GA-CL (alpha 1, 0.5, 0.1), with the relative loss alone (alpha 1 in every stage), with GA-CL's
+  stages reversed and with the bounded loss (w = 2, alpha = 0.5) from the start (Fig. 9's rows); the
+  first stage alone at five alphas (Fig. 2); tiny DeepVO from random weights with the relative loss
+  alone and with GA-CL (Table I's DeepVO and DeepVO + GA-CL). Stages of up to 30 epochs of 100
   sub-trajectories per street, a stage ending after 10 epochs without a better validation loss.
 data:
   root: runs/demo/data
@@ -30,9 +30,9 @@ methods:
   - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=relative],
      curve: relative only}
   - {name: CL-VO (anti-curriculum), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=anti],
-     curve: anti-curriculum}
+     group: ablation, curve: anti-curriculum}
   - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=bounded],
-     curve: "bounded (w=2, alpha=0.5)"}
+     group: ablation, curve: "bounded (w=2, alpha=0.5)"}
   - {name: DeepVO, config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
   - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
   - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.0]"], group: alpha-sweep}

@@ -45,9 +45,7 @@ def publish(out: str | Path, dest: str | Path) -> Path:
                             raise ValueError(f"{source} and {copied[target]} would both be published as {target}")
                         s[key] = _place(out, s[key], dest, target)
     (dest / "results.json").write_text(json.dumps(results, indent=2) + "\n")
-    for name in ("report.md", "report.html"):
-        if (out / name).is_file():
-            shutil.copyfile(out / name, dest / name)
+    shutil.copyfile(out / "report.md", dest / "report.md")  # report.html holds the same with the figures inlined
     if (out / "figures").is_dir():
         shutil.copytree(out / "figures", dest / "figures")
     return dest
