@@ -135,8 +135,7 @@ def alpha_sweep(points: list[tuple], path: Path) -> Path | None:
     if len(points) < 2:
         return None
     plt = pyplot()
-    a, t, r, t_sd, r_sd = (np.array([np.nan if v is None else v for v in x], dtype=float)
-                           for x in zip(*(tuple(p) + (None,) * (5 - len(p)) for p in points)))
+    a, t, r, t_sd, r_sd = (np.array([np.nan if v is None else v for v in x], dtype=float) for x in zip(*points))
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.errorbar(a, t / t.max(), yerr=np.nan_to_num(t_sd) / t.max(), fmt="-o", capsize=3, color="tab:red", label="translation error")
     ax.errorbar(a, r / r.max(), yerr=np.nan_to_num(r_sd) / r.max(), fmt="-s", capsize=3, color="tab:blue", label="rotation error")
