@@ -690,6 +690,7 @@ def test_publish_leaves_data_clvo_did_not_render_where_it_lies(tmp_path):
     (synth / "manifest.json").write_text('{"generator": "clvo synth"}')
     (out / "runs" / "a" / "test").mkdir(parents=True)
     (out / "runs" / "a" / "test" / "00.txt").write_text("estimate\n")
+    (out / "report.md").write_text("# report\n")
 
     def results(gt):
         seq = {"trajectory": "runs/a/test/00.txt", "ground_truth": os.path.relpath(gt, out)}
@@ -710,3 +711,16 @@ def test_publish_leaves_data_clvo_did_not_render_where_it_lies(tmp_path):
     (out / "results.json").write_text(json.dumps(both))
     with pytest.raises(ValueError, match="would both be published"):
         publish(out, tmp_path / "pub")
+
+
+def test_a_learned_run_records_what_it_trained_on(reproduced):
+    """done.json and results.json say which processor, how many threads and which GPU trained each
+    learned run (the same seed trains other weights on another CPU); classical rows say nothing."""
+    import torch
+
+    _, out, results = reproduced
+    done = json.loads((out / "runs" / "deepvo_ga-cl" / "seed0" / "done.json").read_text())
+    assert done["trained_on"]["cpu"] and done["trained_on"]["threads"] >= 1
+    assert done["trained_on"]["gpu"] == (torch.cuda.get_device_name(0) if torch.cuda.is_available() else None)
+    assert results["methods"]["DeepVO (GA-CL)"]["seeds"]["0"]["trained_on"] == done["trained_on"]
+    assert results["methods"]["VISO2-M-like"]["seeds"]["0"]["trained_on"] is None

@@ -56,7 +56,7 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     if run.finished():
         return "skipped"
     t0 = time.time()
-    kind, wall, tested = run.method.kind, None, None
+    kind, wall, tested, trained_on = run.method.kind, None, None, None
     test_root = plan.data.test_root or root
     if kind == "orbslam3":
         reason = orbslam3_missing()
@@ -67,6 +67,7 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     elif kind == "learned":
         files, wall = _learned(plan, plan_file, run, root, factor, progress, runtime)
         tested = tested_checkpoint(run.dir / "checkpoints" / "best.ckpt")
+        trained_on = json.loads((run.dir / "trained.json").read_text()).get("trained_on")
     elif kind == "checkpoint":
         files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress,
                                   runtime=runtime)
@@ -81,7 +82,8 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     done = {"method": run.method.name, "kind": kind, "seed": run.seed, "protocol": protocol, "alignment": alignment,
             "wall_s": round(time.time() - t0 if wall is None else wall, 1),
             "trajectories": {n: str(Path(p).resolve()) for n, p in files.items()}, **reference_files(test_root, files),
-            **({"tested": tested} if tested else {}), **({"runtime": runtime} if kind in ("learned", "checkpoint") else {})}
+            **({"tested": tested} if tested else {}), **({"trained_on": trained_on} if trained_on else {}),
+            **({"runtime": runtime} if kind in ("learned", "checkpoint") else {})}
     tmp = run.done_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(done, indent=2) + "\n")
     tmp.replace(run.done_file)
@@ -98,11 +100,26 @@ def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
         cfg = run_config(plan, plan_file, run, root, factor, progress)
         t0 = time.time()
         train(cfg, resume=(run.dir / "checkpoints" / "last.ckpt").is_file())
-        trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1)}) + "\n")
+        trained.write_text(json.dumps({"train_wall_s": round(time.time() - t0, 1), "trained_on": machine()}) + "\n")
     t0 = time.time()
     files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", plan.data.test_root or root, plan.data.test, run.dir / "test", progress=progress,
                               runtime=runtime)
     return files, json.loads(trained.read_text())["train_wall_s"] + time.time() - t0
+
+
+def machine() -> dict:
+    """What a run trained on, since the same seed trains other weights on another CPU or thread
+    count (README, "Same seed, another machine"): the processor, torch's threads, the GPU if any."""
+    import platform
+
+    import torch
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "threads": torch.get_num_threads(), "gpu": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None}
 
 
 def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -> dict[str, Path]:

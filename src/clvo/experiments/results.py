@@ -88,7 +88,7 @@ def evaluate_run(done: dict, test: list[str], result_file: Path | None = None, l
         for k in GPS_KEYS:
             avg[k] = float(np.mean([seqs[n][k] for n in gps if n in test]))
     return {"sequences": seqs, "avg": avg, "pooled": pooled, "protocol": protocol, "alignment": alignment, "wall_s": done.get("wall_s"),
-            "tested": done.get("tested"), "runtime": done.get("runtime")}, arrays
+            "tested": done.get("tested"), "runtime": done.get("runtime"), "trained_on": done.get("trained_on")}, arrays
 
 
 def gps_comparison(trajectory: str, times: str, gps: str):
