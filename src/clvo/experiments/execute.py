@@ -65,9 +65,8 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
             return f"not run: {reason}"
         files = _orbslam3(plan, run, test_root)
     elif kind == "learned":
-        files, wall = _learned(plan, plan_file, run, root, factor, progress, runtime)
+        files, wall, trained_on = _learned(plan, plan_file, run, root, factor, progress, runtime)
         tested = tested_checkpoint(run.dir / "checkpoints" / "best.ckpt")
-        trained_on = json.loads((run.dir / "trained.json").read_text()).get("trained_on")
     elif kind == "checkpoint":
         files = predict_sequences(Path(resolve(run.method.checkpoint, plan_file)), test_root, plan.data.test, run.dir / "test", progress=progress,
                                   runtime=runtime)
@@ -90,9 +89,10 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     return "done"
 
 
-def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool, runtime: str) -> tuple[dict[str, Path], float]:
+def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, progress: bool,
+             runtime: str) -> tuple[dict[str, Path], float, dict | None]:
     """Train (or resume), then predict the test sequences; also the seconds both took (training
-    timed by the attempt that finished it)."""
+    timed by the attempt that finished it) and what it trained on (:func:`machine`)."""
     from ..training.run import train
 
     trained = run.dir / "trained.json"
@@ -104,7 +104,8 @@ def _learned(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
     t0 = time.time()
     files = predict_sequences(run.dir / "checkpoints" / "best.ckpt", plan.data.test_root or root, plan.data.test, run.dir / "test", progress=progress,
                               runtime=runtime)
-    return files, json.loads(trained.read_text())["train_wall_s"] + time.time() - t0
+    record = json.loads(trained.read_text())
+    return files, record["train_wall_s"] + time.time() - t0, record.get("trained_on")
 
 
 def machine() -> dict:

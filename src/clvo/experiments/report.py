@@ -4,6 +4,7 @@ ablation, the figures and a plain-words reading of what the numbers do and do no
 
 import base64
 import html
+from itertools import accumulate
 from pathlib import Path
 
 from ..evaluation.report import markdown_table
@@ -221,7 +222,7 @@ def plateau_rows(results: dict, window: int = 20) -> list[list[str]]:
             curve = [c for c in res.get("validation") or [] if c.get("t_err_pct") is not None]
             if len(curve) <= window:
                 continue
-            best = [min(c["t_err_pct"] for c in curve[: i + 1]) for i in range(len(curve))]
+            best = list(accumulate((c["t_err_pct"] for c in curve), min))
             before, end = best[-1 - window], best[-1]
             per_seed.append((seed, curve[-1]["epoch"] + 1, before, end, 100 * (before - end) / before))
         if per_seed:
