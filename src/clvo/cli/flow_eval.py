@@ -44,26 +44,20 @@ def format_unlabeled_table(results: dict, seconds: dict) -> str:
     return "\n".join(lines)
 
 
-def unlabeled_pairs(root: str, sequences: list[str], height: int, width: int, max_pairs: int):
-    """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each sequence's images at the size."""
+def unlabeled_pairs(found: list, height: int, width: int, max_pairs: int):
+    """(N, 2, H, W, 3) uint8 RGB consecutive-frame pairs of each found sequence's images at the size."""
     import numpy as np
 
     from ..recordings.frames import FrameSpec, load_frame
-    from ..recordings.readers.kitti import find_sequence
 
     pairs = []
-    for name in sequences:
-        files = find_sequence(root, name, "auto", need_poses=False).images
-        frames = [load_frame(f, FrameSpec(height, width)) for f in files]
+    for files in found:
+        frames = [load_frame(f, FrameSpec(height, width)) for f in files.images]
         pairs += [np.stack([a, b]) for a, b in zip(frames[:-1], frames[1:])]
-    if max_pairs:
-        pairs = pairs[:max_pairs]
-    if not pairs:
-        raise ValueError(f"{root}: no consecutive frames in sequences {sequences}")
-    return np.stack(pairs)
+    return np.stack(pairs[:max_pairs] if max_pairs else pairs)
 
 
-def road_targets(root: str, sequences: list[str], height: int, width: int, max_pairs: int, camera_height: float):
+def road_targets(found: list, height: int, width: int, max_pairs: int, camera_height: float):
     """The road's flow under each pair's ground-truth motion and the lane ahead, (N, H, W, 2) and
     (N, H, W), in :func:`unlabeled_pairs`' order (its frames resized whole, the intrinsics following)."""
     import numpy as np
@@ -71,11 +65,10 @@ def road_targets(root: str, sequences: list[str], height: int, width: int, max_p
     from ..evaluation.road_flow import road_pairs
     from ..io import FormatError
     from ..recordings.frames import FrameSpec
-    from ..recordings.readers.kitti import find_sequence, sequence_camera
+    from ..recordings.readers.kitti import sequence_camera
 
     flows, masks = [], []
-    for name in sequences:
-        files = find_sequence(root, name, "auto", need_poses=True)
+    for files in found:
         cam = sequence_camera(files)
         if cam is None:
             raise FormatError(files.images[0].parent.parent / "calib.txt", None, "is missing or has no line for this camera: "
@@ -92,15 +85,18 @@ def run_unlabeled(args, model, size, seqs) -> int:
     import json
     from pathlib import Path
 
+    from ..recordings.readers.kitti import find_sequence
     from ..training.flow_eval import evaluate_unlabeled
 
     if size is None:
         raise ValueError("--unlabeled needs --size HEIGHTxWIDTH (or a --checkpoint, whose training size is used)")
     if args.camera_height is not None and not args.camera_height > 0:
         raise ValueError(f"--camera-height is the camera's height over the road in metres (> 0), got {args.camera_height}")
-    images = unlabeled_pairs(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs)
-    road = None if args.camera_height is None else road_targets(args.data, seqs, int(size[0]), int(size[1]), args.max_pairs,
-                                                                 args.camera_height)
+    found = [find_sequence(args.data, name, "auto", need_poses=args.camera_height is not None) for name in seqs]
+    if all(len(f.images) < 2 for f in found):
+        raise ValueError(f"{args.data}: no consecutive frames in sequences {seqs}")
+    images = unlabeled_pairs(found, int(size[0]), int(size[1]), args.max_pairs)
+    road = None if args.camera_height is None else road_targets(found, int(size[0]), int(size[1]), args.max_pairs, args.camera_height)
     if road is not None and not road[1].any():
         print("note: no pair moves 0.1 m or more (or no step gives the camera's pitch): the road columns are empty")
     results, seconds = evaluate_unlabeled(model, images, road)
