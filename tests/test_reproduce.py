@@ -657,6 +657,25 @@ def test_factors_weigh_each_pair_of_rows_by_their_seeds_spreads(tmp_path):
         load_plan(plan)
 
 
+def test_factors_compare_rows_seed_by_seed_where_they_share_seeds():
+    """Rows of one plan with the same seed draw the same sub-trajectories, so a factor also gives the
+    seed-by-seed differences: here A is lower on seeds 0 and 2 (by 2 and 4) and higher on seed 1
+    (by 1), mean 1.67, sd 2.52; seed 3, which only A has, is left out; one shared seed gives nothing."""
+    from clvo.experiments.plan import Factor
+    from clvo.experiments.report import factor_lines
+
+    def row(per_seed):
+        v = list(per_seed.values())
+        seeds = {k: {"avg": {"t_err_pct": t}} for k, t in per_seed.items()}
+        return {"seeds": seeds, "mean": {"avg": {"t_err_pct": float(np.mean(v))}}, "std": {"avg": {"t_err_pct": float(np.std(v, ddof=1))}}}
+
+    results = {"methods": {"A": row({"0": 5.0, "1": 7.0, "2": 4.0, "3": 100.0}), "B": row({"0": 7.0, "1": 6.0, "2": 8.0}),
+                           "C": row({"0": 6.0, "5": 9.0})}}
+    lines, _ = factor_lines(results, [Factor("f", "A", "B"), Factor("g", "A", "C")])
+    assert lines[0].endswith("; seed by seed (paired: the same seed draws the same sub-trajectories) lower with it on 2 of 3, by 1.67 ± 2.52 %")
+    assert "seed by seed" not in lines[1]
+
+
 def test_publish_copies_every_file_results_json_names(reproduced, tmp_path, capsys):
     """--publish: the report, figures, and each trajectory and rendered ground truth it was scored
     against, byte for byte, every path in the copied results.json relative to it and inside it."""

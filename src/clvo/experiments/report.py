@@ -122,6 +122,19 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
     return " ".join(p for p in parts if p)
 
 
+def _paired(with_: dict, without: dict, key: str, unit: str) -> str:
+    """Per seed both rows share: a seed draws the same sub-trajectories whatever the row, so the rows'
+    runs are paired and their differences seed by seed say more than two spreads."""
+    import numpy as np
+
+    d = [without[k]["avg"][key] - with_[k]["avg"][key] for k in sorted(with_.keys() & without.keys(), key=int)
+         if with_[k].get("avg", {}).get(key) is not None and without[k].get("avg", {}).get(key) is not None]
+    if len(d) < 2:
+        return ""
+    return (f"; seed by seed (paired: the same seed draws the same sub-trajectories) lower with it on {sum(x > 0 for x in d)} of {len(d)}, "
+            f"by {np.mean(d):.2f} ± {np.std(d, ddof=1):.2f}{unit}")
+
+
 def factor_lines(results: dict, factors, table: str = "kitti") -> tuple[list[str], str]:
     """(one line a factor: the two rows' average errors with their spreads and the difference, a
     closing sentence naming the factor that lowers the error most beyond the seeds' spreads), for
@@ -141,7 +154,8 @@ def factor_lines(results: dict, factors, table: str = "kitti") -> tuple[list[str
                   f"the seeds' spreads {'do not overlap' if separated else 'overlap'}")
         fmt = lambda t, s, n: f"{t:.2f}{'' if s is None else f' ± {s:.2f}'}{unit} ({n} seed{'s' * (n > 1)})"
         lines.append(f"{f.factor}: {f.with_} {fmt(ta, sa, len(a['seeds']))} against {f.without} {fmt(tb, sb, len(b['seeds']))}, "
-                     f"{abs(gain):.2f}{unit} ({abs(gain) / tb * 100:.0f} %) {'lower' if gain > 0 else 'higher'} with it; {spread}")
+                     f"{abs(gain):.2f}{unit} ({abs(gain) / tb * 100:.0f} %) {'lower' if gain > 0 else 'higher'} with it; {spread}"
+                     + _paired(a["seeds"], b["seeds"], key, unit))
         weighed.append((gain, separated, f.factor))
     helps = sorted((w for w in weighed if w[1] and w[0] > 0), reverse=True)
     hurts = [w[2] for w in weighed if w[1] and w[0] < 0]
