@@ -42,17 +42,24 @@ SEQUENCES = [f"{i:02d}" for i in range(8)]
 KITTI_CAMERA_HEIGHT = 1.65
 
 
+def cascade_flow(model, first, second, chunk: int = 32) -> np.ndarray:
+    """(N, H, W, 2) flow of a CL-VO model's cascade from normalised frames ``first`` to ``second``
+    (N, 3, H, W), a chunk at a time."""
+    import torch
+
+    with torch.no_grad():
+        flow = torch.cat([model.cascade_flow(torch.cat([first[i : i + chunk], second[i : i + chunk]], 1)) for i in range(0, len(first), chunk)])
+    return flow.permute(0, 2, 3, 1).numpy()
+
+
 def method_flows(images: np.ndarray, prior, shipped, normalizer) -> dict[str, np.ndarray]:
     """{method: (N, H, W, 2) flow} of pairs (N, 2, H, W, 3) uint8 RGB."""
-    import torch
 
     from clvo.baselines.optical_flow import CLASSICAL
     from clvo.training.flow_eval import network_flows
 
     flows = {f"committed prior, {k}": v for k, v in network_flows(prior, images).items()}
-    with torch.no_grad():
-        x0, x1 = normalizer(images[:, 0]), normalizer(images[:, 1])
-        flows["shipped model's cascade (FlowNet2-CS)"] = shipped.cascade_flow(torch.cat([x0, x1], 1)).permute(0, 2, 3, 1).numpy()
+    flows["shipped model's cascade (FlowNet2-CS)"] = cascade_flow(shipped, normalizer(images[:, 0]), normalizer(images[:, 1]))
     for name, fn in CLASSICAL.items():
         flows[f"OpenCV {name}"] = np.stack([fn(a, b) for a, b in images])
     flows["zero flow"] = np.zeros(images.shape[:1] + images.shape[2:4] + (2,), np.float32)
@@ -158,7 +165,6 @@ def adapt_road_rows(files, spec_K: np.ndarray, lane: np.ndarray) -> list[tuple[s
 def head_gain_rows(recs: dict, heights: dict) -> list[list[str]]:
     """Per recording: the shipped model's path ratio, its cascade's road flow ratio (the first 160
     frames) and their quotient."""
-    import torch
 
     from clvo.adaptation.adapt import load_frames
     from clvo.adaptation.config import config_from_overrides
@@ -171,11 +177,9 @@ def head_gain_rows(recs: dict, heights: dict) -> list[list[str]]:
         d = load_frames(str(ROOT / "weights" / "clvo_tiny_synth.ckpt"), rec, config_from_overrides(["flow=cascade"]))
         frames, poses = d["frames"][:160], rec.poses[:160]
         path = trajectory_scores(poses, trajectory_from_relative(predict_relative(d["model"], frames, d["normalizer"])))["path_length_ratio"]
-        with torch.no_grad():
-            x = d["normalizer"](frames)
-            flow = torch.cat([d["model"].cascade_flow(torch.cat([x[i : i + 33][:-1], x[i + 1 : i + 33]], 1)) for i in range(0, len(x) - 1, 32)])
+        x = d["normalizer"](frames)
         roads, lanes = road_pairs(d["K"], poses, list(range(len(frames) - 1)), frames.shape[1:3], heights[name])
-        road = road_flow_scores(flow.permute(0, 2, 3, 1).numpy(), roads, lanes)["ratio"]
+        road = road_flow_scores(cascade_flow(d["model"], x[:-1], x[1:]), roads, lanes)["ratio"]
         rows.append([name, f"{path:.3f}", f"{road:.3f}", f"{path / road:.2f}"])
     return rows
 

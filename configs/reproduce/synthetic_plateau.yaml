@@ -1,0 +1,75 @@
+# The synthetic plan's comparison trained to a plateau and like for like (issue 22): the kitti-like
+# streets, KITTI's sequence lengths and the paper's split, at curriculum-plateau's budget (up to 30
+# epochs a stage, a stage ending after 10 epochs without a better validation loss) and 80
+# sub-trajectories a training sequence, three seeds every row. Beside CL-VO (GA-CL and the relative
+# loss alone) and DeepVO (GA-CL) from random weights, DeepVO with its encoder a tiny FlowNet2-S
+# pretrained on the CL-VO prior's own pairs, frozen as CL-VO's cascade is, so the report can say
+# whether the prior, the cascade or the curriculum carries the gain. DeepVO with the relative loss
+# alone, the ablation and Fig. 2's sweep at a plateau are curriculum-plateau's (the demo streets);
+# the fine-tuned rows are left to a GPU.
+#   the commands of configs/flownets_tiny_synth.yaml (runs/flownets_tiny/FlowNet2-S_checkpoint.pth.tar), then
+#   clvo reproduce --plan configs/reproduce/synthetic_plateau.yaml --prepare, then --print-commands
+name: synthetic-plateau
+description: >
+  Rendered kitti-like streets with KITTI's sequence lengths and the paper's split (train 00 01 02
+  08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO with its cascade
+  the committed tiny FlowNet2-CSS prior, frozen, with GA-CL and with the relative loss alone, and
+  tiny DeepVO with GA-CL from random weights and with its encoder a tiny FlowNet2-S pretrained on
+  the prior's pairs, frozen; stages of up to 30 epochs of 80 random sub-trajectories per training sequence, a stage ending
+  after 10 epochs without a better validation loss; three seeds every row.
+data:
+  root: runs/synth-kitti-like
+  train: ["00", "01", "02", "08", "09"]
+  val: []
+  val_from_train: 0.1
+  test: ["03", "04", "05", "06", "07", "10"]
+  synth: {preset: kitti-like, seed: 0, stereo: true, size: 128x384}
+seeds: [0, 1, 2]
+budget:
+  epochs: 30
+  overrides: [data.per_sequence=80, curriculum.patience=10]
+methods:
+  - {name: CL-VO (GA-CL), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true], curve: GA-CL}
+  - {name: CL-VO (relative only), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=relative],
+     curve: relative only}
+  - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
+  - {name: DeepVO from a FlowNet-S prior (frozen encoder), config: configs/deepvo_demo.yaml,
+     overrides: [flownet_s=runs/flownets_tiny/FlowNet2-S_checkpoint.pth.tar, model.freeze_flow=true]}
+  - {name: VISO2-M-like, kind: mono, group: classical}
+  - {name: VISO2-S-like, kind: stereo, group: classical}
+  - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
+  - {name: mean motion, kind: mean-motion, group: reference}
+compare: [CL-VO (GA-CL), DeepVO (GA-CL)]
+# Settings chosen by comparing results, and the data each was chosen on (the report lists them and says
+# where one touched the test data).
+choices:
+  - what: CL-VO's cascade frozen (model.freeze_flow=true)
+    chosen: frozen
+    among: [fine-tuned]
+    data: runs/demo/data
+    sequences: ["04", "05"]
+    methods: [CL-VO (GA-CL), CL-VO (relative only)]
+    note: "Redone on the prior plan's validation streets 04-05; it was first made on its test streets 06-07 (docs/results/prior2). Best validation t_err of each run at prior2's budget (clvo reproduce --plan configs/reproduce/prior.yaml --budget 0.5 --seeds 2, the two rows only): frozen 4.83 and 3.65 %, fine-tuned 14.37 and 21.77 %; frozen also trains about ten times faster there (its cascade's features cached). The same choice, so no row reran; the committed demo and synthetic reports were made while this record named 06-07."
+  - what: VISO2-M-like's metric scale (from the road's pixels, the best alignment 15 % below standing still, a backward translation taken forwards)
+    chosen: road
+    among: [a plane fitted to triangulated tracks, the road with the pitch fitted, the road with pitch and step fitted, contrast floors 2 / 15 / 30 %]
+    data: ../shared/data/kitti_mini
+    sequences: ["01"]
+    methods: [VISO2-M-like]
+    note: "Also on rendered replays of KITTI 00 01 02 08 09's first 160 poses (benchmarks/mono_real.py); a first look at clip 06's frames chose nothing."
+  - what: VISO2-M-like's slow start (wait for rotation-free parallax, gate the scale by acceleration, seed the scale history from agreeing scales)
+    chosen: these three
+    among: [the earlier speed gate alone]
+    data: KITTI 07's first 300 poses, replayed by clvo synth at 192x640
+    sequences: ["07"]
+    methods: [VISO2-M-like]
+    on_test: false
+    note: "Checked afterwards on replays of 00 and 05, the car motion and the demo streets; then on KITTI's training motion alone (benchmarks/mono_slow_start.py: 14 road replays of 00 01 02 08 09 at 384x1216, the first 160 poses and two windows of each): the acceleration allowance changes nothing there, and the parallax wait moves the mean ATE after Sim(3) from 0.515 m (off) to 0.526 (on), better on 4, worse on 6, the same on 4. The training data supports it neither way: the choice still rests on 07."
+# Pairs of rows that differ in one thing: the report weighs each.
+factors:
+  - {factor: "GA-CL (CL-VO)", with: CL-VO (GA-CL), without: CL-VO (relative only)}
+  - {factor: "flow pretraining of DeepVO's encoder on the prior's pairs (frozen)", with: DeepVO from a FlowNet-S prior (frozen encoder),
+     without: DeepVO (GA-CL)}
+  - {factor: "the cascade over DeepVO's CNN, both flow-pretrained and frozen", with: CL-VO (GA-CL),
+     without: DeepVO from a FlowNet-S prior (frozen encoder)}
+  - {factor: "the cascade and its prior over DeepVO from random weights", with: CL-VO (GA-CL), without: DeepVO (GA-CL)}
