@@ -672,8 +672,10 @@ def test_factors_compare_rows_seed_by_seed_where_they_share_seeds():
     results = {"methods": {"A": row({"0": 5.0, "1": 7.0, "2": 4.0, "3": 100.0}), "B": row({"0": 7.0, "1": 6.0, "2": 8.0}),
                            "C": row({"0": 6.0, "5": 9.0})}}
     lines, _ = factor_lines(results, [Factor("f", "A", "B"), Factor("g", "A", "C")])
-    assert lines[0].endswith("; seed by seed (paired: the same seed draws the same sub-trajectories) lower with it on 2 of 3, by 1.67 ± 2.52 %")
+    assert lines[0].endswith("; seed by seed (paired: the same seed draws the same sub-trajectories) lower with it on 2 of 3, 1.67 ± 2.52 % lower on average")
     assert "seed by seed" not in lines[1]
+    lines, _ = factor_lines(results, [Factor("h", "B", "A")])
+    assert lines[0].endswith("lower with it on 1 of 3, 1.67 ± 2.52 % higher on average")
 
 
 def test_publish_copies_every_file_results_json_names(reproduced, tmp_path, capsys):

@@ -131,8 +131,9 @@ def _paired(with_: dict, without: dict, key: str, unit: str) -> str:
          if with_[k].get("avg", {}).get(key) is not None and without[k].get("avg", {}).get(key) is not None]
     if len(d) < 2:
         return ""
+    mean = float(np.mean(d))
     return (f"; seed by seed (paired: the same seed draws the same sub-trajectories) lower with it on {sum(x > 0 for x in d)} of {len(d)}, "
-            f"by {np.mean(d):.2f} ± {np.std(d, ddof=1):.2f}{unit}")
+            f"{abs(mean):.2f} ± {np.std(d, ddof=1):.2f}{unit} {'lower' if mean > 0 else 'higher'} on average")
 
 
 def factor_lines(results: dict, factors, table: str = "kitti") -> tuple[list[str], str]:
