@@ -320,7 +320,7 @@ def test_the_shipped_plans_load():
         assert plan.methods and plan.data.test
         for m in plan.methods:
             assert m.kind != "learned" or (root / m.config).is_file(), f"{f}: {m.config}"
-            assert m.kind not in ("checkpoint", "adapted") or (root / m.checkpoint).is_file(), f"{f}: {m.checkpoint}"
+            assert m.kind not in ("checkpoint", "adapted", "road-scaled") or (root / m.checkpoint).is_file(), f"{f}: {m.checkpoint}"
 
 
 def test_mean_motion_row_moves_every_frame_by_the_training_frames_mean_step(tmp_path):
@@ -506,14 +506,16 @@ seeds: [0, 1]
 methods:
   - {{name: shipped, kind: checkpoint, checkpoint: {checkpoint}}}
   - {{name: shipped + adapt, kind: adapted, checkpoint: {checkpoint}, overrides: [steps=3]}}
+  - {{name: shipped + road scale, kind: road-scaled, checkpoint: {checkpoint}, overrides: [camera_height=1.65]}}
   - {{name: mean motion, kind: mean-motion, group: reference}}
 """
 
 
 def test_real_plan_runs_a_checkpoint_as_it_is_and_after_adaptation(tmp_path):
     """Trained on renders, tested on real frames of another root: the checkpoint row runs once, the
-    adapted row once per seed (adapting on the test frames, never their poses); results.json's ATE
-    after Sim(3) and path ratio equal clvo metrics on the files it names."""
+    adapted row once per seed (adapting on the test frames, never their poses), the road-scaled row
+    once with the checkpoint's rotations and directions; results.json's ATE after Sim(3) and path
+    ratio equal clvo metrics on the files it names."""
     from .conftest import shared
     from .helpers import tiny_checkpoint
 
@@ -536,11 +538,25 @@ def test_real_plan_runs_a_checkpoint_as_it_is_and_after_adaptation(tmp_path):
     assert not np.allclose(shipped, np.loadtxt(out / s["trajectory"]), atol=1e-6)
     report = (out / "report.md").read_text()
     assert "ATE Sim(3) (m)" in report and "path ratio" in report and "trained on rendered frames only" in report
+    assert list(m["shipped + road scale"]["seeds"]) == ["0"]
+    road = np.loadtxt(out / m["shipped + road scale"]["seeds"]["0"]["sequences"]["06"]["trajectory"]).reshape(-1, 3, 4)
+    own = shipped.reshape(-1, 3, 4)
+    def step(P):  # each frame's relative rotation and translation in the frame before
+        return np.einsum("nji,njk->nik", P[:-1, :, :3], P[1:, :, :3]), np.einsum("nji,nj->ni", P[:-1, :, :3], P[1:, :, 3] - P[:-1, :, 3])
+
+    (r_road, t_road), (r_own, t_own) = step(road), step(own)
+    np.testing.assert_allclose(r_road, r_own, atol=1e-5)  # the rotation is the model's
+    unit = lambda t: t / np.linalg.norm(t, axis=1, keepdims=True)  # noqa: E731
+    np.testing.assert_allclose(unit(t_road), unit(t_own), atol=1e-4)  # and so is the direction; only the lengths change
+    assert not np.allclose(np.linalg.norm(t_road, axis=1), np.linalg.norm(t_own, axis=1), rtol=0.01)
+    log = json.loads((out / "runs" / "shipped_road_scale" / "seed0" / "test" / "06_road_scale.json").read_text())
+    assert log["pairs"] == 50 and log["camera_height_m"] == 1.65 and log["scale_window"] == 5
 
 
 @pytest.mark.parametrize("edit, message", [
     (lambda p: p.replace("kind: checkpoint, checkpoint: X", "kind: checkpoint"), "needs a checkpoint"),
     (lambda p: p.replace("overrides: [steps=3]", "overrides: [stepz=3]"), "stepz=3"),
+    (lambda p: p.replace("overrides: [camera_height=1.65]", "overrides: [camera_heigth=1.65]"), "camera_heigth"),
     (lambda p: p.replace("table: real", "table: reel"), "table must be one of"),
 ])
 def test_bad_real_plans_are_refused(tmp_path, edit, message):
@@ -695,6 +711,8 @@ def test_publish_copies_every_file_results_json_names(reproduced, tmp_path, caps
                         assert (dest / s[key]).read_bytes() == original.read_bytes()
                         named += 1
     assert named >= 8 and sorted(p.name for p in (dest / "ground_truth").iterdir()) == ["03.txt", "04.txt"]
+    logs = sorted(p.relative_to(out) for p in out.glob("runs/*/seed*/test/*_log.csv"))  # a classical run's per-frame logs
+    assert logs and all((dest / p).read_bytes() == (out / p).read_bytes() for p in logs)
     assert (dest / "report.md").read_text() == (out / "report.md").read_text() and (dest / "figures" / "fig5_trajectories.png").is_file()
     capsys.readouterr()
     assert main(["reproduce", "--plan", str(plan), "--out", str(out), "--only", "viso2-m-like", "--publish", str(dest)]) != 0

@@ -5,8 +5,8 @@
 # with the relative loss alone, CL-VO's curriculum ablation (Fig. 9), and DeepVO with its encoder a
 # tiny FlowNet2-S pretrained on the CL-VO prior's own pairs, frozen as CL-VO's cascade is and
 # fine-tuned, so the report can say whether the prior, the cascade or the curriculum carries the
-# gain. Fig. 2's sweep at a plateau is curriculum-plateau's (the demo streets); CL-VO with its cascade
-# fine-tuned or from scratch (2-3 h a run on one core here) is left to a GPU.
+# gain, and Fig. 2's sweep (the first stage alone at five alphas). CL-VO with its cascade fine-tuned
+# or from scratch (2-3 h a run on one core here) is left to a GPU.
 #   the commands of configs/flownets_tiny_synth.yaml (runs/flownets_tiny/FlowNet2-S_checkpoint.pth.tar), then
 #   clvo reproduce --plan configs/reproduce/synthetic_plateau.yaml --prepare, then --print-commands
 name: synthetic-plateau
@@ -16,7 +16,8 @@ description: >
   the committed tiny FlowNet2-CSS prior, frozen, with GA-CL, the relative loss alone, the
   anti-curriculum and the bounded loss from the start; tiny DeepVO from random weights with GA-CL
   and with the relative loss alone; and tiny DeepVO (GA-CL) with its encoder a tiny FlowNet2-S
-  pretrained on the prior's pairs, frozen and fine-tuned; stages of up to 30 epochs of 80 random
+  pretrained on the prior's pairs, frozen and fine-tuned; CL-VO's first stage alone at alpha 0,
+  0.25, 0.5, 0.75 and 1 (Fig. 2); stages of up to 30 epochs of 80 random
   sub-trajectories per training sequence, a stage ending after 10 epochs without a better
   validation loss; three seeds every row.
 data:
@@ -44,6 +45,11 @@ methods:
      overrides: [flownet_s=runs/flownets_tiny/FlowNet2-S_checkpoint.pth.tar, model.freeze_flow=true]}
   - {name: DeepVO from a FlowNet-S prior (fine-tuned), config: configs/deepvo_demo.yaml,
      overrides: [flownet_s=runs/flownets_tiny/FlowNet2-S_checkpoint.pth.tar]}
+  - {name: "CL-VO first stage, alpha=0.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.0]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.25", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.25]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.5", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.5]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=0.75", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[0.75]"], group: alpha-sweep}
+  - {name: "CL-VO first stage, alpha=1.0", config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, "curriculum.alphas=[1.0]"], group: alpha-sweep}
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: VISO2-S-like, kind: stereo, group: classical}
   - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
@@ -57,7 +63,9 @@ choices:
     among: [fine-tuned]
     data: runs/demo/data
     sequences: ["04", "05"]
-    methods: [CL-VO (GA-CL), CL-VO (relative only), CL-VO (anti-curriculum), CL-VO (bounded from the start)]
+    methods: [CL-VO (GA-CL), CL-VO (relative only), CL-VO (anti-curriculum), CL-VO (bounded from the start),
+              "CL-VO first stage, alpha=0.0", "CL-VO first stage, alpha=0.25", "CL-VO first stage, alpha=0.5",
+              "CL-VO first stage, alpha=0.75", "CL-VO first stage, alpha=1.0"]
     note: "Redone on the prior plan's validation streets 04-05; it was first made on its test streets 06-07 (docs/results/prior2). Best validation t_err of each run at prior2's budget (clvo reproduce --plan configs/reproduce/prior.yaml --budget 0.5 --seeds 2, the two rows only): frozen 4.83 and 3.65 %, fine-tuned 14.37 and 21.77 %; frozen also trains about ten times faster there (its cascade's features cached). The same choice, so no row reran; the committed demo and synthetic reports were made while this record named 06-07."
   - what: VISO2-M-like's metric scale (from the road's pixels, the best alignment 15 % below standing still, a backward translation taken forwards)
     chosen: road

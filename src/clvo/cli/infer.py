@@ -18,6 +18,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--out-format", "--format", dest="format", default="kitti", choices=["kitti", "tum"],
                    help="format of the written file: KITTI poses, or TUM lines with the frames' time stamps")
     add_source_options(p, required=False)
+    p.add_argument("--camera-height", default="none", metavar="METRES",
+                   help="a camera on a car this many metres above the road: each step's length read off the road's motion, the model's "
+                        "rotation and direction kept (needs the intrinsics; reads the whole clip first, about 10 frames a second here); "
+                        "'none': the model's own scale")
     add_runtime_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_overwrite(p, "the trajectory file")
@@ -79,6 +83,46 @@ def frames_from(args, spec):
     yield from model_frames(rec, spec, pipe)
 
 
+def pose_line(pose, stamp: float, fmt: str) -> str:
+    """One line of a KITTI (3x4 row-major) or TUM (stamp, position, quaternion x y z w) trajectory file."""
+    from ..geometry.np_se3 import matrix_to_quat_xyzw
+
+    if fmt == "kitti":
+        return " ".join(f"{v:.9e}" for v in pose[:3].ravel()) + "\n"
+    q = matrix_to_quat_xyzw(pose[None, :3, :3])[0]
+    return f"{stamp:.6f} " + " ".join(f"{v:.9e}" for v in (*pose[:3, 3], *q)) + "\n"
+
+
+def road_scaled(args, out) -> int:
+    """``--camera-height``: the whole clip's poses with their lengths read off the road (``adaptation.road_scale``)."""
+    import sys
+
+    from ..adaptation.config import AdaptConfig
+    from ..adaptation.road_scale import road_scaled_recording
+    from ..models.device import resolve_device
+    from ..training.predict import trajectory_from_relative
+    from .sources import camera_height
+
+    cfg = AdaptConfig(camera_height=camera_height(args.camera_height))
+    if args.runtime == "onnx" or str(args.checkpoint).endswith(".onnx"):
+        raise ValueError("--camera-height reads the road with the PyTorch model; give a .ckpt and leave --runtime at torch")
+    device = resolve_device(args.device)
+    apply_shorthand_sources(args)
+    rec = read_source(args)  # the road's homography needs the intrinsics: a video or a folder must say them (--fov, --intrinsics)
+    res = road_scaled_recording(args.checkpoint, rec, cfg, device=device)
+    log = res["log"]
+    if log["field_of_view"]:
+        print(f"note: {log['field_of_view']}", file=sys.stderr)
+    poses = trajectory_from_relative(res["after"])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial")
+    tmp.write_text("".join(pose_line(p, float(t), args.format) for p, t in zip(poses, rec.stamps)))
+    tmp.replace(out)
+    print(f"wrote {len(poses)} poses to {out} ({args.format}); lengths read off the road {log['camera_height_m']:g} m below on "
+          f"{log['pairs_with_road']} of {log['pairs']} pairs, the model's scaled by {log['median_gain']:.3f} (median) in {log['wall_s']:.0f} s")
+    return 0
+
+
 def run(args) -> int:
     import itertools
     from pathlib import Path
@@ -87,13 +131,15 @@ def run(args) -> int:
     from tqdm import tqdm
 
     from ..geometry import pose_to_matrix
-    from ..geometry.np_se3 import matrix_to_quat_xyzw
     from ..recordings.frames import FrameSpec
+    from .sources import camera_height
 
     out = Path(args.out)
     if out.is_dir():
         raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
     refuse_earlier([out], args.overwrite)
+    if camera_height(args.camera_height) is not None:
+        return road_scaled(args, out)
     model, norm, cfg, device = load_model(args)
     frames = frames_from(args, FrameSpec.of(cfg))
     first = next(frames, None)  # a source that cannot be read fails here, before anything is written
@@ -110,11 +156,7 @@ def run(args) -> int:
                 rel = model.step(norm(frame[None]).to(device))
                 if rel is not None:
                     pose = pose @ pose_to_matrix(rel.cpu().double())[0].numpy()
-                if args.format == "kitti":
-                    fh.write(" ".join(f"{v:.9e}" for v in pose[:3].ravel()) + "\n")
-                else:
-                    q = matrix_to_quat_xyzw(pose[None, :3, :3])[0]
-                    fh.write(f"{stamp:.6f} " + " ".join(f"{v:.9e}" for v in (*pose[:3, 3], *q)) + "\n")
+                fh.write(pose_line(pose, stamp, args.format))
                 n += 1
         tmp.replace(out)
     except BaseException:

@@ -3,7 +3,8 @@
 A learned run trains (``clvo train``'s code, resumed from ``checkpoints/last.ckpt`` when a
 previous attempt was interrupted), then predicts every test sequence with ``best.ckpt`` (chosen
 on validation data only) into ``test/NN.txt``; a checkpoint run predicts with a given model file,
-an adapted run with that file after ``clvo adapt`` on each test sequence's frames. A classical run
+an adapted run with that file after ``clvo adapt`` on each test sequence's frames, a road-scaled run
+with its poses' lengths read off the road (``clvo infer --camera-height``). A classical run
 writes ``test/NN.txt`` and the per-frame logs. ``done.json``, written last, marks a finished run
 (with the absolute paths of the trajectory and ground-truth files); a repeat skips it.
 """
@@ -72,6 +73,8 @@ def _execute(plan: Plan, plan_file: Path, run: Run, root: str, factor: float, pr
                                   runtime=runtime)
     elif kind == "adapted":
         files = _adapted(plan, plan_file, run, test_root, progress)
+    elif kind == "road-scaled":
+        files = _road_scaled(plan, plan_file, run, test_root)
     elif kind == "mean-motion":
         files = _mean_motion(plan, run, root)
     else:
@@ -139,6 +142,25 @@ def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -
         res = adapt_recording(checkpoint, read_kitti(root, name, "auto"), cfg, progress=progress, device="auto")  # as predict_sequences
         files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(res["after"]))
         (run.dir / "test" / f"{name}_adapt.json").write_text(json.dumps(res["log"], indent=2) + "\n")
+    return files
+
+
+def _road_scaled(plan: Plan, plan_file: Path, run: Run, root: str) -> dict[str, Path]:
+    """The checkpoint's poses of each test sequence with their lengths read off the road (clvo infer
+    --camera-height); the sequence's poses are not read. Logs in ``test/NN_road_scale.json``."""
+    from ..adaptation.config import config_from_overrides
+    from ..adaptation.road_scale import road_scaled_recording
+    from ..io import write_kitti_poses
+    from ..recordings.readers import read_kitti
+    from ..training.predict import trajectory_from_relative
+
+    cfg = config_from_overrides(run.method.overrides)
+    checkpoint = resolve(run.method.checkpoint, plan_file)
+    files = {}
+    for name in plan.data.test:
+        res = road_scaled_recording(checkpoint, read_kitti(root, name, "auto"), cfg, device="auto")  # as predict_sequences
+        files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(res["after"]))
+        (run.dir / "test" / f"{name}_road_scale.json").write_text(json.dumps(res["log"], indent=2) + "\n")
     return files
 
 

@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from ..training.config import sequence_names
 
 TABLES = ("kitti", "path", "gps", "real")
-KINDS = ("learned", "checkpoint", "adapted", "mono", "stereo", "orbslam3", "mean-motion")
+KINDS = ("learned", "checkpoint", "adapted", "road-scaled", "mono", "stereo", "orbslam3", "mean-motion")
 
 
 @dataclass
@@ -70,11 +70,12 @@ class Budget:
 class Method:
     name: str = ""
     # learned | checkpoint (a trained model as it is) | adapted (a checkpoint after clvo adapt on each test sequence's own
-    # frames, no poses) | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
+    # frames, no poses) | road-scaled (a checkpoint's poses with their lengths read off the road: clvo infer --camera-height)
+    # | mono | stereo | orbslam3 | mean-motion (the training frames' mean relative pose, every frame)
     kind: str = "learned"
     config: str = ""  # learned: a clvo train config
-    checkpoint: str = ""  # checkpoint, adapted: the model file (e.g. weights/clvo_tiny_synth.ckpt)
-    overrides: list[str] = field(default_factory=list)  # learned: clvo train overrides; adapted: AdaptConfig fields (steps=300, camera_height=1.65)
+    checkpoint: str = ""  # checkpoint, adapted, road-scaled: the model file (e.g. weights/clvo_tiny_synth.ckpt)
+    overrides: list[str] = field(default_factory=list)  # learned: clvo train overrides; adapted, road-scaled: AdaptConfig fields (camera_height=1.65)
     group: str = "main"  # main, classical, reference (Table I) | ablation (its own table, Fig. 9) | alpha-sweep (Fig. 2: curriculum.alphas=[a])
     curve: str = ""  # the Fig. 9 label of an ablation row (its curriculum)
     seeds: int = 0  # run only the first this many of the plan's seeds (0 = all): for a costly figure's rows
@@ -230,9 +231,9 @@ def load_plan(path: str | Path) -> Plan:
             problems.append(f"method {m.name!r}: seeds must be 0 (all) or a count, got {m.seeds}")
         if m.kind == "learned" and not m.config:
             problems.append(f"method {m.name!r}: a learned method needs a config")
-        if m.kind in ("checkpoint", "adapted") and not m.checkpoint:
+        if m.kind in ("checkpoint", "adapted", "road-scaled") and not m.checkpoint:
             problems.append(f"method {m.name!r}: a {m.kind} method needs a checkpoint")
-        if m.kind == "adapted":
+        if m.kind in ("adapted", "road-scaled"):
             problems += [f"method {m.name!r}: {p}" for p in adapt_override_problems(m.overrides)]
     known = {m.name for m in plan.methods}
     if [c for c in plan.compare if c not in known] or len(plan.compare) not in (0, 2):

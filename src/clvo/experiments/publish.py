@@ -23,7 +23,7 @@ def rendered(path: Path) -> bool:
 
 def publish(out: str | Path, dest: str | Path) -> Path:
     """Copy ``clvo reproduce``'s report in ``out`` to ``dest`` (its runs/, figures/ and ground_truth/
-    replaced). Trajectories inside ``out`` are copied; ground truth, GPS and time stamps are copied
+    replaced). Trajectories inside ``out`` are copied with their logs; ground truth, GPS and time stamps are copied
     into ``ground_truth/`` where clvo rendered them, else named where they lie (real recordings,
     whose licences keep them out of a repository)."""
     out, dest = Path(out), Path(dest)
@@ -36,7 +36,10 @@ def publish(out: str | Path, dest: str | Path) -> Path:
         for seed in entry["seeds"].values():
             for s in seed["sequences"].values():
                 if s.get("trajectory"):
-                    s["trajectory"] = _place(out, s["trajectory"], dest, dest / s["trajectory"], inside=True)
+                    name = s["trajectory"]
+                    s["trajectory"] = _place(out, name, dest, dest / name, inside=True)
+                    if s["trajectory"] == Path(name).as_posix():  # copied, not named where it lies
+                        _copy_logs(out / name, dest / name)
                 for key in INPUT_KEYS:
                     if s.get(key):
                         source = (out / s[key]).resolve()
@@ -49,6 +52,14 @@ def publish(out: str | Path, dest: str | Path) -> Path:
     if (out / "figures").is_dir():
         shutil.copytree(out / "figures", dest / "figures")
     return dest
+
+
+def _copy_logs(source: Path, target: Path) -> None:
+    """The run's logs of one test sequence beside its trajectory (``NN_adapt.json``,
+    ``NN_road_scale.json``, a classical run's ``NN_log.csv``), copied beside the published one."""
+    for log in source.parent.glob(f"{source.stem}_*"):
+        if log.suffix in (".json", ".csv"):
+            shutil.copyfile(log, target.parent / log.name)
 
 
 def _place(out: Path, name: str, dest: Path, target: Path | None, inside: bool = False) -> str:
