@@ -1,13 +1,15 @@
-"""How ``clvo infer --camera-height`` reads the metric scale off the road (``clvo.adaptation.road_scale``),
+"""How ``clvo infer --camera-height`` reads the metric scale off the road (``clvo.adaptation.road_scale``)
+and ``--refine`` each pair's rotation and direction off the flow (``clvo.adaptation.pose_refinement``),
 chosen on rendered data only: the shipped model's poses as it reads them, then with each pair's
-translation length read off the road, as it is and as a running median over 3, 5 and 9 pairs, on
+translation length read off the road, as it is and as a running median over 3, 5 and 9 pairs, then
+refined first (Adam steps at a rate, as ``--refine``) and the road's scale over 5 pairs, on
 the validation replays of ``adapt_validation.py`` (the first 160 poses of KITTI 00 02 03 04 05 07 09
 10 under randomized looks, each its own camera height) and on the four streets of fast bends of
 ``shipped_validation.py``. Mean ATE after Sim(3), mean |log path-length ratio| and each render's
 ratio; ground truth only scores. ``--real`` adds the shared real KITTI clips (the test: run it only
 after the choice).
 
-Run: .venv/bin/python benchmarks/road_scale_validation.py [--real]   (about 4 min here)
+Run: .venv/bin/python benchmarks/road_scale_validation.py [--real]   (about 8 min here)
 """
 
 import argparse
@@ -22,6 +24,7 @@ from adapt_validation import ROOT, render, summary  # noqa: E402
 from shipped_validation import render_streets  # noqa: E402
 
 WINDOWS = [1, 3, 5, 9]
+REFINE = [(50, 1e-3), (100, 1e-3), (300, 1e-3), (300, 3e-3), (100, 3e-4), (200, 3e-4)]  # (steps, rate)
 SHIPPED = ROOT / "weights" / "clvo_tiny_synth.ckpt"
 REAL = ROOT.parent / "shared" / "data" / "kitti_mini"
 
@@ -38,6 +41,7 @@ def main() -> None:
     args = ap.parse_args()
     from clvo.adaptation.adapt import correspondences, head_relative, load_frames
     from clvo.adaptation.config import AdaptConfig
+    from clvo.adaptation.pose_refinement import refine_poses
     from clvo.adaptation.road_alignment import travel_pitch
     from clvo.adaptation.road_scale import road_lengths, road_scaled
     from clvo.cli.adapt import trajectory_scores
@@ -51,7 +55,7 @@ def main() -> None:
     if args.real:
         sets["the real KITTI clips (the test)"] = [(read_kitti(REAL, n, "auto"), 1.65) for n in ("06", "01")]
     for title, recs in sets.items():
-        scores = {w: [] for w in ["as the model reads it", *WINDOWS]}
+        scores = {w: [] for w in ["as the model reads it", *WINDOWS, *REFINE]}
         t0, frames = time.time(), 0
         for rec, height in recs:
             cfg = AdaptConfig(camera_height=height)
@@ -65,12 +69,17 @@ def main() -> None:
             for w in WINDOWS:
                 scaled, _ = road_scaled(rel, lengths, w)
                 scores[w].append(trajectory_scores(rec.poses, trajectory_from_relative(scaled)))
+            for steps, lr in REFINE:
+                refined = refine_poses(rel, c, d["K"], steps, lr)
+                scaled, _ = road_scaled(refined, road_lengths(refined, c, d["K"], pitch, cfg), 5)
+                scores[steps, lr].append(trajectory_scores(rec.poses, trajectory_from_relative(scaled)))
         rows = []
         for w, sc in scores.items():
             m = summary(sc)
-            label = w if isinstance(w, str) else f"road scale, median over {w} pair{'s' * (w > 1)}"
+            label = (w if isinstance(w, str) else f"refined ({w[0]} steps at {w[1]:g}), road scale over 5 pairs" if isinstance(w, tuple)
+                     else f"road scale, median over {w} pair{'s' * (w > 1)}")
             rows.append([label, f"{m['mean']:.3f}", f"{m['median']:.3f}", f"{m['log_ratio']:.3f}", " ".join(f"{r:.2f}" for r in m["ratios"])])
-        print_table(f"the shipped model on {title} ({len(recs)} clips, {frames / (time.time() - t0):.1f} frames/s with the road's scale)",
+        print_table(f"the shipped model on {title} ({len(recs)} clips, {time.time() - t0:.0f} s for {frames} frames and every row)",
                     ["poses", "mean ATE Sim(3) m", "median", "mean abs log path ratio", "path ratios"], rows)
         sys.stdout.flush()
 

@@ -17,7 +17,8 @@ description: >
   weights/clvo_tiny_synth.md and weights/make_clvo_tiny_synth.sh) runs as it is and after
   clvo adapt on each clip's own frames (no poses; the camera 1.65 m above the road, as KITTI's),
   three adaptation seeds, and with its steps' lengths read off the road (clvo infer --camera-height
-  1.65: no training, the model's rotation and direction kept).
+  1.65: no training, the model's rotation and direction kept), then also with each pair's rotation
+  and direction refined on the flow first (--refine).
 data:
   root: runs/synth-rand
   train: ["00", "01", "02", "03", "04", "05", "06", "07", "08", "09", "10", "11", "12", "13", "14", "15", "16", "17", "18", "19"]
@@ -36,6 +37,8 @@ methods:
   - {name: shipped model, kind: checkpoint, checkpoint: weights/clvo_tiny_synth.ckpt}
   - {name: shipped model + clvo adapt, kind: adapted, checkpoint: weights/clvo_tiny_synth.ckpt, overrides: [camera_height=1.65]}
   - {name: shipped model + road scale, kind: road-scaled, checkpoint: weights/clvo_tiny_synth.ckpt, overrides: [camera_height=1.65]}
+  - {name: shipped model + refine + road scale, kind: road-scaled, checkpoint: weights/clvo_tiny_synth.ckpt,
+     overrides: [camera_height=1.65, refine_steps=100]}
   - {name: VISO2-M-like, kind: mono, group: classical}
   - {name: ORB-SLAM3 (mono), kind: orbslam3, group: classical}
   - {name: mean motion, kind: mean-motion, group: reference}
@@ -47,7 +50,7 @@ choices:
     among: [the earlier draw without them]
     data: ../shared/data/kitti_mini
     sequences: ["01"]
-    methods: ["CL-VO (GA-CL, frozen flow prior)", shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: ["CL-VO (GA-CL, frozen flow prior)", shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "A model trained on the earlier draw scored a path ratio of 0.49 on this clip."
   - what: clvo adapt's flow (OpenCV DIS at 128x384, the camera taken level over the road)
     chosen: DIS, level camera
@@ -81,21 +84,21 @@ choices:
     among: [the committed prior, as the CL-VO row]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/adapt_validation.py)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "Mean ATE after Sim(3) before adaptation 3.28 against 4.84 m, lower on all eight replays, and validation t_err on streets 20-21 6.5 against 10.6 %: the rule, set before either model ran on the real clips."
   - what: the shipped model's training (58 randomized streets of the same draw, 00-57, validation 58-59, 3 epochs a stage; best.ckpt)
     chosen: 58 streets, 3 epochs a stage
     among: [the 20 streets of the CL-VO row (the model it replaced; the same recipe retrained), 58 streets at 8 epochs a stage, 58 streets in grey, each run's last epoch instead of best.ckpt]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "Mean ATE after Sim(3) before adaptation 2.84 against 3.28 m, mean |log path ratio| 0.212 against 0.230: the rule, set before any candidate ran on the real clips."
   - what: the shipped model kept (a later round, 2026-12-22)
     chosen: the model of 2026-12-21
     among: ["the same training at frame stride 1 only (data.augment.strides=[1])"]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "Before adaptation 2.72 against 2.84 m (mean |log path ratio| 0.152 against 0.212), after clvo adapt 1.607 against 1.513 m; the rule asked for both (weights/clvo_tiny_synth.md)."
   - what: clvo adapt's cascade stage (the cascade's flow adapted to the clip with the census loss before the pose head adapts)
     chosen: off (the cascade as trained)
@@ -123,14 +126,14 @@ choices:
     among: [the 58 streets alone (the model of 2026-12-21), the streets and windows with strides 1-2]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py --set '' seed=1 seed=2)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "Before adaptation 2.696 against 2.842 m (mean |log path ratio| 0.171 against 0.212); after clvo adapt, three seeds, 1.438 against 1.753 m. The windows never cover 06 or 01 nor the validation replays' frames. Strides 1-2 (the round before, one adaptation seed) were 2.532 m before and 1.681 against 1.675 after: not shipped. The rules, set before each candidate trained (weights/clvo_tiny_synth.md)."
   - what: the shipped model kept (the third round of 2026-12-24, bends at speed)
     chosen: the model of 2026-12-24
     among: ["its training plus 20 randomized streets of clvo synth --motion car-bends (bends taken at speed)"]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses and four streets of bends under randomized looks (benchmarks/shipped_validation.py, adapt_validation.py --set '' seed=1 seed=2)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
     note: "Before adaptation 2.394 against the recipe's 2.788 m over three training seeds (mean |log path ratio| 0.161 against 0.170; on the bends 0.156 against 0.205), after clvo adapt, three seeds, 1.468 against 1.438 m: the rule asked for all three. The candidate's motion followed a look at clip 01's ground truth (a ramp taken at 1 m a frame, yawing 2.5 degrees a frame); it never ran on a real frame (weights/clvo_tiny_synth.md)."
   - what: clvo adapt's road term (2026-12-24; the road's motion from one homography a pair aligned on the road's pixels, road_align, and the road's pitch under the camera from the direction of travel, road_tilt=travel)
     chosen: road_align and road_tilt=travel
@@ -144,5 +147,12 @@ choices:
     among: [each pair's own length, a median over 9 pairs]
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks, each its own camera height (benchmarks/road_scale_validation.py)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
-    methods: [shipped model + road scale]
+    methods: [shipped model + road scale, shipped model + refine + road scale]
     note: "Mean ATE after Sim(3) 2.108 m over 5 pairs, 2.178 each pair's own, 2.116 over 9, 2.696 as the model reads them (a first version of the search, 1 cm steps to 4 m a frame); the streets of fast bends were looked at afterwards and chose nothing. The real clips ran only after the choice."
+  - what: clvo infer --refine's budget (2026-12-25; Adam steps on each pair's own pose against the epipolar error of DIS's correspondences, from the model's pose), with the road's scale over 5 pairs after it
+    chosen: 100 steps at 1e-3
+    among: [none, 50 steps at 1e-3, 300 at 1e-3, 300 at 3e-3, 100 at 3e-4, 200 at 3e-4]
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks, each its own camera height (benchmarks/road_scale_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model + refine + road scale]
+    note: "Mean ATE after Sim(3) 1.355 m, against 2.107 with the road's scale alone (50 at 1e-3 1.451, 300 at 1e-3 1.453, 300 at 3e-3 1.490, 100 at 3e-4 1.488, 200 at 3e-4 1.410; a prototype that left each refined length as Adam left it, which the road's scale then replaces); better on 7 of 8 replays (03: 1.25 -> 2.34). The real clips ran only after the choice."

@@ -39,6 +39,8 @@ class AdaptConfig:
     smooth_weight: float = 0.0  # of the flow's edge-aware smoothness beside the census error (0: chosen on validation replays)
     cascade_occlusion: bool = False  # score only forward-backward consistent pixels (UnFlow's mask)
     photo_weight: float = 3.0  # of the absolute grey difference (grey in [0, 1]) beside the census error (chosen on validation replays)
+    refine_steps: int = 0  # clvo infer --refine: Adam steps on each pair's own pose (pose_refinement); 0: the model's rotation and direction
+    refine_lr: float = 1e-3
     scale_window: int = 5  # clvo infer --camera-height: pairs of the running median of the road's scale (road_scale; chosen on validation replays)
     seed: int = 0
 
@@ -52,8 +54,9 @@ class AdaptConfig:
             raise ValueError(f"road_tilt must be level or travel, got {self.road_tilt!r}")
         if self.road_tilt == "travel" and self.fit_tilt:
             raise ValueError("road_tilt=travel sets the road's pitch; fit_tilt fits it: choose one")
-        if self.scale_window < 1:
-            raise ValueError(f"scale_window must be at least 1 pair, got {self.scale_window}")
+        if self.scale_window < 1 or self.refine_steps < 0 or self.refine_lr <= 0:
+            raise ValueError(f"scale_window must be at least 1 pair, refine_steps >= 0 and refine_lr > 0, got {self.scale_window}, "
+                             f"{self.refine_steps} and {self.refine_lr}")
         if self.steps < 0 or self.passes <= 0:
             raise ValueError(f"steps must be >= 0 and passes > 0, got {self.steps} and {self.passes}")
 

@@ -16,8 +16,6 @@ the real test clips): mean ATE after Sim(3) 2.696 m as the model reads them, 2.1
 own length, 2.108 with the median over 5 pairs, 2.116 over 9 (``benchmarks/road_scale_validation.py``).
 """
 
-import time
-
 import numpy as np
 import torch
 
@@ -83,26 +81,3 @@ def road_scaled(rel: np.ndarray, lengths: np.ndarray, window: int) -> tuple[np.n
     out = rel.copy()
     out[:, :3] *= gain[:, None]
     return out, gain
-
-
-def road_scaled_recording(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
-    """``checkpoint``'s relative poses (N-1, 6) of the Recording ``rec`` before and after the road's
-    scale, and a log. Needs ``cfg.camera_height`` and the recording's intrinsics; its poses are not
-    read."""
-    from .adapt import correspondences, head_relative, load_frames
-    from .road_alignment import travel_pitch
-
-    if cfg.camera_height is None:
-        raise ValueError("the road's scale needs the camera's height above the road (--camera-height)")
-    d = load_frames(checkpoint, rec, cfg, device)
-    t0 = time.time()
-    c = correspondences(d["model"], d["frames"], d["normalizer"], d["K"], cfg, d["fine"])
-    before = head_relative(d["model"], c.features)
-    pitch = travel_pitch(c.p1.numpy(), c.p2.numpy(), c.w.numpy(), d["K"]) if cfg.road_tilt == "travel" else None
-    lengths = road_lengths(before, c.to("cpu"), d["K"], pitch or 0.0, cfg)
-    after, gain = road_scaled(before, lengths, cfg.scale_window)
-    log = {"pairs": len(before), "camera_height_m": cfg.camera_height, "scale_window": cfg.scale_window,
-           "pairs_with_road": int(np.isfinite(lengths).sum()), "travel_pitch_deg": None if pitch is None else round(float(np.degrees(pitch)), 3),
-           "median_gain": round(float(np.median(gain)), 4), "wall_s": round(time.time() - t0, 1), "source": str(rec.source),
-           "checkpoint": str(checkpoint), "frames": len(d["frames"]), "field_of_view": d["fov_note"]}
-    return {"before": before, "after": after, "log": log}

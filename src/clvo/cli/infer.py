@@ -6,6 +6,7 @@ from .helpformat import HelpFormatter
 from .outputs import add_overwrite, refuse_earlier
 from .sources import add_shorthand_sources, add_source_options, apply_shorthand_sources, read_source
 
+REFINE_STEPS = 100  # --refine: chosen on the rendered validation replays (adaptation.pose_refinement)
 HELP = "estimate the trajectory of an image folder or a video with a trained model"
 
 
@@ -22,6 +23,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="a camera on a car this many metres above the road: each step's length read off the road's motion, the model's "
                         "rotation and direction kept (needs the intrinsics; reads the whole clip first, about 10 frames a second here); "
                         "'none': the model's own scale")
+    p.add_argument("--refine", action="store_true",
+                   help="refine each pair's rotation and direction on the flow between its frames (the epipolar error of DIS's "
+                        f"correspondences, {REFINE_STEPS} Adam steps from the model's pose; reads the whole clip first)")
     add_runtime_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_overwrite(p, "the trajectory file")
@@ -93,23 +97,22 @@ def pose_line(pose, stamp: float, fmt: str) -> str:
     return f"{stamp:.6f} " + " ".join(f"{v:.9e}" for v in (*pose[:3, 3], *q)) + "\n"
 
 
-def road_scaled(args, out) -> int:
-    """``--camera-height``: the whole clip's poses with their lengths read off the road (``adaptation.road_scale``)."""
+def geometric(args, out, height: float | None) -> int:
+    """``--camera-height``, ``--refine``: the whole clip's poses corrected by the frames' geometry (``adaptation.geometric``)."""
     import sys
 
     from ..adaptation.config import AdaptConfig
-    from ..adaptation.road_scale import road_scaled_recording
+    from ..adaptation.geometric import geometric_poses
     from ..models.device import resolve_device
     from ..training.predict import trajectory_from_relative
-    from .sources import camera_height
 
-    cfg = AdaptConfig(camera_height=camera_height(args.camera_height))
+    cfg = AdaptConfig(camera_height=height, refine_steps=REFINE_STEPS if args.refine else 0)
     if args.runtime == "onnx" or str(args.checkpoint).endswith(".onnx"):
-        raise ValueError("--camera-height reads the road with the PyTorch model; give a .ckpt and leave --runtime at torch")
+        raise ValueError("--camera-height and --refine read the frames with the PyTorch model; give a .ckpt and leave --runtime at torch")
     device = resolve_device(args.device)
     apply_shorthand_sources(args)
-    rec = read_source(args)  # the road's homography needs the intrinsics: a video or a folder must say them (--fov, --intrinsics)
-    res = road_scaled_recording(args.checkpoint, rec, cfg, device=device)
+    rec = read_source(args)  # the road's homography and the epipolar error need the intrinsics: --fov or --intrinsics for a video or a folder
+    res = geometric_poses(args.checkpoint, rec, cfg, device=device)
     log = res["log"]
     if log["field_of_view"]:
         print(f"note: {log['field_of_view']}", file=sys.stderr)
@@ -118,8 +121,11 @@ def road_scaled(args, out) -> int:
     tmp = out.with_name(out.name + ".partial")
     tmp.write_text("".join(pose_line(p, float(t), args.format) for p, t in zip(poses, rec.stamps)))
     tmp.replace(out)
-    print(f"wrote {len(poses)} poses to {out} ({args.format}); lengths read off the road {log['camera_height_m']:g} m below on "
-          f"{log['pairs_with_road']} of {log['pairs']} pairs, the model's scaled by {log['median_gain']:.3f} (median) in {log['wall_s']:.0f} s")
+    done = [f"rotations and directions refined on the flow ({log['refine_steps']} steps)"] if log["refine_steps"] else []
+    if height is not None:
+        done.append(f"lengths read off the road {height:g} m below on {log['pairs_with_road']} of {log['pairs']} pairs, "
+                    f"the model's scaled by {log['median_gain']:.3f} (median)")
+    print(f"wrote {len(poses)} poses to {out} ({args.format}); {' and '.join(done)}, in {log['wall_s']:.0f} s")
     return 0
 
 
@@ -138,8 +144,9 @@ def run(args) -> int:
     if out.is_dir():
         raise IsADirectoryError(f"--out {out} is a folder; give the trajectory file to write")
     refuse_earlier([out], args.overwrite)
-    if camera_height(args.camera_height) is not None:
-        return road_scaled(args, out)
+    height = camera_height(args.camera_height)
+    if height is not None or args.refine:
+        return geometric(args, out, height)
     model, norm, cfg, device = load_model(args)
     frames = frames_from(args, FrameSpec.of(cfg))
     first = next(frames, None)  # a source that cannot be read fails here, before anything is written

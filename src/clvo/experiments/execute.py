@@ -147,9 +147,10 @@ def _adapted(plan: Plan, plan_file: Path, run: Run, root: str, progress: bool) -
 
 def _road_scaled(plan: Plan, plan_file: Path, run: Run, root: str) -> dict[str, Path]:
     """The checkpoint's poses of each test sequence with their lengths read off the road (clvo infer
-    --camera-height); the sequence's poses are not read. Logs in ``test/NN_road_scale.json``."""
+    --camera-height; with refine_steps, their rotations and directions refined on the flow first, --refine);
+    the sequence's poses are not read. Logs in ``test/NN_road_scale.json``."""
     from ..adaptation.config import config_from_overrides
-    from ..adaptation.road_scale import road_scaled_recording
+    from ..adaptation.geometric import geometric_poses
     from ..io import write_kitti_poses
     from ..recordings.readers import read_kitti
     from ..training.predict import trajectory_from_relative
@@ -158,7 +159,7 @@ def _road_scaled(plan: Plan, plan_file: Path, run: Run, root: str) -> dict[str, 
     checkpoint = resolve(run.method.checkpoint, plan_file)
     files = {}
     for name in plan.data.test:
-        res = road_scaled_recording(checkpoint, read_kitti(root, name, "auto"), cfg, device="auto")  # as predict_sequences
+        res = geometric_poses(checkpoint, read_kitti(root, name, "auto"), cfg, device="auto")  # as predict_sequences
         files[name] = write_kitti_poses(run.dir / "test" / f"{name}.txt", trajectory_from_relative(res["after"]))
         (run.dir / "test" / f"{name}_road_scale.json").write_text(json.dumps(res["log"], indent=2) + "\n")
     return files

@@ -1,0 +1,38 @@
+"""A whole clip's poses from a model, corrected by what the frames' geometry fixes without any
+training: each pair's rotation and direction refined on the flow (``pose_refinement``, ``clvo infer
+--refine``) and each step's length read off the road (``road_scale``, ``clvo infer --camera-height``).
+"""
+
+import time
+
+import numpy as np
+
+from .config import AdaptConfig
+
+
+def geometric_poses(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
+    """``checkpoint``'s relative poses (N-1, 6) of the Recording ``rec`` as the model reads them and
+    after the corrections ``cfg`` asks for (``refine_steps`` > 0; ``camera_height`` not None), and a
+    log. Needs the recording's intrinsics; its poses are not read."""
+    from .adapt import correspondences, head_relative, load_frames
+    from .pose_refinement import refine_poses
+    from .road_alignment import travel_pitch
+    from .road_scale import road_lengths, road_scaled
+
+    if cfg.camera_height is None and not cfg.refine_steps:
+        raise ValueError("nothing to correct: give the camera's height above the road (--camera-height) or --refine")
+    d = load_frames(checkpoint, rec, cfg, device)
+    t0 = time.time()
+    c = correspondences(d["model"], d["frames"], d["normalizer"], d["K"], cfg, d["fine"]).to("cpu")
+    before = head_relative(d["model"], c.features)
+    after = refine_poses(before, c, d["K"], cfg.refine_steps, cfg.refine_lr, cfg.robust_px) if cfg.refine_steps else before
+    log = {"pairs": len(before), "refine_steps": cfg.refine_steps, "camera_height_m": cfg.camera_height}
+    if cfg.camera_height is not None:
+        pitch = travel_pitch(c.p1.numpy(), c.p2.numpy(), c.w.numpy(), d["K"]) if cfg.road_tilt == "travel" else None
+        lengths = road_lengths(after, c, d["K"], pitch or 0.0, cfg)
+        after, gain = road_scaled(after, lengths, cfg.scale_window)
+        log.update(scale_window=cfg.scale_window, pairs_with_road=int(np.isfinite(lengths).sum()),
+                   travel_pitch_deg=None if pitch is None else round(float(np.degrees(pitch)), 3), median_gain=round(float(np.median(gain)), 4))
+    log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(d["frames"]),
+               field_of_view=d["fov_note"])
+    return {"before": before, "after": after, "log": log}
