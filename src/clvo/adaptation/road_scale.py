@@ -12,8 +12,8 @@ median over ``AdaptConfig.scale_window`` pairs; a pair without road texture keep
 neighbours, or the model's length where none has one.
 
 Chosen on the rendered validation replays of ``benchmarks/adapt_validation.py`` (never 06 or 01,
-the real test clips): mean ATE after Sim(3) 2.696 m as the model reads them, 2.178 with each pair's
-own length, 2.108 with the median over 5 pairs, 2.116 over 9 (``benchmarks/road_scale_validation.py``).
+the real test clips): mean ATE after Sim(3) 2.696 m as the model reads them, 2.175 with each pair's
+own length, 2.107 with the median over 5 pairs, 2.114 over 9 (``benchmarks/road_scale_validation.py``).
 """
 
 import numpy as np
@@ -67,7 +67,7 @@ def road_lengths(rel: np.ndarray, c, K: np.ndarray, pitch: float, cfg: AdaptConf
 
 def road_scaled(rel: np.ndarray, lengths: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
     """``rel`` (P, 6) with each translation multiplied by the running median (``window`` pairs,
-    centred) of ``lengths`` over the model's own lengths; and those multipliers (P,). Windows
+    centred; an even window takes one more) of ``lengths`` over the model's own lengths; and those multipliers (P,). Windows
     without any road length keep the model's."""
     own = np.linalg.norm(rel[:, :3], axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
