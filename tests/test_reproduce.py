@@ -585,7 +585,7 @@ def test_committed_real_results_recompute_from_their_committed_trajectories():
                 assert ate(gt, est, "sim3")[0] == pytest.approx(s["ate_rmse_sim3_m"], rel=1e-9)
                 assert path_length_ratio(gt, est) == pytest.approx(s["path_length_ratio"], rel=1e-9)
                 checked += 1
-    assert checked == 14  # 7 runs x 2 clips
+    assert checked == 18  # 9 runs x 2 clips
 
 
 def test_fig9_draws_only_runs_that_logged_epochs(tmp_path):
