@@ -21,8 +21,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     add_source_options(p, required=False)
     p.add_argument("--camera-height", default="none", metavar="METRES",
                    help="a camera on a car this many metres above the road: each step's length read off the road's motion, the model's "
-                        "rotation and direction kept (needs the intrinsics; reads the whole clip first, about 10 frames a second here); "
-                        "'none': the model's own scale")
+                        "rotation and direction kept (needs the intrinsics; reads the whole clip first: 51 frames in about 11 s here, "
+                        "20 with --refine); 'none': the model's own scale")
     p.add_argument("--refine", action="store_true",
                    help="refine each pair's rotation and direction on the flow between its frames (the epipolar error of DIS's "
                         f"correspondences, {REFINE_STEPS} Adam steps from the model's pose; reads the whole clip first)")
