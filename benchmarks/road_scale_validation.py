@@ -13,6 +13,7 @@ Run: .venv/bin/python benchmarks/road_scale_validation.py [--real]   (about 8 mi
 """
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -41,7 +42,7 @@ def main() -> None:
     args = ap.parse_args()
     from clvo.adaptation.adapt import correspondences, head_relative, load_frames
     from clvo.adaptation.config import AdaptConfig
-    from clvo.adaptation.pose_refinement import refine_poses
+    from clvo.adaptation.geometric import corrected
     from clvo.adaptation.road_alignment import travel_pitch
     from clvo.adaptation.road_scale import road_lengths, road_scaled
     from clvo.cli.adapt import trajectory_scores
@@ -69,9 +70,8 @@ def main() -> None:
             for w in WINDOWS:
                 scaled, _ = road_scaled(rel, lengths, w)
                 scores[w].append(trajectory_scores(rec.poses, trajectory_from_relative(scaled)))
-            for steps, lr in REFINE:
-                refined = refine_poses(rel, c, d["K"], steps, lr)
-                scaled, _ = road_scaled(refined, road_lengths(refined, c, d["K"], pitch, cfg), 5)
+            for steps, lr in REFINE:  # as clvo infer --refine --camera-height does it
+                scaled, _ = corrected(rel, c, d["K"], pitch, dataclasses.replace(cfg, refine_steps=steps, refine_lr=lr, scale_window=5))
                 scores[steps, lr].append(trajectory_scores(rec.poses, trajectory_from_relative(scaled)))
         rows = []
         for w, sc in scores.items():

@@ -12,7 +12,7 @@ import pytest
 
 from clvo.cli.main import main
 from clvo.evaluation.result import Result
-from clvo.experiments.plan import load_plan, slug
+from clvo.experiments.plan import CHECKPOINT_KINDS, load_plan, slug
 from clvo.experiments.report import plateau_rows, reading, table_i
 from clvo.experiments.results import _stats, validation_curve
 
@@ -320,7 +320,7 @@ def test_the_shipped_plans_load():
         assert plan.methods and plan.data.test
         for m in plan.methods:
             assert m.kind != "learned" or (root / m.config).is_file(), f"{f}: {m.config}"
-            assert m.kind not in ("checkpoint", "adapted", "road-scaled") or (root / m.checkpoint).is_file(), f"{f}: {m.checkpoint}"
+            assert m.kind not in CHECKPOINT_KINDS or (root / m.checkpoint).is_file(), f"{f}: {m.checkpoint}"
 
 
 def test_mean_motion_row_moves_every_frame_by_the_training_frames_mean_step(tmp_path):

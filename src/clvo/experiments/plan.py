@@ -15,7 +15,8 @@ from omegaconf import OmegaConf
 from ..training.config import sequence_names
 
 TABLES = ("kitti", "path", "gps", "real")
-KINDS = ("learned", "checkpoint", "adapted", "road-scaled", "mono", "stereo", "orbslam3", "mean-motion")
+CHECKPOINT_KINDS = ("checkpoint", "adapted", "road-scaled")  # rows that run a given model file
+KINDS = ("learned", *CHECKPOINT_KINDS, "mono", "stereo", "orbslam3", "mean-motion")
 
 
 @dataclass
@@ -231,7 +232,7 @@ def load_plan(path: str | Path) -> Plan:
             problems.append(f"method {m.name!r}: seeds must be 0 (all) or a count, got {m.seeds}")
         if m.kind == "learned" and not m.config:
             problems.append(f"method {m.name!r}: a learned method needs a config")
-        if m.kind in ("checkpoint", "adapted", "road-scaled") and not m.checkpoint:
+        if m.kind in CHECKPOINT_KINDS and not m.checkpoint:
             problems.append(f"method {m.name!r}: a {m.kind} method needs a checkpoint")
         if m.kind in ("adapted", "road-scaled"):
             problems += [f"method {m.name!r}: {p}" for p in adapt_override_problems(m.overrides)]

@@ -8,6 +8,7 @@ from itertools import accumulate
 from pathlib import Path
 
 from ..evaluation.report import markdown_table
+from .plan import CHECKPOINT_KINDS
 
 # The paper's Table I (KITTI, trained on 00 01 02 08 09): t_err %, r_err deg/m. Shown only beside
 # the kitti plan, in columns labelled as the paper's.
@@ -104,8 +105,7 @@ def reading(results: dict, compare: list[str], budget_note: str, table: str = "k
             parts.append(f"{a} has an {what} of {ta:.2f}{unit} against {tb:.2f}{unit} for {b}, {abs(rel):.0f} % {word} "
                          f"({paper}).{spread}")
     refs = [(n, e) for n, e in m.items() if e.get("group") == "reference" and e["seeds"] and e["mean"]["avg"].get(key) is not None]
-    models = ("learned", "checkpoint", "adapted", "road-scaled")
-    learned = [(n, e) for n, e in m.items() if e.get("kind") in models and e["seeds"] and e["mean"]["avg"].get(key) is not None]
+    learned = [(n, e) for n, e in m.items() if e.get("kind") in ("learned", *CHECKPOINT_KINDS) and e["seeds"] and e["mean"]["avg"].get(key) is not None]
     for ref, r in refs:
         below = [n for n, e in learned if e["mean"]["avg"][key] < r["mean"]["avg"][key]]
         parts.append(f"Predicting the {ref} for every frame gives {r['mean']['avg'][key]:.2f}{unit}; "
