@@ -91,7 +91,7 @@ def test_the_running_median_keeps_a_steady_scale_through_outliers_and_gaps():
 
 @pytest.mark.slow(20)
 def test_clvo_infer_camera_height_gives_the_shipped_model_the_real_highways_scale(tmp_path, capsys):
-    """The shared KITTI 01 clip (a motorway ramp), which the shipped model reads at about half its
+    """The shared KITTI 01 clip (a motorway ramp), which the shipped model reads at two thirds of its
     path length: with the road's scale it reads it near its length, and stamps come with TUM output."""
     from pathlib import Path
 
@@ -109,12 +109,13 @@ def test_clvo_infer_camera_height_gives_the_shipped_model_the_real_highways_scal
     assert "read off the road 1.65 m below" in capsys.readouterr().out
     own = path_length_ratio(gt, read_kitti_poses(tmp_path / "own.txt").poses)
     road = path_length_ratio(gt, read_kitti_poses(tmp_path / "road.txt").poses)
-    # measured 2026-12-25: 0.538 as the model reads it, 0.831 with the road's scale (adapt: 0.975)
-    assert own < 0.65 and 0.75 < road < 1.25
+    # measured 2026-12-25, its frames brought to its training exposure: 0.663 as the model reads it, 0.801 with
+    # the road's scale (adapt: 0.976); before the exposure 0.538 and 0.831
+    assert own < 0.75 and 0.75 < road < 1.25
     assert main([*base, "--out", str(tmp_path / "refined.txt"), "--camera-height", "1.65", "--refine"]) == 0
     assert "refined on the flow (100 steps)" in capsys.readouterr().out
     refined = read_kitti_poses(tmp_path / "refined.txt").poses
-    # measured: ATE after Sim(3) 1.268 m with the road's scale, 0.673 refined first (the model's yaw falls short in the ramp's turn)
+    # measured: ATE after Sim(3) 1.098 m with the road's scale, 0.663 refined first (the model's yaw falls short in the ramp's turn)
     assert ate(gt, refined, "sim3")[0] < 0.8 * ate(gt, read_kitti_poses(tmp_path / "road.txt").poses, "sim3")[0]
     assert 0.75 < path_length_ratio(gt, refined) < 1.25
     assert main([*base, "--out", str(tmp_path / "road.tum"), "--camera-height", "1.65", "--out-format", "tum"]) == 0

@@ -59,3 +59,12 @@ ck = torch.load("weights/clvo_tiny_synth.ckpt", map_location="cpu", weights_only
 ck["clvo"]["config"]["data"].update(fov=[69.3, 94.4], fov_to="middle", fov_pad="none")
 atomic_torch_save(ck, "weights/clvo_tiny_synth.ckpt")
 EOF
+# the mean grey its training frames had (its normaliser's mean), to which clvo infer, eval and adapt
+# bring every frame by one gain (weights/clvo_tiny_synth.md, "Frames darker than its renders")
+.venv/bin/python - <<'EOF'
+import torch
+from clvo.io.atomic import atomic_torch_save
+ck = torch.load("weights/clvo_tiny_synth.ckpt", map_location="cpu", weights_only=False)
+ck["clvo"]["config"]["data"]["exposure"] = round(sum(ck["clvo"]["normalizer"]["mean"]) / 3, 4)
+atomic_torch_save(ck, "weights/clvo_tiny_synth.ckpt")
+EOF

@@ -18,7 +18,8 @@ description: >
   clvo adapt on each clip's own frames (no poses; the camera 1.65 m above the road, as KITTI's),
   three adaptation seeds, and with its steps' lengths read off the road (clvo infer --camera-height
   1.65: no training, the model's rotation and direction kept), then also with each pair's rotation
-  and direction refined on the flow first (--refine).
+  and direction refined on the flow first (--refine). Every frame reaches it brought by one gain
+  to the mean grey of its training frames (its data.exposure).
 data:
   root: runs/synth-rand
   train: ["00", "01", "02", "03", "04", "05", "06", "07", "08", "09", "10", "11", "12", "13", "14", "15", "16", "17", "18", "19"]
@@ -156,3 +157,10 @@ choices:
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model + refine + road scale]
     note: "Mean ATE after Sim(3) 1.355 m, against 2.107 with the road's scale alone (50 at 1e-3 1.451, 300 at 1e-3 1.453, 300 at 3e-3 1.490, 100 at 3e-4 1.488, 200 at 3e-4 1.410; a prototype that left each refined length as Adam left it, which the road's scale then replaces); better on 7 of 8 replays (03: 1.25 -> 2.34). The real clips ran only after the choice."
+  - what: the shipped model's exposure (2026-12-25; data.exposure, each frame brought by one gain to the mean grey of its training frames, 0.6237, before the model reads it)
+    chosen: each frame its own gain
+    among: [the frames as they come, one gain for the whole recording, each frame's mean and contrast mapped to the training frames']
+    data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks, as rendered and darkened to a mean grey of 0.25, 0.40 and 0.55 (benchmarks/exposure_validation.py)
+    sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
+    methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
+    note: "Mean ATE after Sim(3) over the 32 clips 2.633 m against 4.397 as they come (one gain a clip 2.688, mean and contrast 2.649); on the second set of looks afterwards 2.659 against 4.094. The darker looks follow a look at the real clips' brightness (mean grey 0.34-0.37 at the model's input, where the renders' is 0.49-0.75); the rule, set before any candidate ran, and the real clips only after it (weights/clvo_tiny_synth.md)."

@@ -2,7 +2,8 @@
 undistorted and cropped as the recording says (``convert.FramePipeline``), then made what the
 models see (``model_input``: the whole image, or its centred window of the model's aspect, a
 wider camera's centre where the model knows the fields of view it trained on, area-resampled to
-the model's input size, as three RGB channels or grey in all three). Training's frame cache,
+the model's input size, as three RGB channels or grey in all three, under one gain where the model
+names the exposure it trained on). Training's frame cache,
 ``clvo infer``, ``eval``, ``adapt``, ``flow-eval`` and the test predictions of ``clvo reproduce``
 all read through here, so a model meets at inference the tensors it was trained on;
 :class:`FrameSpec` is how a checkpoint's config says which."""
@@ -29,8 +30,10 @@ class FrameSpec:
     ``bound``, by cutting out the centre of a wider camera's window or by shrinking a narrower one's
     inside a border, ``data.fov_pad``: ``none`` leaves a narrower camera as it is, ``reflect`` or
     ``constant`` (black) borders it; ``data.fov`` None: every camera as it is. The defaults are what
-    the shipped model's validation chose, weights/clvo_tiny_synth.md). Every run saves it in its
-    config (``model.height``, ``model.width``, ``data.*``) and so in its checkpoints."""
+    the shipped model's validation chose, weights/clvo_tiny_synth.md) and the exposure
+    (``data.exposure``: the mean grey level, 0-1, that one gain a frame brings each frame to, as a
+    camera's exposure control would; None: as it comes). Every run saves it in its config
+    (``model.height``, ``model.width``, ``data.*``) and so in its checkpoints."""
 
     height: int
     width: int
@@ -39,6 +42,7 @@ class FrameSpec:
     fov: tuple[float, float] | None = None
     fov_to: str = "middle"
     fov_pad: str = "none"
+    exposure: float | None = None
 
     def __post_init__(self):
         if self.fit not in FITS:
@@ -49,16 +53,20 @@ class FrameSpec:
             raise ValueError(f"data.fov_to must be one of {', '.join(FOV_TARGETS)}, got {self.fov_to!r}")
         if self.fov_pad not in FOV_PADS:
             raise ValueError(f"data.fov_pad must be one of {', '.join(FOV_PADS)}, got {self.fov_pad!r}")
+        if self.exposure is not None and not 0 < self.exposure < 1:
+            raise ValueError(f"data.exposure is a mean grey level within (0, 1), got {self.exposure!r}")
 
     @classmethod
     def of(cls, cfg: dict) -> "FrameSpec":
         """From a training config as a checkpoint holds it; one written before ``data.grey``,
-        ``data.fit`` or ``data.fov`` existed trained on colour, resized, every camera as it came."""
+        ``data.fit``, ``data.fov`` or ``data.exposure`` existed trained on colour, resized, every
+        camera and exposure as it came."""
         data = cfg.get("data", {})
-        fov = data.get("fov")
+        fov, exposure = data.get("fov"), data.get("exposure")
         return cls(int(cfg["model"]["height"]), int(cfg["model"]["width"]), grey=bool(data.get("grey", False)),
                    fit=str(data.get("fit", "resize")), fov=None if fov is None else (float(fov[0]), float(fov[1])),
-                   fov_to=str(data.get("fov_to", "middle")), fov_pad=str(data.get("fov_pad", "none")))
+                   fov_to=str(data.get("fov_to", "middle")), fov_pad=str(data.get("fov_pad", "none")),
+                   exposure=None if exposure is None else float(exposure))
 
     def window(self, size: tuple[int, int], K: np.ndarray | None = None) -> tuple[int, int, tuple[int, int]]:
         """(top, left, (h, w)) of the part of a ``size`` (H, W) image that becomes the input: all of
@@ -143,15 +151,27 @@ def rgb(img: np.ndarray, grey: bool = False) -> np.ndarray:
     return cv2.cvtColor(img, cv2.COLOR_GRAY2RGB) if img.ndim == 2 else img[..., ::-1]
 
 
+def exposed(img: np.ndarray, mean: float) -> np.ndarray:
+    """``img`` (uint8) times the one gain that makes its mean over pixels and channels ``mean`` (0-1),
+    rounded and clipped to uint8: a darker camera's frames brought to the brightness a model trained
+    on (where they saturate the mean falls short of it). A black frame stays black."""
+    level = float(img.mean()) / 255.0
+    if level < 1e-3:
+        return img
+    return np.clip(img.astype(np.float32) * (mean / level) + 0.5, 0, 255).astype(np.uint8)
+
+
 def model_input(img: np.ndarray, spec: FrameSpec, K: np.ndarray | None = None) -> np.ndarray:
     """A decoded BGR (or grey) image as the models see it: (H, W, 3) uint8 RGB, fitted as ``spec``
-    says (the field of view too, where the image's intrinsics ``K`` are given) and area-resampled."""
+    says (the field of view too, where the image's intrinsics ``K`` are given), area-resampled, and
+    brought to ``data.exposure`` where the model names one."""
     import cv2
 
     img = np.ascontiguousarray(spec.fitted(img, K))
     if img.shape[:2] != (spec.height, spec.width):
         img = cv2.resize(img, (spec.width, spec.height), interpolation=cv2.INTER_AREA)
-    return rgb(img, spec.grey)
+    img = rgb(img, spec.grey)
+    return img if spec.exposure is None else exposed(img, spec.exposure)
 
 
 def load_frame(path, spec: FrameSpec, K: np.ndarray | None = None) -> np.ndarray:

@@ -36,6 +36,7 @@ class DataConfig:
     fov: list[float] | None = None  # [narrowest, widest] degrees across at the input; a camera outside it is brought to it (FrameSpec)
     fov_to: str = "middle"  # middle: the range's middle; bound: its nearest end
     fov_pad: str = "none"  # a narrower camera: none (left as it is), or shrunk inside a border: reflect, constant (black)
+    exposure: float | None = None  # the mean grey level (0-1) one gain brings each frame to (FrameSpec); None: as it comes
     per_sequence: int = 10
     min_len: int = 5
     max_len: int = 10
@@ -160,10 +161,11 @@ def _load_config(path, overrides) -> TrainConfig:
 
 def frame_spec(cfg: "TrainConfig") -> FrameSpec:
     """How the run's frames are made (``model.height``, ``model.width``, ``data.grey``, ``data.fit``,
-    ``data.fov``)."""
+    ``data.fov``, ``data.exposure``)."""
     fov = None if cfg.data.fov is None else tuple(float(f) for f in cfg.data.fov)
+    exposure = None if cfg.data.exposure is None else float(cfg.data.exposure)
     return FrameSpec(cfg.model.height, cfg.model.width, grey=cfg.data.grey, fit=cfg.data.fit, fov=fov, fov_to=cfg.data.fov_to,
-                     fov_pad=cfg.data.fov_pad)
+                     fov_pad=cfg.data.fov_pad, exposure=exposure)
 
 
 def from_dotlist(dotlist: list[str]):

@@ -19,8 +19,11 @@ FRAME_PATH_VERSION = 2  # 2: files decoded by recording.read_image, as every oth
 
 def spec_tags(spec: FrameSpec, camera=None) -> list[str]:
     """What sets the frames apart beyond their size: grey, a crop (a resize, the default, has no
-    tag), and the window of a ``camera`` (``recording.Camera``) brought into ``data.fov``."""
+    tag), the exposure they are brought to, and the window of a ``camera`` (``recording.Camera``)
+    brought into ``data.fov``."""
     tags = [t for t, on in (("grey", spec.grey), ("crop", spec.fit == "crop")) if on]
+    if spec.exposure is not None:
+        tags.append(f"exp{spec.exposure:.4f}")
     if camera is not None and (win := spec.window(camera.size, camera.K)) != spec.window(camera.size):
         top, left, (h, w) = win
         padded = top < 0 or left < 0 or top + h > camera.size[0] or left + w > camera.size[1]
