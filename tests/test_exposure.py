@@ -56,7 +56,7 @@ def test_frame_spec_reads_the_exposure_and_refuses_a_level_outside_0_1():
     assert model_input(dark, FrameSpec(64, 192, exposure=0.5)).mean() / 255 == pytest.approx(0.5, abs=0.002)
 
 
-def test_training_and_infer_bring_a_dark_recording_alike(tmp_path):
+def test_training_and_infer_bring_a_dark_recording_alike(tmp_path, capsys):
     generate_dataset(tmp_path / "r", SynthConfig(sequences=["00"], frames=4, height=128, width=384, seed=2), progress=False)
     images = tmp_path / "r" / "sequences" / "00" / "image_2"
     for f in images.glob("*.png"):
@@ -68,6 +68,12 @@ def test_training_and_infer_bring_a_dark_recording_alike(tmp_path):
     args = build_parser().parse_args(["infer", "--checkpoint", "unused", "--from", "kitti", str(images.parent), "--out", "unused"])
     infer = np.stack([f for _, f in frames_from(args, spec)])
     assert np.array_equal(train, infer)
+    note = capsys.readouterr().err
+    assert "darker than the 0.60 this model's training frames had" in note and "data.exposure" in note
+    level = float(as_they_come[0].mean()) / 255
+    assert f"mean grey is {level:.2f}" in note and f"({0.6 / level:.2f} for the first" in note
+    np.stack([f for _, f in frames_from(args, FrameSpec(64, 192, exposure=round(level, 2)))])
+    assert "mean grey" not in capsys.readouterr().err  # a camera near the level: no note
     assert all(abs(f.mean() / 255 - 0.6) < 0.01 for f in train) and as_they_come.mean() / 255 < 0.35
     assert len(list(Path(cache).glob("*.npy"))) == 2 and len(list(Path(cache).glob("*exp0.6000*.npy"))) == 1  # cached apart
 

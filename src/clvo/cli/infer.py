@@ -71,7 +71,7 @@ def frames_from(args, spec):
     import sys
 
     from ..recordings.convert import FramePipeline
-    from ..recordings.frames import fov_note, model_frames
+    from ..recordings.frames import exposure_note, fov_note, model_frames
 
     apply_shorthand_sources(args)
     unknown = (args.recording or [""])[0] in ("folder", "video", "mocap") and not args.fov and not args.intrinsics
@@ -84,6 +84,12 @@ def frames_from(args, spec):
     pipe = FramePipeline(rec.camera, rec.crop)
     if note := fov_note(spec, pipe.camera):
         print(f"note: {note}", file=sys.stderr)
+    if spec.exposure is not None:
+        frames = rec.frames.frames()
+        first = next(frames, None)
+        frames.close()
+        if first is not None and (note := exposure_note(spec, pipe(*first), pipe.camera.K)):
+            print(f"note: {note}", file=sys.stderr)
     yield from model_frames(rec, spec, pipe)
 
 

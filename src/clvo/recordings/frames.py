@@ -141,6 +141,21 @@ def fov_note(spec: FrameSpec, cam) -> str | None:
     return f"{known}: shrunk inside a {spec.fov_pad} border to {after:.1f} degrees"
 
 
+def exposure_note(spec: FrameSpec, img: np.ndarray, K: np.ndarray | None = None) -> str | None:
+    """What ``data.exposure`` does to a recording whose first decoded image is ``img``, said for a
+    user where its gain lies outside 0.8-1.25; None where the model names no exposure."""
+    import dataclasses
+
+    if spec.exposure is None:
+        return None
+    level = float(model_input(img, dataclasses.replace(spec, exposure=None), K).mean()) / 255.0
+    gain = spec.exposure / max(level, 1e-3)
+    if 0.8 <= gain <= 1.25:
+        return None
+    return (f"the first frame's mean grey is {level:.2f}, {'darker' if gain > 1 else 'brighter'} than the {spec.exposure:.2f} this "
+            f"model's training frames had: each frame is brought there by one gain ({gain:.2f} for the first; data.exposure)")
+
+
 def rgb(img: np.ndarray, grey: bool = False) -> np.ndarray:
     """A decoded BGR or grey image as three RGB channels (grey repeated); ``grey`` turns a colour
     image grey first (OpenCV's BT.601 weights)."""
