@@ -55,6 +55,10 @@ class Correspondences:
     consistent: float  # share of pixels whose flow passed the forward-backward check
     road_aligned: float | None = None  # share of pairs whose road homography the road's pixels refined (road_align)
 
+    def pairs(self, idx) -> "Correspondences":
+        """The same for the pairs ``idx`` (a slice or an index tensor over the pairs)."""
+        return Correspondences(**{k: v[idx] if isinstance(v, torch.Tensor) else v for k, v in vars(self).items()})
+
     def to(self, device) -> "Correspondences":
         """The same on ``device`` (the model's: the losses run where the pose head does)."""
         tensors = {k: v.to(device) if isinstance(v, torch.Tensor) else v for k, v in vars(self).items()}

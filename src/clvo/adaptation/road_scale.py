@@ -2,7 +2,7 @@
 --camera-height``.
 
 On real frames a CL-VO trained on renders reads its rotation and direction of travel better than its
-speed (README, "Your own camera": the shipped model reads the real highway clip at 0.54 of its path).
+speed (README, "Your own camera": the shipped model reads the real highway clip at 0.66 of its path).
 A camera on a car sees the road, and the road's motion between two frames is a homography that the
 camera's height fixes to scale (``geometry.road_px``). Each pair's translation keeps the model's
 rotation and direction; its length is the one under which that homography best explains the road's
@@ -53,7 +53,7 @@ def road_lengths(rel: np.ndarray, c, K: np.ndarray, pitch: float, cfg: AdaptConf
     out = np.full(len(rel), np.nan)
     for s in range(0, len(rel), chunk):
         idx = slice(s, s + chunk)
-        sub = type(c)(**{k: v[idx] if isinstance(v, torch.Tensor) else v for k, v in vars(c).items()})
+        sub = c.pairs(idx)
         n = len(sub.rw)
         coarse = _costs(T[idx], u[idx], COARSE.expand(n, -1), sub, Kt, normal, cfg)
         k = coarse.argmin(1)
