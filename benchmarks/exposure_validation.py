@@ -32,14 +32,15 @@ TRAIN_STD = 0.2095  # the shipped model's training frames' mean per-frame std of
 
 def frames_as_they_come(checkpoint: str, rec):
     """The model, its normaliser and ``rec``'s frames as the model's input, no exposure applied;
-    the exposure the model's config names (None where it names none) and its training mean grey."""
+    the exposure the model's config names (None where it names none) and the level the candidates
+    bring frames to: that exposure, else its training frames' mean grey (the normaliser's)."""
     from clvo.recordings.frames import FrameSpec, model_frames
     from clvo.training.checkpoint import load_trained
 
     model, norm, cfg = load_trained(checkpoint)
     spec = FrameSpec.of(cfg)
     frames = np.stack([f for _, f in model_frames(rec, dataclasses.replace(spec, exposure=None))])
-    return model, norm, frames, spec.exposure, float(np.mean(norm.mean))
+    return model, norm, frames, spec.exposure, spec.exposure or float(np.mean(norm.mean))
 
 
 def darkened(frames: np.ndarray, mean: float) -> np.ndarray:
@@ -83,7 +84,7 @@ def main() -> None:
     recs = {n: read_kitti(data / n, n, "auto") for n in render(data, 160, seeds=args.seeds)}
     loaded = {n: frames_as_they_come(args.checkpoint, r) for n, r in recs.items()}
     target = next(iter(loaded.values()))[4]
-    print(f"the training frames' mean grey {target:.4f} (the model's config names {next(iter(loaded.values()))[3]})")
+    print(f"frames brought to a mean grey of {target:.4f} (the model's config names {next(iter(loaded.values()))[3]})")
 
     def score(model, norm, frames, poses):
         return trajectory_scores(poses, trajectory_from_relative(predict_relative(model, frames, norm)))
