@@ -163,7 +163,7 @@ choices:
     data: rendered replays of KITTI 00 02 03 04 05 07 09 10's first 160 poses under randomized looks, as rendered and darkened to a mean grey of 0.25, 0.40 and 0.55 (benchmarks/exposure_validation.py)
     sequences: ["00", "02", "03", "04", "05", "07", "09", "10"]
     methods: [shipped model, shipped model + clvo adapt, shipped model + road scale, shipped model + refine + road scale]
-    note: "Mean ATE after Sim(3) over the 32 clips 2.633 m against 4.397 as they come (one gain a clip 2.688, mean and contrast 2.649); on the second set of looks afterwards 2.659 against 4.094. The darker looks follow a look at the real clips' brightness (mean grey 0.34-0.37 at the model's input, where the renders' is 0.49-0.75); the rule, set before any candidate ran, and the real clips only after it (weights/clvo_tiny_synth.md)."
+    note: "Mean ATE after Sim(3) over the 32 clips 2.633 m against 4.397 as they come (one gain a clip 2.688, mean and contrast 2.649); on the second set of looks afterwards 2.664 against 4.094 (mean and contrast 2.540 there). The darker looks follow a look at the real clips' brightness (mean grey 0.34-0.37 at the model's input, where the renders' is 0.49-0.75); the rule, set before any candidate ran, and the real clips only after it (weights/clvo_tiny_synth.md)."
   - what: the shipped model kept (2026-12-25, a candidate trained at the exposure)
     chosen: the model of 2026-12-24
     among: ["its training with data.exposure=0.6237 (every training frame brought to that mean grey)"]
