@@ -105,3 +105,22 @@ def test_the_shipped_model_reads_a_darker_camera_as_it_reads_the_renders(tmp_pat
     off = np.array([length(d) for d in darker])
     assert on.max() / on.min() < 1.03
     assert off.max() / off.min() > 1.1
+
+
+def test_adapt_and_the_road_scale_say_what_the_exposure_does(tmp_path):
+    """``clvo adapt`` and ``clvo infer --camera-height`` read frames through ``load_frames``: its note
+    names a dark camera's gain and says nothing for one near the renders' level."""
+    from clvo.adaptation.adapt import load_frames
+    from clvo.adaptation.config import config_from_overrides
+    from clvo.recordings.readers import read_kitti
+
+    generate_dataset(tmp_path / "r", SynthConfig(sequences=["00"], frames=4, height=128, width=384, seed=2), progress=False)
+    ck, cfg = ROOT / "weights" / "clvo_tiny_synth.ckpt", config_from_overrides(["flow=cascade"])
+    rec = read_kitti(tmp_path / "r", "00", "auto")
+    images = sorted((tmp_path / "r" / "sequences" / "00" / "image_2").glob("*.png"))
+    assert 0.6237 / 1.25 < cv2.imread(str(images[0])).mean() / 255 < 0.6237 / 0.8  # the render lies near the level
+    assert load_frames(ck, rec, cfg)["exposure_note"] is None
+    for f in images:
+        cv2.imwrite(str(f), (cv2.imread(str(f)) * 0.4).astype(np.uint8))
+    note = load_frames(ck, read_kitti(tmp_path / "r", "00", "auto"), cfg)["exposure_note"]
+    assert note is not None and "darker than the 0.62" in note

@@ -262,11 +262,11 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     """``checkpoint`` loaded on ``device`` and the Recording ``rec``'s frames as the adaptation reads
     them (undistorted and cropped as it says, then fitted to the model's input as its training
     fitted them; in grey at ``cfg.fine_scale`` x that size for DIS), with the intrinsics at the
-    model's input."""
+    model's input and what the model's field of view and exposure do to them, said for a user."""
     import cv2
 
     from ..recordings.convert import FramePipeline
-    from ..recordings.frames import FrameSpec, fov_note, model_input
+    from ..recordings.frames import FrameSpec, exposure_note, fov_note, model_input
     from ..training.checkpoint import load_trained
 
     model, norm, train_cfg = load_trained(checkpoint, device)
@@ -274,9 +274,11 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     H, W = spec.height, spec.width
     pipe = FramePipeline(rec.camera, rec.crop)
     K = spec.camera(pipe.camera).K
-    frames, fine = [], []
+    frames, fine, exposure = [], [], None
     for name, img in rec.frames.frames():
         img = pipe(name, img)
+        if not frames:
+            exposure = exposure_note(spec, img, pipe.camera.K)
         frames.append(model_input(img, spec, pipe.camera.K))
         if cfg.flow == "dis":
             img = spec.fitted(img, pipe.camera.K)
@@ -286,7 +288,7 @@ def load_frames(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> dict:
     if len(frames) < 3:
         raise ValueError(f"{rec.source}: {len(frames)} frames; adaptation needs at least 3")
     return {"model": model, "normalizer": norm, "K": K, "frames": frames, "fine": np.stack(fine) if fine else None,
-            "fov_note": fov_note(spec, pipe.camera)}
+            "fov_note": fov_note(spec, pipe.camera), "exposure_note": exposure}
 
 
 def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, device: str = "cpu") -> dict:
@@ -311,5 +313,6 @@ def adapt_recording(checkpoint, rec, cfg: AdaptConfig, progress: bool = True, de
     after = head_relative(model, c.features)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(frames),
                device=str(next(model.parameters()).device),
-               intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])], field_of_view=d["fov_note"])
+               intrinsics_at_model_size=[round(float(v), 4) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])], field_of_view=d["fov_note"],
+               exposure=d["exposure_note"])
     return {"model": model, "normalizer": norm, "before": before, "after": after, "log": log}

@@ -45,5 +45,5 @@ def geometric_poses(checkpoint, rec, cfg: AdaptConfig, device: str = "cpu") -> d
         pitch = travel_pitch(c.p1.numpy(), c.p2.numpy(), c.w.numpy(), d["K"])
     after, log = corrected(before, c, d["K"], pitch, cfg)
     log.update(wall_s=round(time.time() - t0, 1), source=str(rec.source), checkpoint=str(checkpoint), frames=len(d["frames"]),
-               field_of_view=d["fov_note"])
+               field_of_view=d["fov_note"], exposure=d["exposure_note"])
     return {"before": before, "after": after, "log": log}

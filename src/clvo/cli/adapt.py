@@ -72,8 +72,9 @@ def run(args) -> int:
     rec = read_source(args)  # the losses need the intrinsics: a video or a folder must say them (--fov, --intrinsics)
     res = adapt_recording(args.checkpoint, rec, cfg, progress=not args.no_progress, device=device)
     log = res["log"]
-    if log.get("field_of_view"):
-        print(f"note: {log['field_of_view']}", file=sys.stderr)
+    for note in (log.get("field_of_view"), log.get("exposure")):
+        if note:
+            print(f"note: {note}", file=sys.stderr)
     before, after = trajectory_from_relative(res["before"]), trajectory_from_relative(res["after"])
     out.mkdir(parents=True, exist_ok=True)
     write_kitti_poses(out / "before.txt", before)

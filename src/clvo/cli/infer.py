@@ -120,8 +120,9 @@ def geometric(args, out, height: float | None) -> int:
     rec = read_source(args)  # the road's homography and the epipolar error need the intrinsics: --fov or --intrinsics for a video or a folder
     res = geometric_poses(args.checkpoint, rec, cfg, device=device)
     log = res["log"]
-    if log["field_of_view"]:
-        print(f"note: {log['field_of_view']}", file=sys.stderr)
+    for note in (log["field_of_view"], log["exposure"]):
+        if note:
+            print(f"note: {note}", file=sys.stderr)
     poses = trajectory_from_relative(res["after"])
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".partial")
