@@ -14,7 +14,8 @@ description: >
   Rendered kitti-like streets with KITTI's sequence lengths and the paper's split (train 00 01 02
   08 09, validation from the last tenth of each, test 03-07 and 10); tiny CL-VO with its cascade
   the committed tiny FlowNet2-CSS prior, frozen, with GA-CL, the relative loss alone, the
-  anti-curriculum and the bounded loss from the start; tiny DeepVO from random weights with GA-CL
+  anti-curriculum and the bounded loss from the start, and with GA-CL keeping one optimizer and
+  learning-rate schedule across its stages; tiny DeepVO from random weights with GA-CL
   and with the relative loss alone; and tiny DeepVO (GA-CL) with its encoder a tiny FlowNet2-S
   pretrained on the prior's pairs, frozen and fine-tuned; CL-VO's first stage alone at alpha 0,
   0.25, 0.5, 0.75 and 1 (Fig. 2); stages of up to 30 epochs of 80 random
@@ -39,6 +40,8 @@ methods:
      group: ablation, curve: anti-curriculum}
   - {name: CL-VO (bounded from the start), config: configs/clvo_demo.yaml, overrides: [model.freeze_flow=true, curriculum=bounded],
      group: ablation, curve: "bounded (w=2, alpha=0.5)"}
+  - {name: "CL-VO (GA-CL, one optimizer across stages)", config: configs/clvo_demo.yaml,
+     overrides: [model.freeze_flow=true, curriculum.fresh_optimizer=false], curve: GA-CL}
   - {name: DeepVO (GA-CL), config: configs/deepvo_demo.yaml}
   - {name: DeepVO (relative only), config: configs/deepvo_demo.yaml, overrides: [curriculum=relative]}
   - {name: DeepVO from a FlowNet-S prior (frozen encoder), config: configs/deepvo_demo.yaml,
@@ -84,6 +87,8 @@ choices:
     note: "Checked afterwards on replays of 00 and 05, the car motion and the demo streets; then on KITTI's training motion alone (benchmarks/mono_slow_start.py: 14 road replays of 00 01 02 08 09 at 384x1216, the first 160 poses and two windows of each): the acceleration allowance changes nothing there, and the parallax wait moves the mean ATE after Sim(3) from 0.515 m (off) to 0.526 (on), better on 4, worse on 6, the same on 4. The training data supports it neither way: the choice still rests on 07."
 # Pairs of rows that differ in one thing: the report weighs each.
 factors:
+  - {factor: "a fresh Adam and learning-rate schedule at each stage (CL-VO, GA-CL)", with: CL-VO (GA-CL),
+     without: "CL-VO (GA-CL, one optimizer across stages)"}
   - {factor: "GA-CL (CL-VO)", with: CL-VO (GA-CL), without: CL-VO (relative only)}
   - {factor: "GA-CL (DeepVO)", with: DeepVO (GA-CL), without: DeepVO (relative only)}
   - {factor: "flow pretraining of DeepVO's encoder on the prior's pairs (frozen)", with: DeepVO from a FlowNet-S prior (frozen encoder),
