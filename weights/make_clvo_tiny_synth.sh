@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# How weights/clvo_tiny_synth.ckpt (2026-12-24; its config's exposure 2026-12-25) was made, from the repository root with
-# ../shared/data/kitti_poses beside it (KITTI's ground-truth poses: the replayed motions only; no
+# How weights/clvo_tiny_synth.ckpt (2026-12-24; its config's exposure 2026-12-25) was made, from the
+# repository root with ../shared/data/kitti_poses beside it (KITTI's ground-truth poses: the replayed motions only; no
 # real frame is read). weights/clvo_tiny_synth.md gives the wall times and the rule that shipped it.
 # Writes under runs/; the last step overwrites the shipped file.
 set -euo pipefail
