@@ -30,32 +30,22 @@ CANDIDATES = ("none", "clip", "frame", "affine")
 TRAIN_STD = 0.2095  # the shipped model's training frames' mean per-frame std of grey (every 25th frame of its 89 streets)
 
 
-def frames_as_they_come(checkpoint: str, rec):
-    """The model, its normaliser and ``rec``'s frames as the model's input, no exposure applied;
-    the exposure the model's config names (None where it names none) and the level the candidates
-    bring frames to: that exposure, else its training frames' mean grey (the normaliser's)."""
-    from clvo.recordings.frames import FrameSpec, model_frames
-    from clvo.training.checkpoint import load_trained
+def frames_as_they_come(rec, spec) -> np.ndarray:
+    """``rec``'s frames as the model's input (``spec``, its FrameSpec), no exposure applied."""
+    from clvo.recordings.frames import model_frames
 
-    model, norm, cfg = load_trained(checkpoint)
-    spec = FrameSpec.of(cfg)
-    frames = np.stack([f for _, f in model_frames(rec, dataclasses.replace(spec, exposure=None))])
-    return model, norm, frames, spec.exposure, spec.exposure or float(np.mean(norm.mean))
-
-
-def darkened(frames: np.ndarray, mean: float) -> np.ndarray:
-    """A clip under the one gain that makes its mean grey ``mean``."""
-    return np.clip(frames.astype(np.float32) * (mean * 255.0 / frames.mean()) + 0.5, 0, 255).astype(np.uint8)
+    return np.stack([f for _, f in model_frames(rec, dataclasses.replace(spec, exposure=None))])
 
 
 def candidate(name: str, frames: np.ndarray, target: float) -> np.ndarray:
-    """``frames`` (N, H, W, 3) uint8 as candidate ``name`` brings them to the training mean grey ``target``."""
+    """``frames`` (N, H, W, 3) uint8 as candidate ``name`` brings them to the training mean grey
+    ``target`` (``exposed`` of a whole clip: one gain for all its frames)."""
     from clvo.recordings.frames import exposed
 
     if name == "none":
         return frames
     if name == "clip":
-        return darkened(frames, target)
+        return exposed(frames, target)
     if name == "frame":
         return np.stack([exposed(f, target) for f in frames])
     x = frames.astype(np.float32)
@@ -76,23 +66,27 @@ def main() -> None:
     import torch
 
     from clvo.cli.adapt import trajectory_scores
+    from clvo.recordings.frames import FrameSpec, exposed
     from clvo.recordings.readers import read_kitti
+    from clvo.training.checkpoint import load_trained
     from clvo.training.predict import predict_relative, trajectory_from_relative
 
     torch.set_num_threads(2)
+    model, norm, cfg = load_trained(args.checkpoint)
+    spec = FrameSpec.of(cfg)
+    target = spec.exposure or float(np.mean(norm.mean))  # the level the model names, else its training frames' mean grey
+    print(f"frames brought to a mean grey of {target:.4f} (the model's config names {spec.exposure})")
     data = Path(args.data or ROOT / "runs" / ("adapt-val" if args.seeds == "20" else f"photo-val{args.seeds}"))
     recs = {n: read_kitti(data / n, n, "auto") for n in render(data, 160, seeds=args.seeds)}
-    loaded = {n: frames_as_they_come(args.checkpoint, r) for n, r in recs.items()}
-    target = next(iter(loaded.values()))[4]
-    print(f"frames brought to a mean grey of {target:.4f} (the model's config names {next(iter(loaded.values()))[3]})")
+    frames = {n: frames_as_they_come(r, spec) for n, r in recs.items()}
 
-    def score(model, norm, frames, poses):
-        return trajectory_scores(poses, trajectory_from_relative(predict_relative(model, frames, norm)))
+    def score(f, poses):
+        return trajectory_scores(poses, trajectory_from_relative(predict_relative(model, f, norm)))
 
     rows = []
     for c in args.candidates:
-        per = {look: [score(m, nm, candidate(c, f if look == "rendered" else darkened(f, look), target), recs[n].poses)
-                      for n, (m, nm, f, _, _) in loaded.items()] for look in LOOKS}
+        per = {look: [score(candidate(c, f if look == "rendered" else exposed(f, look), target), recs[n].poses) for n, f in frames.items()]
+               for look in LOOKS}
         every = summary([s for v in per.values() for s in v])
         rows.append([c, f"{every['mean']:.3f}", f"{every['log_ratio']:.3f}",
                      *(f"{summary(v)['mean']:.3f} / {np.exp(np.log(summary(v)['ratios']).mean()):.2f}" for v in per.values())])
@@ -104,10 +98,10 @@ def main() -> None:
         kitti = ROOT.parent / "shared" / "data" / "kitti_mini"
         rows = []
         for n in ("06", "01"):
-            m, nm, f, _, _ = frames_as_they_come(args.checkpoint, read_kitti(kitti, n, "auto"))
-            gt = read_kitti(kitti, n, "auto").poses
+            rec = read_kitti(kitti, n, "auto")
+            f = frames_as_they_come(rec, spec)
             for c in args.candidates:
-                s = score(m, nm, candidate(c, f, target), gt)
+                s = score(candidate(c, f, target), rec.poses)
                 rows.append([n, f"{f.mean() / 255:.3f}", c, f"{s['ate_sim3_m']:.3f}", f"{s['path_length_ratio']:.3f}"])
         print_table("the shared real clips (51 frames; the test, after the choice)",
                     ["clip", "mean grey", "candidate", "ATE Sim(3) m", "path ratio"], rows)
